@@ -1,0 +1,264 @@
+"""From demonstrations to a canal: :func:`build_canal` and its :class:`CanalConfig`.
+
+Pipeline (one direction)::
+
+    demonstrations -> DTW alignment -> step filter + cubic splines -> arc-length resampling
+      -> directrix (mean) + radii -> tangents + correction axes -> orientations, gripper -> Canal
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Literal, Sequence
+
+import numpy as np
+from scipy.ndimage import maximum_filter1d, uniform_filter1d
+
+from . import __version__
+from .align import Alignment, align_demonstrations, resample_by_arc_length, step_filter_rotations, step_filter_spline
+from .axes import correction_axes
+from .canal import Canal
+from .config import config_to_dict
+from .demos import IDENTITY_ORIENTATION, Demonstration, check_demonstration_set
+from .errors import ConfigError, DemonstrationError
+from .geometry import arc_length, make_quaternions_continuous, normalize
+from .radius import demonstration_radii
+
+__all__ = ["CanalConfig", "build_canal", "canal_from_directrix"]
+
+
+@dataclass(frozen=True)
+class CanalConfig:
+    """How a canal is built; every default works for kinesthetic demonstrations of arm tasks.
+
+    Attributes
+    ----------
+    spacing : float
+        Distance between neighbouring disks along the directrix, metres.
+    dtw_band : int or None
+        Sakoe-Chiba band half-width of the DTW alignment in samples; None = no band.
+    step_fraction : float
+        The step filter keeps every ``floor(step_fraction * n)``-th aligned sample.
+    radius_method : {"index", "plane"}
+        ``"index"``: radius from the demonstrations' samples at the same aligned index;
+        ``"plane"``: from where each demonstration crosses the disk's plane, searched among
+        neighbouring samples (TLGC's rule).
+    radius_smoothing : float
+        Length of the window (metres of arc length) of the radius smoothing, which never
+        lowers the radius below the demonstrations' distance.
+    radius_margin : float
+        Margin added to every radius, as a fraction of the mean of the largest and the smallest
+        radius (GeoSACS: 5 %).
+    radius_floor : float
+        Smallest radius, metres; identical demonstrations still give a usable canal.
+    axis_window : int
+        Number of previous disks that fix the sign of ``y_s``.
+    """
+
+    spacing: float = 0.005
+    dtw_band: int | None = None
+    step_fraction: float = 0.1
+    radius_method: Literal["index", "plane"] = "index"
+    radius_smoothing: float = 0.05
+    radius_margin: float = 0.05
+    radius_floor: float = 0.01
+    axis_window: int = 10
+
+    def __post_init__(self) -> None:
+        checks = [
+            (0.0005 <= self.spacing <= 0.1, "spacing", "between 0.0005 and 0.1 m"),
+            (self.dtw_band is None or self.dtw_band >= 0, "dtw_band", "None or >= 0 samples"),
+            (0.0 < self.step_fraction <= 0.5, "step_fraction", "in (0, 0.5]"),
+            (self.radius_method in ("index", "plane"), "radius_method", "'index' or 'plane'"),
+            (self.radius_smoothing >= 0.0, "radius_smoothing", ">= 0 m"),
+            (0.0 <= self.radius_margin <= 1.0, "radius_margin", "in [0, 1]"),
+            (0.0 < self.radius_floor <= 0.5, "radius_floor", "in (0, 0.5] m"),
+            (self.axis_window >= 1, "axis_window", ">= 1"),
+        ]
+        for ok, name, allowed in checks:
+            if not ok:
+                raise ConfigError(f"{name} = {getattr(self, name)!r} is out of range", "CanalConfig", f"Use {allowed}")
+
+
+def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = None) -> Canal:
+    """Build the canal surface of a task from two or more demonstrations.
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+        At least two demonstrations of the same task, positions in metres.
+    config : CanalConfig, optional
+        Build settings; the defaults work.
+
+    Returns
+    -------
+    Canal
+        Disks uniformly spaced in arc length, ``config.spacing`` apart.
+
+    Raises
+    ------
+    DemonstrationError
+        When the demonstrations cannot make a canal (see :func:`check_demonstration_set`).
+    """
+    config = config or CanalConfig()
+    started = time.perf_counter()
+    demos = check_demonstration_set(demos)
+    alignment = align_demonstrations([d.positions for d in demos], band=config.dtw_band)
+
+    step = max(1, int(config.step_fraction * alignment.length))
+    position_splines = [step_filter_spline(alignment.apply(d.positions, k), step) for k, d in enumerate(demos)]
+
+    def directrix(u: np.ndarray) -> np.ndarray:
+        return np.mean([spline(u) for spline in position_splines], axis=0)
+
+    u, s = resample_by_arc_length(directrix, config.spacing)
+    if len(u) < 3:
+        raise DemonstrationError(
+            f"the demonstrations' mean path is only {s[-1] * 1000:.1f} mm long",
+            ", ".join(d.source for d in demos),
+            f"Use a smaller spacing than {config.spacing} m or check the units",
+        )
+    resampled = np.stack([spline(u) for spline in position_splines])
+    centers = resampled.mean(axis=0)
+    tangents = _tangents(centers, s)
+    radii = demonstration_radii(centers, tangents, resampled, config.radius_method)
+    radii = _smoothed_radii(radii, config)
+    x_axes, y_axes, handedness = correction_axes(centers, tangents, config.axis_window)
+    orientations, spread = _mean_orientations(demos, alignment, u, step)
+
+    return Canal(
+        s=s,
+        centers=centers,
+        tangents=tangents,
+        radii=radii,
+        x_axes=x_axes,
+        y_axes=y_axes,
+        handedness=handedness,
+        orientations=orientations,
+        orientation_spread=spread,
+        gripper=_mean_gripper(demos, alignment, u),
+        demonstrations=resampled,
+        config=config_to_dict(config),
+        provenance={
+            "canalsa_version": __version__,
+            "sources": [d.source for d in demos],
+            "samples": [d.n_samples for d in demos],
+            "orientation_given": [d.orientation_given for d in demos],
+            "reference_demonstration": alignment.reference,
+            "dtw_costs": [float(c) for c in alignment.costs],
+            "aligned_samples": int(alignment.length),
+            "build_seconds": time.perf_counter() - started,
+        },
+    )
+
+
+def canal_from_directrix(
+    centers: np.ndarray,
+    radii: np.ndarray | float,
+    orientations: np.ndarray | None = None,
+    axis_window: int = 10,
+    provenance: dict | None = None,
+) -> Canal:
+    """A canal around a given directrix, without demonstrations (for scenes, tests, tools).
+
+    Parameters
+    ----------
+    centers : ndarray, shape (N, 3)
+        Directrix points, metres, ideally close to uniform in arc length.
+    radii : float or ndarray, shape (N,)
+        Disk radii, metres.
+    orientations : ndarray, shape (N, 4), optional
+        Tool orientations, scalar-last; identity when omitted.
+    axis_window : int
+        Window of the ``y_s`` sign rule.
+    provenance : dict, optional
+
+    Returns
+    -------
+    Canal
+    """
+    centers = np.asarray(centers, dtype=float)
+    s = arc_length(centers)
+    tangents = _tangents(centers, s)
+    x_axes, y_axes, handedness = correction_axes(centers, tangents, axis_window)
+    n = len(centers)
+    if orientations is None:
+        orientations = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+    return Canal(
+        s=s,
+        centers=centers,
+        tangents=tangents,
+        radii=np.broadcast_to(np.asarray(radii, dtype=float), (n,)),
+        x_axes=x_axes,
+        y_axes=y_axes,
+        handedness=handedness,
+        orientations=orientations,
+        orientation_spread=np.zeros(n),
+        provenance=dict(provenance or {"canalsa_version": __version__, "sources": []}),
+    )
+
+
+def _tangents(centers: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Unit tangents (N, 3) of the directrix by second-order differences in arc length."""
+    derivative = np.gradient(centers, s, axis=0, edge_order=2)
+    tangents = normalize(derivative)
+    degenerate = np.linalg.norm(derivative, axis=1) < 1e-6
+    if degenerate.any():
+        # Chord directions never vanish: the points are spaced uniformly in arc length.
+        chords = normalize(np.diff(centers, axis=0))
+        fallback = np.vstack([chords, chords[-1:]])
+        tangents[degenerate] = fallback[degenerate]
+    return tangents
+
+
+def _smoothed_radii(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
+    """Smooth radii (N,) without lowering them, add the margin, apply the floor.
+
+    A running maximum followed by a running mean of the same width is an upper envelope: the
+    mean at disk i averages maxima over windows that all contain disk i.
+    """
+    width = 2 * int(round(0.5 * config.radius_smoothing / config.spacing)) + 1
+    if width > 1:
+        radii = uniform_filter1d(maximum_filter1d(radii, width, mode="nearest"), width, mode="nearest")
+    margin = config.radius_margin * 0.5 * (radii.max() + radii.min())
+    return np.maximum(radii + margin, config.radius_floor)
+
+
+def _mean_orientations(
+    demos: Sequence[Demonstration], alignment: Alignment, u: np.ndarray, step: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mean orientation (N, 4) per disk and the largest deviation (N,) of a demo from it, rad."""
+    if not any(d.orientation_given for d in demos):
+        return np.tile(IDENTITY_ORIENTATION, (len(u), 1)), np.zeros(len(u))
+    per_demo = np.stack(
+        [
+            step_filter_rotations(_aligned_quaternions(alignment, d.orientations, k), step)(u)
+            for k, d in enumerate(demos)
+        ]
+    )
+    # Put every demonstration in the hemisphere of the first, disk by disk, then average.
+    signs = np.where(np.sum(per_demo * per_demo[:1], axis=2) < 0.0, -1.0, 1.0)
+    per_demo = per_demo * signs[..., None]
+    mean = make_quaternions_continuous(normalize(per_demo.sum(axis=0)))
+    cos_half = np.clip(np.abs(np.sum(per_demo * mean[None], axis=2)), 0.0, 1.0)
+    spread = (2.0 * np.arccos(cos_half)).max(axis=0)
+    return mean, spread
+
+
+def _aligned_quaternions(alignment: Alignment, quaternions: np.ndarray, k: int) -> np.ndarray:
+    """Quaternions (L, 4) of demonstration k on the common axis (interpolated, renormalised)."""
+    return normalize(alignment.apply(quaternions, k))
+
+
+def _mean_gripper(demos: Sequence[Demonstration], alignment: Alignment, u: np.ndarray) -> np.ndarray | None:
+    """Mean gripper closure (N,) per disk, or None unless every demonstration has one."""
+    if any(d.gripper is None for d in demos):
+        return None
+    samples = []
+    for k, d in enumerate(demos):
+        aligned = alignment.apply(d.gripper[:, None], k)[:, 0]
+        samples.append(np.interp(u, np.linspace(0.0, 1.0, len(aligned)), aligned))
+    return np.clip(np.mean(samples, axis=0), 0.0, 1.0)
+
+

@@ -1,0 +1,411 @@
+"""The canal surface: an immutable value with geometry queries and a file format.
+
+A :class:`Canal` holds N disks sampled uniformly in arc length along the directrix. Between
+disks, positions and radii are interpolated linearly and unit vectors (tangents, correction axes)
+and orientations by slerp, so every query is defined at any arc length ``s`` in ``[0, length]``.
+
+Canal coordinates of a point ``p`` on the disk at ``s`` are ``(rho, phi)``: ``rho`` is the
+distance from the centre divided by the radius ``r(s)`` (1 on the boundary) and ``phi`` the
+angle from ``x_s`` towards ``y_s``. The ratio rule (:mod:`canalsa.ratio`) keeps them while the
+robot advances.
+"""
+
+from __future__ import annotations
+
+import bisect
+import json
+import math
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import CanalFileError
+
+__all__ = ["Canal", "Disk", "CANAL_SCHEMA_VERSION"]
+
+#: Version of the ``.npz`` layout written by :meth:`Canal.save`.
+CANAL_SCHEMA_VERSION = 1
+
+_FORMAT_MARKER = "canalsa-canal"
+
+_ARRAY_FIELDS = (
+    "s",
+    "centers",
+    "tangents",
+    "radii",
+    "x_axes",
+    "y_axes",
+    "handedness",
+    "orientations",
+    "orientation_spread",
+)
+
+
+@dataclass(frozen=True)
+class Disk:
+    """The canal's cross-section at one arc length.
+
+    Attributes
+    ----------
+    s : float
+        Arc length of the disk along the directrix, metres.
+    index : int
+        Index of the nearest stored disk.
+    center, tangent, x_axis, y_axis : tuple of 3 floats
+        Centre (metres) and unit vectors; ``x_axis`` and ``y_axis`` span the disk.
+    radius : float
+        Radius, metres.
+    orientation : tuple of 4 floats
+        Demonstrated tool orientation, scalar-last quaternion.
+    """
+
+    s: float
+    index: int
+    center: tuple[float, float, float]
+    tangent: tuple[float, float, float]
+    x_axis: tuple[float, float, float]
+    y_axis: tuple[float, float, float]
+    radius: float
+    orientation: tuple[float, float, float, float]
+
+
+def _slerp(a: tuple[float, ...], b: tuple[float, ...], t: float) -> tuple[float, ...]:
+    """Slerp of unit vectors given as tuples (3 or 4 components), in plain floats for speed."""
+    dot = sum(x * y for x, y in zip(a, b))
+    dot = max(-1.0, min(1.0, dot))
+    omega = math.acos(dot)
+    if omega < 1e-9:
+        return a
+    sin_omega = math.sin(omega)
+    wa = math.sin((1.0 - t) * omega) / sin_omega
+    wb = math.sin(t * omega) / sin_omega
+    mixed = [wa * x + wb * y for x, y in zip(a, b)]
+    norm = math.sqrt(sum(x * x for x in mixed))
+    return tuple(x / norm for x in mixed)
+
+
+def _frozen(array: Any, dtype: Any = float) -> np.ndarray:
+    array = np.array(array, dtype=dtype, copy=True)
+    array.flags.writeable = False
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class Canal:
+    """A canal surface learned from demonstrations.
+
+    Attributes
+    ----------
+    s : ndarray, shape (N,)
+        Arc length of each disk along the directrix, metres, from 0, strictly increasing.
+    centers : ndarray, shape (N, 3)
+        Disk centres (the directrix), metres.
+    tangents : ndarray, shape (N, 3)
+        Unit tangents of the directrix (disk normals).
+    radii : ndarray, shape (N,)
+        Disk radii, metres.
+    x_axes, y_axes : ndarray, shape (N, 3)
+        Unit correction axes, orthogonal to the tangent and to each other.
+    handedness : ndarray, shape (N,)
+        +1 where ``x_axes x y_axes = tangents``, -1 where it is the opposite.
+    orientations : ndarray, shape (N, 4)
+        Mean demonstrated tool orientation per disk, scalar-last, sign-continuous.
+    orientation_spread : ndarray, shape (N,)
+        Largest angle between a demonstration's orientation and the mean, radians.
+    gripper : ndarray, shape (N,) or None
+        Mean demonstrated gripper closure in [0, 1], where every demonstration had one.
+    demonstrations : ndarray, shape (K, N, 3)
+        The aligned demonstrations resampled at the disks, metres (for plots and checks).
+    config : dict
+        The build configuration, as plain values.
+    provenance : dict
+        Where the canal came from: source files, canalsa version, DTW costs, timing.
+    """
+
+    s: np.ndarray
+    centers: np.ndarray
+    tangents: np.ndarray
+    radii: np.ndarray
+    x_axes: np.ndarray
+    y_axes: np.ndarray
+    handedness: np.ndarray
+    orientations: np.ndarray
+    orientation_spread: np.ndarray
+    gripper: np.ndarray | None = None
+    demonstrations: np.ndarray | None = None
+    config: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        for name in _ARRAY_FIELDS:
+            set_(self, name, _frozen(getattr(self, name), np.int8 if name == "handedness" else float))
+        for name in ("gripper", "demonstrations"):
+            if getattr(self, name) is not None:
+                set_(self, name, _frozen(getattr(self, name)))
+        self._check_shapes()
+        # Plain-Python copies for the controller's per-tick queries (numpy is slow on 3-vectors).
+        set_(self, "_s_list", self.s.tolist())
+        set_(self, "_rows", self._row_tuples())
+
+    # ----------------------------------------------------------------- construction checks
+    def _check_shapes(self) -> None:
+        n = len(self.s)
+        expected = {
+            "centers": (n, 3),
+            "tangents": (n, 3),
+            "radii": (n,),
+            "x_axes": (n, 3),
+            "y_axes": (n, 3),
+            "handedness": (n,),
+            "orientations": (n, 4),
+            "orientation_spread": (n,),
+        }
+        if n < 2:
+            raise CanalFileError(f"a canal needs at least 2 disks, got {n}")
+        for name, shape in expected.items():
+            if getattr(self, name).shape != shape:
+                raise CanalFileError(f"field {name!r} has shape {getattr(self, name).shape}, expected {shape}")
+        if self.gripper is not None and self.gripper.shape != (n,):
+            raise CanalFileError(f"field 'gripper' has shape {self.gripper.shape}, expected ({n},)")
+        if self.demonstrations is not None and (
+            self.demonstrations.ndim != 3 or self.demonstrations.shape[1:] != (n, 3)
+        ):
+            raise CanalFileError(f"field 'demonstrations' has shape {self.demonstrations.shape}, expected (K, {n}, 3)")
+        for name in _ARRAY_FIELDS:
+            if not np.isfinite(getattr(self, name)).all():
+                raise CanalFileError(f"field {name!r} contains NaN or infinite values")
+        if (np.diff(self.s) <= 0).any() or self.s[0] != 0.0:
+            raise CanalFileError("arc lengths 's' must start at 0 and increase strictly")
+        if (self.radii <= 0).any():
+            raise CanalFileError("radii must be positive")
+
+    def _row_tuples(self) -> list[tuple]:
+        return [
+            (tuple(c), tuple(t), tuple(x), tuple(y), float(r), tuple(q))
+            for c, t, x, y, r, q in zip(
+                self.centers.tolist(),
+                self.tangents.tolist(),
+                self.x_axes.tolist(),
+                self.y_axes.tolist(),
+                self.radii.tolist(),
+                self.orientations.tolist(),
+            )
+        ]
+
+    # ----------------------------------------------------------------------- basic facts
+    @property
+    def n_disks(self) -> int:
+        """Number of stored disks N."""
+        return len(self.s)
+
+    @property
+    def length(self) -> float:
+        """Arc length of the directrix, metres."""
+        return float(self.s[-1])
+
+    @property
+    def spacing(self) -> float:
+        """Mean distance between neighbouring disks along the directrix, metres."""
+        return self.length / (self.n_disks - 1)
+
+    def clip_s(self, s: float) -> float:
+        """``s`` limited to ``[0, length]``; NaN maps to 0."""
+        if not s == s:  # NaN
+            return 0.0
+        return min(max(float(s), 0.0), self.length)
+
+    def _locate(self, s: float) -> tuple[int, float]:
+        """Interval index ``i`` in ``[0, N-2]`` and weight ``t`` in [0, 1] of arc length ``s``."""
+        s = self.clip_s(s)
+        i = bisect.bisect_right(self._s_list, s) - 1
+        i = min(max(i, 0), self.n_disks - 2)
+        s0, s1 = self._s_list[i], self._s_list[i + 1]
+        return i, (s - s0) / (s1 - s0)
+
+    def index_at(self, s: float) -> int:
+        """Index of the stored disk nearest to arc length ``s`` (clipped to the canal)."""
+        i, t = self._locate(s)
+        return i + 1 if t > 0.5 else i
+
+    # ------------------------------------------------------------------- interpolation
+    def disk_at(self, s: float) -> Disk:
+        """The disk at any arc length ``s`` (clipped to ``[0, length]``), interpolated.
+
+        Centre and radius are linear between stored disks; tangent, correction axes and
+        orientation are slerped, then the axes are re-orthogonalised against the tangent.
+        """
+        i, t = self._locate(s)
+        c0, t0, x0, y0, r0, q0 = self._rows[i]
+        c1, t1, x1, y1, r1, q1 = self._rows[i + 1]
+        u = 1.0 - t
+        center = (u * c0[0] + t * c1[0], u * c0[1] + t * c1[1], u * c0[2] + t * c1[2])
+        tangent = _slerp(t0, t1, t)
+        x_axis = _orthonormal_to(_slerp(x0, x1, t), tangent)
+        y_axis = _cross(tangent, x_axis)
+        if y_axis[0] * y0[0] + y_axis[1] * y0[1] + y_axis[2] * y0[2] < 0.0:
+            y_axis = (-y_axis[0], -y_axis[1], -y_axis[2])
+        return Disk(
+            s=self.clip_s(s),
+            index=i + 1 if t > 0.5 else i,
+            center=center,
+            tangent=tangent,
+            x_axis=x_axis,
+            y_axis=y_axis,
+            radius=u * r0 + t * r1,
+            orientation=_slerp(q0, q1, t),
+        )
+
+    def point(self, s: float, rho: float, phi: float) -> np.ndarray:
+        """The point with canal coordinates ``(rho, phi)`` on the disk at ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Arc length, metres.
+        rho : float
+            Distance from the centre in units of the disk radius (1 = boundary).
+        phi : float
+            Angle from ``x_s`` towards ``y_s``, radians.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            World position, metres.
+        """
+        disk = self.disk_at(s)
+        return np.array(_point_on_disk(disk, rho, phi))
+
+    def coordinates(self, p: np.ndarray, s: float) -> tuple[float, float]:
+        """Canal coordinates ``(rho, phi)`` of point ``p`` (3,) on the disk at ``s``.
+
+        The point is projected on the disk's plane first. ``rho`` = distance / radius,
+        ``phi`` in ``(-pi, pi]``; a point at the centre has ``phi = 0``.
+        """
+        disk = self.disk_at(s)
+        return _coordinates_on_disk(disk, (float(p[0]), float(p[1]), float(p[2])))
+
+    def nearest_s(self, p: np.ndarray) -> float:
+        """Arc length of the stored disk whose centre is nearest to ``p`` (3,), metres."""
+        d = np.linalg.norm(self.centers - np.asarray(p, dtype=float), axis=1)
+        return float(self.s[int(np.argmin(d))])
+
+    # ------------------------------------------------------------------------- file I/O
+    def save(self, path: str | Path) -> Path:
+        """Write the canal to an ``.npz`` file with a schema version; returns the path."""
+        path = Path(path)
+        arrays = {name: getattr(self, name) for name in _ARRAY_FIELDS}
+        if self.gripper is not None:
+            arrays["gripper"] = self.gripper
+        if self.demonstrations is not None:
+            arrays["demonstrations"] = self.demonstrations
+        meta = {"config": self.config, "provenance": self.provenance}
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with path.open("wb") as handle:
+            np.savez_compressed(
+                handle,
+                canalsa_format=np.array(_FORMAT_MARKER),
+                schema_version=np.array(CANAL_SCHEMA_VERSION),
+                meta_json=np.array(json.dumps(meta, default=_json_default)),
+                **arrays,
+            )
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Canal":
+        """Read a canal written by :meth:`save`.
+
+        Raises
+        ------
+        CanalFileError
+            When the file is missing, not an ``.npz``, not a canalsa canal, of another schema
+            version, or has inconsistent fields.
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise CanalFileError("no such file", str(path), "Build one with 'canalsa build DEMO... -o CANAL.npz'")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                contents = {key: data[key] for key in data.files}
+        except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError) as exc:
+            raise CanalFileError(
+                f"not a readable .npz file ({type(exc).__name__}: {exc})",
+                str(path),
+                "The file is corrupt or not a canal; rebuild it with 'canalsa build'",
+            ) from None
+        return cls._from_contents(contents, path)
+
+    @classmethod
+    def _from_contents(cls, contents: dict, path: Path) -> "Canal":
+        marker = contents.get("canalsa_format")
+        if marker is None or str(marker) != _FORMAT_MARKER:
+            raise CanalFileError(
+                "this .npz file is not a canalsa canal (no 'canalsa_format' marker)",
+                str(path),
+                "Demonstration files are built into canals with 'canalsa build'",
+            )
+        version = int(contents.get("schema_version", -1))
+        if version != CANAL_SCHEMA_VERSION:
+            raise CanalFileError(
+                f"canal schema version {version} is not supported (this canalsa reads {CANAL_SCHEMA_VERSION})",
+                str(path),
+                "Rebuild the canal from its demonstrations with this version of canalsa",
+            )
+        missing = [name for name in _ARRAY_FIELDS + ("meta_json",) if name not in contents]
+        if missing:
+            raise CanalFileError(f"missing fields {missing}", str(path), "Rebuild the canal with 'canalsa build'")
+        try:
+            meta = json.loads(str(contents["meta_json"]))
+            arrays = {name: contents[name] for name in _ARRAY_FIELDS}
+            return cls(
+                **arrays,
+                gripper=contents.get("gripper"),
+                demonstrations=contents.get("demonstrations"),
+                config=dict(meta.get("config", {})),
+                provenance=dict(meta.get("provenance", {})),
+            )
+        except CanalFileError as exc:
+            raise CanalFileError(exc.what, str(path), "Rebuild the canal with 'canalsa build'") from None
+        except (ValueError, TypeError, AttributeError) as exc:
+            raise CanalFileError(f"inconsistent contents ({exc})", str(path), "Rebuild the canal") from None
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    raise TypeError(f"cannot store {type(value).__name__} in canal metadata")
+
+
+def _cross(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _orthonormal_to(v: tuple[float, ...], n: tuple[float, ...]) -> tuple[float, float, float]:
+    d = v[0] * n[0] + v[1] * n[1] + v[2] * n[2]
+    w = (v[0] - d * n[0], v[1] - d * n[1], v[2] - d * n[2])
+    norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    return (w[0] / norm, w[1] / norm, w[2] / norm)
+
+
+def _point_on_disk(disk: Disk, rho: float, phi: float) -> tuple[float, float, float]:
+    a = rho * disk.radius * math.cos(phi)
+    b = rho * disk.radius * math.sin(phi)
+    c, x, y = disk.center, disk.x_axis, disk.y_axis
+    return (c[0] + a * x[0] + b * y[0], c[1] + a * x[1] + b * y[1], c[2] + a * x[2] + b * y[2])
+
+
+def _coordinates_on_disk(disk: Disk, p: tuple[float, float, float]) -> tuple[float, float]:
+    c, x, y = disk.center, disk.x_axis, disk.y_axis
+    d = (p[0] - c[0], p[1] - c[1], p[2] - c[2])
+    a = d[0] * x[0] + d[1] * x[1] + d[2] * x[2]
+    b = d[0] * y[0] + d[1] * y[1] + d[2] * y[2]
+    rho = math.hypot(a, b) / disk.radius
+    phi = math.atan2(b, a) if rho > 0.0 else 0.0
+    return rho, phi

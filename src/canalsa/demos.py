@@ -1,0 +1,248 @@
+"""Kinesthetic demonstrations: the input of every canal.
+
+A :class:`Demonstration` is an immutable, validated record of one demonstrated motion of the
+end effector: positions in metres, scalar-last unit quaternions, and optionally the gripper
+opening and time stamps. :func:`check_demonstration_set` validates a whole set before a canal
+is built from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from .errors import DemonstrationError
+from .geometry import make_quaternions_continuous
+
+__all__ = [
+    "Demonstration",
+    "IDENTITY_ORIENTATION",
+    "MIN_SAMPLES",
+    "check_demonstration_set",
+]
+
+#: Scalar-last identity quaternion, given to position-only demonstrations.
+IDENTITY_ORIENTATION = np.array([0.0, 0.0, 0.0, 1.0])
+
+#: Fewest samples a demonstration may have: the step filter and the splines need a handful.
+MIN_SAMPLES = 8
+
+#: A demonstration whose positions span less than this (metres) is "not moving".
+MIN_EXTENT = 1e-3
+
+#: Extents of two demonstrations of one task may differ by at most this factor (mm vs m = 1000).
+MAX_EXTENT_RATIO = 20.0
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array = np.array(array, dtype=float, copy=True)
+    array.flags.writeable = False
+    return array
+
+
+def _first_bad_row(values: np.ndarray) -> int:
+    bad = ~np.isfinite(values)
+    if bad.ndim > 1:
+        bad = bad.any(axis=tuple(range(1, bad.ndim)))
+    return int(np.flatnonzero(bad)[0])
+
+
+@dataclass(frozen=True, eq=False)
+class Demonstration:
+    """One demonstrated motion of the end effector.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (T, 3)
+        End-effector positions in the robot base frame, metres.
+    orientations : ndarray, shape (T, 4), optional
+        Scalar-last quaternions ``(x, y, z, w)``. Normalised on construction, signs made
+        continuous. When omitted, every sample gets :data:`IDENTITY_ORIENTATION` and
+        ``orientation_given`` is False.
+    gripper : ndarray, shape (T,), optional
+        Gripper closure in [0, 1], 0 open and 1 closed.
+    times : ndarray, shape (T,), optional
+        Time stamps in seconds, strictly increasing.
+    source : str
+        Where the demonstration came from (file path and index), used in error messages.
+
+    Raises
+    ------
+    DemonstrationError
+        On wrong shapes, too few samples, NaN or inf, zero-norm quaternions, gripper values
+        outside [0, 1], non-increasing times, or positions that do not move.
+    """
+
+    positions: np.ndarray
+    orientations: np.ndarray | None = None
+    gripper: np.ndarray | None = None
+    times: np.ndarray | None = None
+    source: str = "<memory>"
+    orientation_given: bool = field(init=False)
+
+    def __post_init__(self) -> None:
+        positions = self._checked_positions()
+        set_ = object.__setattr__
+        set_(self, "positions", _frozen(positions))
+        set_(self, "orientation_given", self.orientations is not None)
+        set_(self, "orientations", _frozen(self._checked_orientations(len(positions))))
+        if self.gripper is not None:
+            set_(self, "gripper", _frozen(self._checked_gripper(len(positions))))
+        if self.times is not None:
+            set_(self, "times", _frozen(self._checked_times(len(positions))))
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples T."""
+        return len(self.positions)
+
+    @property
+    def extent(self) -> float:
+        """Diagonal of the positions' bounding box, metres."""
+        return float(np.linalg.norm(np.ptp(self.positions, axis=0)))
+
+    @property
+    def path_length(self) -> float:
+        """Length of the polyline through the positions, metres."""
+        return float(np.linalg.norm(np.diff(self.positions, axis=0), axis=1).sum())
+
+    def _fail(self, what: str, fix: str, index: int | None = None) -> DemonstrationError:
+        where = self.source if index is None else f"{self.source}, sample {index}"
+        return DemonstrationError(what, where, fix)
+
+    def _checked_positions(self) -> np.ndarray:
+        try:
+            positions = np.asarray(self.positions, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise self._fail(f"positions are not numbers ({exc})", "Give an (T, 3) array of metres") from None
+        if positions.ndim != 2 or positions.shape[1] != 3:
+            raise self._fail(
+                f"positions have shape {positions.shape}, expected (T, 3)",
+                "Give one row per sample with x, y, z in metres",
+            )
+        if len(positions) < MIN_SAMPLES:
+            raise self._fail(
+                f"only {len(positions)} samples, at least {MIN_SAMPLES} are needed",
+                "Record a longer demonstration or check that the file was read completely",
+            )
+        if not np.isfinite(positions).all():
+            raise self._fail(
+                "position is NaN or infinite",
+                "Remove or interpolate the broken samples before building a canal",
+                _first_bad_row(positions),
+            )
+        extent = float(np.linalg.norm(np.ptp(positions, axis=0)))
+        if extent < MIN_EXTENT:
+            raise self._fail(
+                f"the demonstration does not move (it spans {extent * 1000:.3f} mm)",
+                "Check that the right topic or columns were recorded",
+            )
+        return positions
+
+    def _checked_orientations(self, n: int) -> np.ndarray:
+        if self.orientations is None:
+            return np.tile(IDENTITY_ORIENTATION, (n, 1))
+        try:
+            quaternions = np.asarray(self.orientations, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise self._fail(f"orientations are not numbers ({exc})", "Give an (T, 4) array") from None
+        if quaternions.shape != (n, 4):
+            raise self._fail(
+                f"orientations have shape {quaternions.shape}, expected ({n}, 4)",
+                "Give one scalar-last quaternion (x, y, z, w) per position sample",
+            )
+        if not np.isfinite(quaternions).all():
+            raise self._fail(
+                "orientation is NaN or infinite",
+                "Remove or interpolate the broken samples",
+                _first_bad_row(quaternions),
+            )
+        norms = np.linalg.norm(quaternions, axis=1)
+        if (norms < 1e-6).any():
+            raise self._fail(
+                "orientation quaternion has zero norm",
+                "A quaternion must describe a rotation; check the column order (x, y, z, w)",
+                int(np.flatnonzero(norms < 1e-6)[0]),
+            )
+        return make_quaternions_continuous(quaternions / norms[:, None])
+
+    def _checked_gripper(self, n: int) -> np.ndarray:
+        try:
+            gripper = np.asarray(self.gripper, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise self._fail(f"gripper values are not numbers ({exc})", "Give a (T,) array in [0, 1]") from None
+        if gripper.shape != (n,):
+            raise self._fail(f"gripper has shape {gripper.shape}, expected ({n},)", "Give one value per sample")
+        outside = ~np.isfinite(gripper) | (gripper < 0.0) | (gripper > 1.0)
+        if outside.any():
+            index = int(np.flatnonzero(outside)[0])
+            raise self._fail(
+                f"gripper value {gripper[index]!r} is outside [0, 1]",
+                "Use 0 for open and 1 for closed",
+                index,
+            )
+        return gripper
+
+    def _checked_times(self, n: int) -> np.ndarray:
+        try:
+            times = np.asarray(self.times, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise self._fail(f"time stamps are not numbers ({exc})", "Give a (T,) array of seconds") from None
+        if times.shape != (n,):
+            raise self._fail(f"times have shape {times.shape}, expected ({n},)", "Give one time stamp per sample")
+        if not np.isfinite(times).all():
+            raise self._fail("time stamp is NaN or infinite", "Fix the time column", _first_bad_row(times))
+        steps = np.diff(times)
+        if (steps <= 0.0).any():
+            index = int(np.flatnonzero(steps <= 0.0)[0]) + 1
+            raise self._fail(
+                "time stamps do not increase",
+                "Sort the samples by time and drop duplicates",
+                index,
+            )
+        return times
+
+
+def check_demonstration_set(demos: Sequence[Demonstration]) -> list[Demonstration]:
+    """Check that a set of demonstrations can make one canal.
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+
+    Returns
+    -------
+    list of Demonstration
+        The same demonstrations, as a list.
+
+    Raises
+    ------
+    DemonstrationError
+        With fewer than two demonstrations, or when their extents differ by more than a factor
+        of 20 (probably one is in millimetres and the other in metres).
+    """
+    demos = list(demos)
+    if len(demos) < 2:
+        raise DemonstrationError(
+            f"{len(demos)} demonstration(s) given, a canal needs at least 2",
+            ", ".join(d.source for d in demos) or None,
+            "Record a second demonstration of the same task (the canal's width comes from their spread)",
+        )
+    for demo in demos:
+        if not isinstance(demo, Demonstration):
+            raise DemonstrationError(
+                f"expected Demonstration, got {type(demo).__name__}",
+                fix="Load files with canalsa.load_demonstrations()",
+            )
+    extents = np.array([d.extent for d in demos])
+    ratio = extents.max() / extents.min()
+    if ratio > MAX_EXTENT_RATIO:
+        small, large = demos[int(extents.argmin())], demos[int(extents.argmax())]
+        raise DemonstrationError(
+            f"demonstrations differ in size by a factor of {ratio:.0f} "
+            f"({small.source} spans {extents.min():.4g} m, {large.source} spans {extents.max():.4g} m)",
+            fix="Probably one is in millimetres and the other in metres: convert both to metres",
+        )
+    return demos

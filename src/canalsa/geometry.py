@@ -1,0 +1,153 @@
+"""Small vector and rotation helpers used across canalsa.
+
+All functions are vectorised over leading axes: vectors are ``(..., 3)``, quaternions are
+``(..., 4)`` in scalar-last order ``(x, y, z, w)`` like :mod:`scipy.spatial.transform`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "WORLD_X",
+    "WORLD_Y",
+    "WORLD_Z",
+    "normalize",
+    "project_onto_plane",
+    "angle_between",
+    "slerp_unit_vectors",
+    "quaternions_wxyz_to_xyzw",
+    "quaternions_xyzw_to_wxyz",
+    "make_quaternions_continuous",
+    "arc_length",
+]
+
+WORLD_X = np.array([1.0, 0.0, 0.0])
+WORLD_Y = np.array([0.0, 1.0, 0.0])
+WORLD_Z = np.array([0.0, 0.0, 1.0])
+
+_TINY = 1e-12
+
+
+def normalize(vectors: np.ndarray) -> np.ndarray:
+    """Scale vectors to unit length along the last axis.
+
+    Parameters
+    ----------
+    vectors : ndarray, shape (..., D)
+
+    Returns
+    -------
+    ndarray, shape (..., D)
+        Unit vectors; a zero vector stays zero (callers check norms where that matters).
+    """
+    vectors = np.asarray(vectors, dtype=float)
+    norms = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return np.divide(vectors, norms, out=np.zeros_like(vectors), where=norms > _TINY)
+
+
+def project_onto_plane(vectors: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Remove the component of ``vectors`` along unit ``normals``.
+
+    Parameters
+    ----------
+    vectors : ndarray, shape (..., 3)
+    normals : ndarray, shape (..., 3)
+        Unit plane normals, broadcastable against ``vectors``.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ``v - (v . n) n`` (not normalised).
+    """
+    vectors = np.asarray(vectors, dtype=float)
+    normals = np.asarray(normals, dtype=float)
+    return vectors - np.sum(vectors * normals, axis=-1, keepdims=True) * normals
+
+
+def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Angle in radians, in [0, pi], between vectors ``a`` and ``b`` (shape (..., 3)).
+
+    Uses ``atan2(|a x b|, a . b)``, which stays accurate for nearly parallel vectors.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1))
+
+
+def slerp_unit_vectors(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> np.ndarray:
+    """Spherical linear interpolation between unit vectors.
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (..., 3)
+        Unit vectors.
+    t : float or ndarray, shape (...)
+        Interpolation weight; 0 gives ``a``, 1 gives ``b``.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Unit vectors on the great circle from ``a`` to ``b``. Antipodal inputs, whose great
+        circle is undefined, fall back to normalised linear interpolation.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    t = np.asarray(t, dtype=float)[..., None]
+    omega = angle_between(a, b)[..., None]
+    sin_omega = np.sin(omega)
+    safe = sin_omega > 1e-9
+    denominator = np.where(safe, sin_omega, 1.0)
+    wa = np.where(safe, np.sin((1.0 - t) * omega) / denominator, 1.0 - t)
+    wb = np.where(safe, np.sin(t * omega) / denominator, t)
+    return normalize(wa * a + wb * b)
+
+
+def quaternions_wxyz_to_xyzw(quaternions: np.ndarray) -> np.ndarray:
+    """Reorder scalar-first ``(w, x, y, z)`` quaternions (GeoSACS, MuJoCo) to scalar-last."""
+    return np.roll(np.asarray(quaternions, dtype=float), -1, axis=-1)
+
+
+def quaternions_xyzw_to_wxyz(quaternions: np.ndarray) -> np.ndarray:
+    """Reorder scalar-last quaternions to scalar-first ``(w, x, y, z)``."""
+    return np.roll(np.asarray(quaternions, dtype=float), 1, axis=-1)
+
+
+def make_quaternions_continuous(quaternions: np.ndarray) -> np.ndarray:
+    """Flip signs so that consecutive quaternions lie in the same hemisphere.
+
+    ``q`` and ``-q`` are the same rotation; interpolation and averaging need the sign of
+    each sample chosen so that ``q[i] . q[i-1] >= 0``.
+
+    Parameters
+    ----------
+    quaternions : ndarray, shape (T, 4)
+
+    Returns
+    -------
+    ndarray, shape (T, 4)
+    """
+    q = np.array(quaternions, dtype=float, copy=True)
+    if len(q) < 2:
+        return q
+    dots = np.sum(q[1:] * q[:-1], axis=1)
+    flips = np.cumprod(np.where(dots < 0.0, -1.0, 1.0))
+    q[1:] *= flips[:, None]
+    return q
+
+
+def arc_length(points: np.ndarray) -> np.ndarray:
+    """Cumulative arc length along a polyline.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 3)
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        ``s[0] = 0`` and ``s[i]`` the length of the polyline up to point ``i``, in metres.
+    """
+    points = np.asarray(points, dtype=float)
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    return np.concatenate(([0.0], np.cumsum(steps)))

@@ -1,0 +1,36 @@
+"""Shared fixtures and helpers of the test suite."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+TLGC_DIR = REPO_ROOT.parent / "shared" / "data" / "tlgc"
+
+
+def arch_points(n: int = 200, radius: float = 0.4, height: float = 0.3) -> np.ndarray:
+    """An arch from the robot's right to its left over a table, shape (n, 3), metres."""
+    u = np.linspace(0.0, np.pi, n)
+    return np.c_[0.45 + 0.0 * u, -radius * np.cos(u), 0.4 + height * np.sin(u)]
+
+
+@pytest.fixture
+def arch_canal():
+    """A canal of constant radius 3 cm around :func:`arch_points`."""
+    from canalsa.build import canal_from_directrix
+
+    return canal_from_directrix(arch_points(), 0.03)
+
+
+@pytest.fixture
+def tlgc_dir() -> Path:
+    """The TLGC reference data folder; skips the test where the shared data is absent."""
+    if not TLGC_DIR.is_dir():
+        pytest.skip(f"TLGC reference data not found at {TLGC_DIR} (a fresh clone has no ../shared)")
+    return TLGC_DIR
