@@ -1,17 +1,30 @@
 """canalsa: shared-autonomy control of assistive robot arms with canal surfaces."""
 
-from .demos import Demonstration, check_demonstration_set
-from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError
-
 __version__ = "0.1.0"
 
+from .build import CanalConfig, build_canal, canal_from_directrix  # noqa: E402
+from .canal import Canal, Disk  # noqa: E402
+from .demos import Demonstration, check_demonstration_set  # noqa: E402
+from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError  # noqa: E402
+from .formats import FORMATS, load_demonstrations, save_demonstration  # noqa: E402
+from .ratio import carry_point  # noqa: E402
+
 __all__ = [
+    "FORMATS",
+    "Canal",
+    "CanalConfig",
     "CanalFileError",
     "CanalsaError",
     "ConfigError",
     "Demonstration",
     "DemonstrationError",
+    "Disk",
     "FormatError",
-    "check_demonstration_set",
     "__version__",
+    "build_canal",
+    "canal_from_directrix",
+    "carry_point",
+    "check_demonstration_set",
+    "load_demonstrations",
+    "save_demonstration",
 ]

@@ -166,7 +166,9 @@ class Demonstration:
                 "A quaternion must describe a rotation; check the column order (x, y, z, w)",
                 int(np.flatnonzero(norms < 1e-6)[0]),
             )
-        return make_quaternions_continuous(quaternions / norms[:, None])
+        # Leave quaternions that are unit to round-off untouched, so files round-trip exactly.
+        already_unit = np.abs(norms - 1.0) <= 4.0 * np.finfo(float).eps
+        return make_quaternions_continuous(np.where(already_unit[:, None], quaternions, quaternions / norms[:, None]))
 
     def _checked_gripper(self, n: int) -> np.ndarray:
         try:
