@@ -52,6 +52,14 @@ def test_disks_are_uniform_in_arc_length():
     assert CANAL.spacing == pytest.approx(0.005, rel=0.01)
 
 
+def test_directrix_does_not_hook_back_at_slow_ends():
+    # Minimum-jerk demonstrations start and end slowly; the end tangents still follow the motion.
+    assert CANAL.tangents[0] @ np.array([0.0, 0.0, 1.0]) > 0.95
+    assert CANAL.tangents[-1] @ np.array([0.0, 0.0, -1.0]) > 0.95
+    steps = np.diff(CANAL.centers, axis=0)
+    assert (np.einsum("ij,ij->i", steps[1:], steps[:-1]) > 0).all()
+
+
 def test_frame_and_axes_are_orthonormal_on_every_disk():
     frame = np.stack([CANAL.x_axes, CANAL.y_axes, CANAL.tangents], axis=1)
     np.testing.assert_allclose(frame @ frame.transpose(0, 2, 1), np.tile(np.eye(3), (CANAL.n_disks, 1, 1)), atol=1e-9)

@@ -16,7 +16,14 @@ import numpy as np
 from scipy.ndimage import maximum_filter1d, uniform_filter1d
 
 from . import __version__
-from .align import Alignment, align_demonstrations, resample_by_arc_length, step_filter_rotations, step_filter_spline
+from .align import (
+    Alignment,
+    align_demonstrations,
+    chord_length_parameters,
+    resample_by_arc_length,
+    step_filter_rotations,
+    step_filter_spline,
+)
 from .axes import correction_axes
 from .canal import Canal
 from .config import config_to_dict
@@ -107,7 +114,9 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
     alignment = align_demonstrations([d.positions for d in demos], band=config.dtw_band)
 
     step = max(1, int(config.step_fraction * alignment.length))
-    position_splines = [step_filter_spline(alignment.apply(d.positions, k), step) for k, d in enumerate(demos)]
+    aligned_positions = [alignment.apply(d.positions, k) for k, d in enumerate(demos)]
+    parameters = chord_length_parameters(np.mean(aligned_positions, axis=0), step)
+    position_splines = [step_filter_spline(p, step, parameters) for p in aligned_positions]
 
     def directrix(u: np.ndarray) -> np.ndarray:
         return np.mean([spline(u) for spline in position_splines], axis=0)
@@ -125,7 +134,7 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
     radii = demonstration_radii(centers, tangents, resampled, config.radius_method)
     radii = _smoothed_radii(radii, config)
     x_axes, y_axes, handedness = correction_axes(centers, tangents, config.axis_window)
-    orientations, spread = _mean_orientations(demos, alignment, u, step)
+    orientations, spread = _mean_orientations(demos, alignment, u, step, parameters)
 
     return Canal(
         s=s,
@@ -137,7 +146,7 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
         handedness=handedness,
         orientations=orientations,
         orientation_spread=spread,
-        gripper=_mean_gripper(demos, alignment, u),
+        gripper=_mean_gripper(demos, alignment, u, parameters),
         demonstrations=resampled,
         config=config_to_dict(config),
         provenance={
@@ -226,14 +235,14 @@ def _smoothed_radii(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
 
 
 def _mean_orientations(
-    demos: Sequence[Demonstration], alignment: Alignment, u: np.ndarray, step: int
+    demos: Sequence[Demonstration], alignment: Alignment, u: np.ndarray, step: int, parameters: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Mean orientation (N, 4) per disk and the largest deviation (N,) of a demo from it, rad."""
     if not any(d.orientation_given for d in demos):
         return np.tile(IDENTITY_ORIENTATION, (len(u), 1)), np.zeros(len(u))
     per_demo = np.stack(
         [
-            step_filter_rotations(_aligned_quaternions(alignment, d.orientations, k), step)(u)
+            step_filter_rotations(_aligned_quaternions(alignment, d.orientations, k), step, parameters)(u)
             for k, d in enumerate(demos)
         ]
     )
@@ -251,14 +260,16 @@ def _aligned_quaternions(alignment: Alignment, quaternions: np.ndarray, k: int) 
     return normalize(alignment.apply(quaternions, k))
 
 
-def _mean_gripper(demos: Sequence[Demonstration], alignment: Alignment, u: np.ndarray) -> np.ndarray | None:
+def _mean_gripper(
+    demos: Sequence[Demonstration], alignment: Alignment, u: np.ndarray, parameters: np.ndarray
+) -> np.ndarray | None:
     """Mean gripper closure (N,) per disk, or None unless every demonstration has one."""
     if any(d.gripper is None for d in demos):
         return None
     samples = []
     for k, d in enumerate(demos):
         aligned = alignment.apply(d.gripper[:, None], k)[:, 0]
-        samples.append(np.interp(u, np.linspace(0.0, 1.0, len(aligned)), aligned))
+        samples.append(np.interp(u, parameters, aligned))
     return np.clip(np.mean(samples, axis=0), 0.0, 1.0)
 
 

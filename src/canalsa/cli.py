@@ -113,24 +113,18 @@ def demo(out: Path = typer.Option(Path("out"), help="Folder for canals and plots
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the console script; returns the exit status."""
+    """Entry point of the console script; returns the exit status.
+
+    Usage errors are reported by typer (status 2); canalsa's own errors print one line
+    (status 1).
+    """
     try:
-        app(args=argv, standalone_mode=False)
+        app(args=argv, prog_name="canalsa")
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     except CanalsaError as exc:
         errors.print(f"[bold red]error:[/bold red] {exc}", highlight=False, soft_wrap=True)
         return 1
-    except typer.Exit as exc:
-        return int(exc.exit_code or 0)
-    except typer.Abort:
-        errors.print("aborted")
-        return 1
-    except Exception as exc:  # click usage errors arrive here in non-standalone mode
-        from click import ClickException
-
-        if isinstance(exc, ClickException):
-            exc.show()
-            return exc.exit_code
-        raise
     return 0
 
 

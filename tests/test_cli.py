@@ -1,0 +1,105 @@
+"""End-to-end runs of the ``canalsa`` command on every demonstration format."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import scipy.io
+
+from canalsa import Canal, save_demonstration
+from canalsa.cli import main
+from canalsa.geometry import quaternions_xyzw_to_wxyz
+
+from test_build import human_demo
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, MPLBACKEND="Agg", COLUMNS="120")
+    return subprocess.run([sys.executable, "-m", "canalsa", *args], capture_output=True, text=True, env=env, timeout=120)
+
+
+@pytest.fixture
+def csv_demos(tmp_path):
+    paths = [tmp_path / "demo1.csv", tmp_path / "demo2.csv"]
+    save_demonstration(human_demo(1, 500), paths[0])
+    save_demonstration(human_demo(2, 450, lateral=0.04), paths[1])
+    return paths
+
+
+def test_build_info_plot_from_csv(tmp_path, csv_demos):
+    canal_path = tmp_path / "canal.npz"
+    result = run("build", *map(str, csv_demos), "-o", str(canal_path), "--spacing", "0.01")
+    assert result.returncode == 0, result.stderr
+    for expected in ("samples in", "500 + 450", "DTW cost", "disks", "length", "radius", "time taken"):
+        assert expected in result.stdout
+    canal = Canal.load(canal_path)
+    assert canal.spacing == pytest.approx(0.01, rel=0.02)
+
+    info = run("info", str(canal_path))
+    assert info.returncode == 0 and f"{canal.n_disks} (" in info.stdout
+
+    image = tmp_path / "canal.png"
+    plotted = run("plot", str(canal_path), "-o", str(image))
+    assert plotted.returncode == 0, plotted.stderr
+    assert image.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and image.stat().st_size > 20_000
+
+
+def test_build_from_geosacs_npz(tmp_path):
+    paths = []
+    for k, demo in enumerate((human_demo(3), human_demo(4, lateral=0.03))):
+        path = tmp_path / f"geosacs{k}.npz"
+        np.savez(path, position=demo.positions, orientation=quaternions_xyzw_to_wxyz(demo.orientations))
+        paths.append(str(path))
+    assert main(["build", *paths, "-o", str(tmp_path / "c.npz")]) == 0
+    canal = Canal.load(tmp_path / "c.npz")
+    # The w-first file was converted: the tool points down (roll of pi) as in the demonstrations.
+    assert abs(canal.orientations[0, 0]) > 0.99
+
+
+def test_build_from_tlgc_mat(tmp_path):
+    cells = np.empty((1, 2), dtype=object)
+    cells[0, 0] = human_demo(5).positions
+    cells[0, 1] = human_demo(6, lateral=0.02).positions
+    path = tmp_path / "task.mat"
+    scipy.io.savemat(path, {"smoothData": cells})
+    assert main(["build", str(path), "-o", str(tmp_path / "c.npz")]) == 0
+    assert Canal.load(tmp_path / "c.npz").provenance["sources"] == [f"{path}[0]", f"{path}[1]"]
+
+
+def test_build_from_ros_bags(tmp_path):
+    pytest.importorskip("rosbags")
+    from test_formats_rosbag import POSE, write_bag
+
+    ros1 = write_bag(tmp_path / "a.bag", 1, {"/lio_1c/pose": POSE})
+    ros2 = write_bag(tmp_path / "b", 2, {"/lio_1c/pose": POSE})
+    assert main(["build", str(ros1), str(ros2), "--topic", "/lio_1c/pose", "-o", str(tmp_path / "c.npz"), "--spacing", "0.01"]) == 0
+    assert Canal.load(tmp_path / "c.npz").n_disks > 5
+
+
+def test_user_mistakes_print_one_line_and_exit_non_zero(tmp_path, csv_demos):
+    missing = run("build", str(tmp_path / "missing.csv"), str(csv_demos[0]), "-o", str(tmp_path / "x.npz"))
+    assert missing.returncode == 1
+    assert "missing.csv" in missing.stderr and "Traceback" not in missing.stderr
+    assert len(missing.stderr.strip().splitlines()) == 1
+
+    single = run("build", str(csv_demos[0]), "-o", str(tmp_path / "x.npz"))
+    assert single.returncode == 1 and "at least 2" in single.stderr and "Traceback" not in single.stderr
+
+    foreign = tmp_path / "foreign.npz"
+    np.savez(foreign, something=np.zeros(3))
+    info = run("info", str(foreign))
+    assert info.returncode == 1 and "not a canalsa canal" in info.stderr
+
+    usage = run("build")
+    assert usage.returncode == 2 and "Traceback" not in usage.stderr
+
+
+def test_help_lists_commands():
+    result = run("--help")
+    assert result.returncode == 0
+    for command in ("build", "info", "plot", "demo"):
+        assert command in result.stdout
