@@ -91,3 +91,19 @@ def test_set_detects_millimetres_mixed_with_metres():
 def test_set_accepts_similar_demonstrations():
     demos = check_demonstration_set([Demonstration(line()), Demonstration(line(scale=1.3))])
     assert len(demos) == 2
+
+
+def test_trim_still_ends_drops_the_dwell_but_keeps_the_motion():
+    from canalsa.demos import trim_still_ends
+
+    rng = np.random.default_rng(0)
+    dwell = rng.normal(0.0, 0.0005, (40, 3))
+    motion = np.c_[np.linspace(0, 0.3, 100), np.zeros(100), np.zeros(100)]
+    positions = np.vstack([dwell, motion, motion[-1] + dwell])
+    demo = Demonstration(positions, gripper=np.linspace(0, 1, 180), source="dwell.csv")
+    trimmed = trim_still_ends(demo, 0.004)
+    assert 95 <= trimmed.n_samples < 110
+    assert np.linalg.norm(trimmed.positions[0] - positions[0]) <= 0.004
+    assert np.linalg.norm(trimmed.positions[-1] - positions[-1]) <= 0.004
+    assert trimmed.source == "dwell.csv" and trimmed.gripper is not None
+    assert trim_still_ends(demo, 0.0) is demo

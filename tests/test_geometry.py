@@ -71,8 +71,10 @@ def test_rotation_minimising_frame_is_right_handed_and_orthonormal(seed):
     assert np.abs(np.linalg.norm(normals, axis=1) - 1).max() < 1e-9
     np.testing.assert_allclose(np.cross(normals, binormals), tangents, atol=1e-9)
     # Rotation minimising: the normal turns only towards the tangent, never about it.
+    # The double reflection's twist per step is second order in the step's turning angle.
     twist = np.einsum("ij,ij->i", np.diff(normals, axis=0), binormals[:-1])
-    assert np.abs(twist).max() < 1e-3
+    turning = np.arccos(np.clip(np.einsum("ij,ij->i", tangents[1:], tangents[:-1]), -1, 1))
+    assert (np.abs(twist) <= 0.3 * turning**2 + 1e-12).all()
 
 
 def test_frame_does_not_flip_through_a_straight_segment_and_an_inflection():

@@ -7,10 +7,35 @@ from .canal import Canal, Disk  # noqa: E402
 from .demos import Demonstration, check_demonstration_set  # noqa: E402
 from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError  # noqa: E402
 from .formats import FORMATS, load_demonstrations, save_demonstration  # noqa: E402
+from .mapping import (  # noqa: E402
+    DynamicMapping,
+    DynamicMappingConfig,
+    FixedAxesMapping,
+    InputMapping,
+    MappedAxes,
+    ViewAlignedMapping,
+    ViewFrame,
+    carry_mapping,
+    mapping_from_name,
+)
 from .ratio import carry_point  # noqa: E402
+from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene  # noqa: E402
 
 __all__ = [
     "FORMATS",
+    "TASKS",
+    "DynamicMapping",
+    "DynamicMappingConfig",
+    "FixedAxesMapping",
+    "InputMapping",
+    "MappedAxes",
+    "ViewAlignedMapping",
+    "ViewFrame",
+    "bundled_demonstrations",
+    "carry_mapping",
+    "generate_demonstrations",
+    "mapping_from_name",
+    "scene",
     "Canal",
     "CanalConfig",
     "CanalFileError",

@@ -27,7 +27,7 @@ from .align import (
 from .axes import correction_axes
 from .canal import Canal
 from .config import config_to_dict
-from .demos import IDENTITY_ORIENTATION, Demonstration, check_demonstration_set
+from .demos import IDENTITY_ORIENTATION, Demonstration, check_demonstration_set, trim_still_ends
 from .errors import ConfigError, DemonstrationError
 from .geometry import arc_length, make_quaternions_continuous, normalize
 from .radius import demonstration_radii
@@ -61,6 +61,10 @@ class CanalConfig:
         Smallest radius, metres; identical demonstrations still give a usable canal.
     axis_window : int
         Number of previous disks that fix the sign of ``y_s``.
+    still_radius : float
+        Samples within this distance (metres) of a demonstration's first or last sample are the
+        demonstrator holding still and are dropped (see :func:`canalsa.demos.trim_still_ends`);
+        0 keeps every sample.
     """
 
     spacing: float = 0.005
@@ -71,6 +75,7 @@ class CanalConfig:
     radius_margin: float = 0.05
     radius_floor: float = 0.01
     axis_window: int = 10
+    still_radius: float = 0.004
 
     def __post_init__(self) -> None:
         checks = [
@@ -82,6 +87,7 @@ class CanalConfig:
             (0.0 <= self.radius_margin <= 1.0, "radius_margin", "in [0, 1]"),
             (0.0 < self.radius_floor <= 0.5, "radius_floor", "in (0, 0.5] m"),
             (self.axis_window >= 1, "axis_window", ">= 1"),
+            (0.0 <= self.still_radius <= 0.1, "still_radius", "in [0, 0.1] m"),
         ]
         for ok, name, allowed in checks:
             if not ok:
@@ -110,7 +116,8 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
     """
     config = config or CanalConfig()
     started = time.perf_counter()
-    demos = check_demonstration_set(demos)
+    sources = check_demonstration_set(demos)
+    demos = [trim_still_ends(d, config.still_radius) for d in sources]
     alignment = align_demonstrations([d.positions for d in demos], band=config.dtw_band)
 
     step = max(1, int(config.step_fraction * alignment.length))
@@ -152,7 +159,8 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
         provenance={
             "canalsa_version": __version__,
             "sources": [d.source for d in demos],
-            "samples": [d.n_samples for d in demos],
+            "samples": [d.n_samples for d in sources],
+            "samples_used": [d.n_samples for d in demos],
             "orientation_given": [d.orientation_given for d in demos],
             "reference_demonstration": alignment.reference,
             "dtw_costs": [float(c) for c in alignment.costs],

@@ -21,6 +21,7 @@ __all__ = [
     "IDENTITY_ORIENTATION",
     "MIN_SAMPLES",
     "check_demonstration_set",
+    "trim_still_ends",
 ]
 
 #: Scalar-last identity quaternion, given to position-only demonstrations.
@@ -248,3 +249,44 @@ def check_demonstration_set(demos: Sequence[Demonstration]) -> list[Demonstratio
             fix="Probably one is in millimetres and the other in metres: convert both to metres",
         )
     return demos
+
+
+def trim_still_ends(demo: Demonstration, radius: float) -> Demonstration:
+    """Drop the samples where the demonstrator holds still at the start and at the end.
+
+    Kinesthetic demonstrations begin and end with a dwell in which only tremor moves the tool.
+    Those samples carry no direction, and splines through them curl. The start keeps the last
+    sample within ``radius`` of the first one, the end the first sample within ``radius`` of the
+    last one.
+
+    Parameters
+    ----------
+    demo : Demonstration
+    radius : float
+        Radius of the still zone, metres (a few times the tremor amplitude); 0 keeps everything.
+
+    Returns
+    -------
+    Demonstration
+        The same demonstration, or a shorter one (never fewer than :data:`MIN_SAMPLES` samples).
+    """
+    positions = demo.positions
+    if radius <= 0.0:
+        return demo
+    moved_from_start = np.linalg.norm(positions - positions[0], axis=1) > radius
+    moved_from_end = np.linalg.norm(positions - positions[-1], axis=1) > radius
+    if not moved_from_start.any() or not moved_from_end.any():
+        return demo
+    start = max(int(np.argmax(moved_from_start)) - 1, 0)
+    stop = len(positions) - max(int(np.argmax(moved_from_end[::-1])) - 1, 0)
+    if stop - start < MIN_SAMPLES:
+        return demo
+    if start == 0 and stop == len(positions):
+        return demo
+    return Demonstration(
+        positions[start:stop],
+        demo.orientations[start:stop] if demo.orientation_given else None,
+        None if demo.gripper is None else demo.gripper[start:stop],
+        None if demo.times is None else demo.times[start:stop],
+        source=demo.source,
+    )
