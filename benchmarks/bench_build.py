@@ -6,6 +6,7 @@ Run ``python benchmarks/bench_build.py``; prints one JSON object.
 from __future__ import annotations
 
 import json
+import resource
 import statistics
 import time
 import tracemalloc
@@ -56,8 +57,9 @@ def run() -> dict:
             "samples": [d.n_samples for d in demos],
             "disks": canal.n_disks,
             "median_ms": round(seconds * 1000, 3),
-            "peak_memory_mb": round(peak / 2**20, 2),
+            "peak_python_allocations_mb": round(peak / 2**20, 2),
         }
+    results["process_peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     results["build_budget_ms"] = 10.0
     results["build_within_budget"] = results["build_1000_samples"]["median_ms"] <= 10.0
     return results
