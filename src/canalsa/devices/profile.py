@@ -1,0 +1,570 @@
+"""Controller profiles: which button does what, how the stick feels, how fast the robot may go.
+
+A profile is a small TOML file, like the settings a wheelchair user knows from their chair: the
+stick used and its deadzone and response curve, the maximum speeds, and one line per button saying
+which action it triggers. The bundled ones live in ``canalsa/data/profiles/`` (``xbox``,
+``dualsense``, ``ps5_access``, ``generic``); users write their own and pass its path.
+``docs/devices.md`` lists every key.
+
+Button names are SDL's GameController names, which are *positional* (``a`` is the bottom face
+button on every pad, ``b`` the right one), with the names printed on Xbox and PlayStation pads
+accepted as aliases (``cross`` = ``a``, ``circle`` = ``b``, ``lb`` = ``l1`` = ``leftshoulder``).
+The triggers are analogue axes in SDL; a profile may use them as buttons.
+
+Every mistake in a profile raises :class:`~canalsa.errors.ConfigError` naming the file and line.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import dataclass, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal, Mapping
+
+from ..control.config import ControllerConfig
+from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS
+from ..errors import ConfigError
+
+__all__ = [
+    "ACTIONS",
+    "ACTION_LABELS",
+    "BUTTONS",
+    "TRIGGER_BUTTONS",
+    "BUTTON_ALIASES",
+    "LAYOUTS",
+    "CURVES",
+    "MAX_SPEED_LIMIT",
+    "StickSettings",
+    "SpeedLimits",
+    "ButtonBinding",
+    "Profile",
+    "shape_stick",
+    "apply_speed_limits",
+    "button_label",
+    "bundled_profiles",
+    "parse_profile",
+    "load_profile",
+]
+
+#: Every action a button can trigger: the Intent's press actions, then its held actions.
+ACTIONS = PRESS_ACTIONS + HELD_ACTIONS
+
+#: Short text for each action, shown on cheat sheets and in the viewer.
+ACTION_LABELS = {
+    "start": "start / resume",
+    "stop": "STOP",
+    "pause_toggle": "pause / resume",
+    "reverse": "change direction",
+    "gripper_toggle": "open / close gripper",
+    "speed_up": "faster",
+    "speed_down": "slower",
+    "home": "go home",
+    "rotate_cw": "rotate right",
+    "rotate_ccw": "rotate left",
+}
+
+#: SDL GameController button names (``SDL_GameControllerGetStringForButton``), positional.
+BUTTONS = (
+    "a",
+    "b",
+    "x",
+    "y",
+    "back",
+    "guide",
+    "start",
+    "leftstick",
+    "rightstick",
+    "leftshoulder",
+    "rightshoulder",
+    "dpup",
+    "dpdown",
+    "dpleft",
+    "dpright",
+    "misc1",
+    "paddle1",
+    "paddle2",
+    "paddle3",
+    "paddle4",
+    "touchpad",
+)
+
+#: The analogue triggers, usable as buttons (pressed beyond half travel).
+TRIGGER_BUTTONS = ("lefttrigger", "righttrigger")
+
+#: Names printed on pads, accepted in profiles for the SDL name they stand for.
+BUTTON_ALIASES = {
+    # positional
+    "south": "a",
+    "east": "b",
+    "west": "x",
+    "north": "y",
+    # Xbox
+    "view": "back",
+    "menu": "start",
+    "xbox": "guide",
+    "share": "misc1",
+    "lb": "leftshoulder",
+    "rb": "rightshoulder",
+    "lt": "lefttrigger",
+    "rt": "righttrigger",
+    "ls": "leftstick",
+    "rs": "rightstick",
+    # PlayStation
+    "cross": "a",
+    "circle": "b",
+    "square": "x",
+    "triangle": "y",
+    "create": "back",
+    "options": "start",
+    "ps": "guide",
+    "mute": "misc1",
+    "l1": "leftshoulder",
+    "r1": "rightshoulder",
+    "l2": "lefttrigger",
+    "r2": "righttrigger",
+    "l3": "leftstick",
+    "r3": "rightstick",
+}
+
+#: Values of ``layout``: which names the cheat sheet prints on the buttons.
+LAYOUTS = ("xbox", "playstation", "access", "generic")
+
+#: Named response curves and their exponents.
+CURVES = {"linear": 1.0, "quadratic": 2.0, "cubic": 3.0}
+
+#: Largest speed, m/s, a profile may ask for; the controller's own safety limits still apply.
+MAX_SPEED_LIMIT = 0.5
+
+_LABELS = {
+    "xbox": {
+        "a": "A", "b": "B", "x": "X", "y": "Y", "back": "View", "guide": "Xbox", "start": "Menu",
+        "leftstick": "LS", "rightstick": "RS", "leftshoulder": "LB", "rightshoulder": "RB",
+        "lefttrigger": "LT", "righttrigger": "RT", "misc1": "Share",
+    },
+    "playstation": {
+        "a": "Cross", "b": "Circle", "x": "Square", "y": "Triangle", "back": "Create",
+        "guide": "PS", "start": "Options", "leftstick": "L3", "rightstick": "R3",
+        "leftshoulder": "L1", "rightshoulder": "R1", "lefttrigger": "L2", "righttrigger": "R2",
+        "misc1": "Mute",
+    },
+    "generic": {
+        "a": "South", "b": "East", "x": "West", "y": "North", "back": "Back", "guide": "Guide",
+        "start": "Start", "leftstick": "Left stick click", "rightstick": "Right stick click",
+        "leftshoulder": "Left bumper", "rightshoulder": "Right bumper",
+        "lefttrigger": "Left trigger", "righttrigger": "Right trigger",
+    },
+}
+_LABELS["access"] = _LABELS["playstation"]
+_DPAD_LABELS = {"dpup": "D-pad up", "dpdown": "D-pad down", "dpleft": "D-pad left", "dpright": "D-pad right"}
+
+
+@dataclass(frozen=True)
+class StickSettings:
+    """How the stick is read.
+
+    Parameters
+    ----------
+    side : {"left", "right"}
+        Which stick drives the corrections.
+    deadzone : float
+        Scaled radial deadzone, fraction of full deflection in [0, 0.9]: a smaller deflection gives
+        zero, a larger one is rescaled from [deadzone, 1] to [0, 1] keeping its direction.
+    exponent : float
+        Response curve: the rescaled magnitude is raised to this power (1 linear, 2 quadratic,
+        3 cubic), between 0.2 and 5. Above 1, small deflections give finer movements.
+    invert_x, invert_y : bool
+        Flip stick right/left or forward/back.
+    """
+
+    side: Literal["left", "right"] = "left"
+    deadzone: float = 0.15
+    exponent: float = 1.0
+    invert_x: bool = False
+    invert_y: bool = False
+
+
+@dataclass(frozen=True)
+class SpeedLimits:
+    """The user's maximum speeds, m/s.
+
+    Parameters
+    ----------
+    max_progress_speed : float
+        Cap on the speed along the canal (the robot moving by itself), m/s.
+    correction_speed : float
+        Speed of a correction per stick axis at full deflection, m/s
+        (:attr:`~canalsa.control.config.ControllerConfig.correction_speed`).
+    """
+
+    max_progress_speed: float = 0.10
+    correction_speed: float = 0.033
+
+
+@dataclass(frozen=True)
+class ButtonBinding:
+    """One button and the action it triggers.
+
+    Parameters
+    ----------
+    button : str
+        SDL GameController name (see :data:`BUTTONS`, :data:`TRIGGER_BUTTONS`).
+    action : str
+        One of :data:`ACTIONS`.
+    mode : {"press", "hold", "toggle"}
+        ``press`` for :data:`PRESS_ACTIONS` (fires once per press); ``hold`` (active while held)
+        or ``toggle`` (one press starts, the next stops) for :data:`HELD_ACTIONS`.
+    """
+
+    button: str
+    action: str
+    mode: Literal["press", "hold", "toggle"] = "press"
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A controller profile: stick settings, speeds and button bindings.
+
+    Parameters
+    ----------
+    name : str
+        Short name shown to the user.
+    description : str
+        One or two sentences: which controller, for whom.
+    layout : str
+        One of :data:`LAYOUTS`; selects the button names printed on cheat sheets.
+    stick : StickSettings
+    speeds : SpeedLimits
+    buttons : tuple of ButtonBinding
+        At most one binding per button; ``start`` and ``stop`` are always bound.
+    source : str
+        Where the profile came from (a path or ``bundled:NAME``), for messages.
+    """
+
+    name: str
+    description: str
+    layout: str
+    stick: StickSettings
+    speeds: SpeedLimits
+    buttons: tuple[ButtonBinding, ...]
+    source: str = "<memory>"
+
+    def buttons_for(self, action: str) -> tuple[str, ...]:
+        """SDL names of the buttons bound to ``action`` (empty if none)."""
+        return tuple(b.button for b in self.buttons if b.action == action)
+
+    def binding(self, button: str) -> ButtonBinding | None:
+        """The binding of SDL button ``button``, or None if it does nothing."""
+        return next((b for b in self.buttons if b.button == button), None)
+
+    def shape(self, x: float, y: float) -> tuple[float, float]:
+        """Apply this profile's inversion, deadzone and curve to a raw stick reading.
+
+        Parameters
+        ----------
+        x, y : float
+            Raw deflection in [-1, 1]; ``x`` positive right, ``y`` positive forward (away from
+            the user). Devices convert their own conventions first.
+
+        Returns
+        -------
+        tuple of float
+            ``(jx, jy)`` within the unit disk.
+        """
+        if self.stick.invert_x:
+            x = -x
+        if self.stick.invert_y:
+            y = -y
+        return shape_stick(x, y, self.stick.deadzone, self.stick.exponent)
+
+
+def shape_stick(x: float, y: float, deadzone: float, exponent: float) -> tuple[float, float]:
+    """Scaled radial deadzone followed by a power response curve, keeping the direction.
+
+    With ``m = min(|(x, y)|, 1)``: ``m < deadzone`` gives ``(0, 0)``; otherwise the output
+    magnitude is ``((m - deadzone) / (1 - deadzone)) ** exponent`` along ``(x, y) / |(x, y)|``.
+    The output is continuous in the input and never longer than 1.
+
+    Parameters
+    ----------
+    x, y : float
+        Raw deflection, each in [-1, 1] (square pads may reach a magnitude of sqrt(2)).
+    deadzone : float
+        In [0, 1).
+    exponent : float
+        Positive.
+
+    Returns
+    -------
+    tuple of float
+    """
+    magnitude = math.hypot(x, y)
+    if not math.isfinite(magnitude) or magnitude <= deadzone or magnitude == 0.0:
+        return (0.0, 0.0)
+    scaled = (min(magnitude, 1.0) - deadzone) / (1.0 - deadzone)
+    gain = scaled**exponent / magnitude
+    return (x * gain, y * gain)
+
+
+def apply_speed_limits(config: ControllerConfig, speeds: SpeedLimits) -> ControllerConfig:
+    """The controller settings with a user's speed limits applied.
+
+    The cap ``speeds.max_progress_speed`` becomes the top speed level, replacing the levels at
+    or above it (so a cap above the fastest level adds one); the correction speed becomes
+    ``speeds.correction_speed``.
+
+    Parameters
+    ----------
+    config : ControllerConfig
+    speeds : SpeedLimits
+
+    Returns
+    -------
+    ControllerConfig
+    """
+    cap = speeds.max_progress_speed
+    levels = [level for level in config.speed_levels if level < cap] + [cap]
+    initial = min(config.initial_speed_level, len(levels) - 1)
+    return replace(config, speed_levels=tuple(levels), initial_speed_level=initial, correction_speed=speeds.correction_speed)
+
+
+def button_label(button: str, layout: str) -> str:
+    """The name printed on ``button`` (an SDL name) for a pad of ``layout``."""
+    if button in _DPAD_LABELS:
+        return _DPAD_LABELS[button]
+    return _LABELS.get(layout, _LABELS["generic"]).get(button, button)
+
+
+def bundled_profiles() -> tuple[str, ...]:
+    """Names of the profiles shipped with canalsa, sorted."""
+    folder = resources.files("canalsa").joinpath("data", "profiles")
+    return tuple(sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml")))
+
+
+def load_profile(name_or_path: str | Path) -> Profile:
+    """Load a bundled profile by name (``"xbox"``) or a user's profile from a ``.toml`` path.
+
+    Raises
+    ------
+    ConfigError
+        Unknown name, missing file, or any mistake in the file (with its line number).
+    """
+    text_name = str(name_or_path)
+    if text_name in bundled_profiles():
+        resource = resources.files("canalsa").joinpath("data", "profiles", f"{text_name}.toml")
+        return parse_profile(resource.read_text(encoding="utf-8"), f"bundled:{text_name}")
+    path = Path(name_or_path)
+    if path.suffix != ".toml" and not path.exists():
+        raise ConfigError(
+            f"no bundled profile named {text_name!r}",
+            "profile",
+            f"Use one of {list(bundled_profiles())} or the path of your own .toml profile",
+        )
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError("no such profile file", str(path), "Check the path") from None
+    return parse_profile(text, str(path))
+
+
+def parse_profile(text: str, source: str = "<memory>") -> Profile:
+    """Build a :class:`Profile` from the text of a TOML profile.
+
+    Parameters
+    ----------
+    text : str
+        The file's content.
+    source : str
+        The file's name, used in error messages as ``source:line``.
+
+    Raises
+    ------
+    ConfigError
+        Naming the line of the offending key or of the TOML syntax error.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        line = re.search(r"line (\d+)", str(exc))
+        where = f"{source}:{line.group(1)}" if line else source
+        raise ConfigError(f"not valid TOML ({exc})", where, "Fix the syntax on that line") from None
+    reader = _Reader(text, source)
+    reader.check_keys(None, data, {"name", "description", "layout", "stick", "speeds", "buttons"})
+    layout = reader.choice(None, data, "layout", LAYOUTS, "generic")
+    stick = _parse_stick(reader, reader.table(data, "stick"))
+    speeds = _parse_speeds(reader, reader.table(data, "speeds"))
+    buttons = _parse_buttons(reader, reader.table(data, "buttons"))
+    return Profile(
+        name=reader.string(None, data, "name", Path(source).stem),
+        description=reader.string(None, data, "description", ""),
+        layout=layout,
+        stick=stick,
+        speeds=speeds,
+        buttons=buttons,
+        source=source,
+    )
+
+
+def _parse_stick(reader: "_Reader", table: Mapping[str, Any]) -> StickSettings:
+    reader.check_keys("stick", table, {"side", "deadzone", "curve", "invert_x", "invert_y"})
+    deadzone = reader.number("stick", table, "deadzone", 0.15, 0.0, 0.9)
+    curve = table.get("curve", "linear")
+    if isinstance(curve, str) and curve in CURVES:
+        exponent = CURVES[curve]
+    elif isinstance(curve, (int, float)) and not isinstance(curve, bool) and 0.2 <= curve <= 5.0:
+        exponent = float(curve)
+    else:
+        raise reader.error(
+            "stick", "curve", f"curve {curve!r} is not one of {list(CURVES)} nor an exponent in [0.2, 5]"
+        )
+    return StickSettings(
+        side=reader.choice("stick", table, "side", ("left", "right"), "left"),
+        deadzone=deadzone,
+        exponent=exponent,
+        invert_x=reader.boolean("stick", table, "invert_x", False),
+        invert_y=reader.boolean("stick", table, "invert_y", False),
+    )
+
+
+def _parse_speeds(reader: "_Reader", table: Mapping[str, Any]) -> SpeedLimits:
+    reader.check_keys("speeds", table, {"max_progress_speed", "correction_speed"})
+    defaults = SpeedLimits()
+    return SpeedLimits(
+        max_progress_speed=reader.number(
+            "speeds", table, "max_progress_speed", defaults.max_progress_speed, 0.0, MAX_SPEED_LIMIT, open_low=True
+        ),
+        correction_speed=reader.number(
+            "speeds", table, "correction_speed", defaults.correction_speed, 0.0, MAX_SPEED_LIMIT, open_low=True
+        ),
+    )
+
+
+def _parse_buttons(reader: "_Reader", table: Mapping[str, Any]) -> tuple[ButtonBinding, ...]:
+    bindings: dict[str, ButtonBinding] = {}
+    written_as: dict[str, str] = {}
+    for key, value in table.items():
+        button = BUTTON_ALIASES.get(key, key)
+        if button not in BUTTONS and button not in TRIGGER_BUTTONS:
+            raise reader.error(
+                "buttons",
+                key,
+                f"unknown button {key!r}",
+                f"Use an SDL name {list(BUTTONS + TRIGGER_BUTTONS)} or an alias {sorted(BUTTON_ALIASES)}",
+            )
+        if button in bindings:
+            raise reader.error("buttons", key, f"button {key!r} is the same button as {written_as[button]!r}")
+        action, mode = _parse_binding_value(reader, key, value)
+        bindings[button] = ButtonBinding(button, action, mode)
+        written_as[button] = key
+    for required in ("start", "stop"):
+        if not any(b.action == required for b in bindings.values()):
+            raise ConfigError(
+                f"no button is bound to {required!r}",
+                f"{reader.source}:{reader.line_of('buttons') or 1}",
+                f"Add a line such as `start = \"{required}\"` under [buttons]; every profile needs start and stop",
+            )
+    return tuple(bindings.values())
+
+
+def _parse_binding_value(reader: "_Reader", key: str, value: Any) -> tuple[str, str]:
+    if isinstance(value, str):
+        action, mode = value, None
+    elif isinstance(value, Mapping):
+        reader.check_keys("buttons", value, {"action", "mode"}, key)
+        action, mode = value.get("action"), value.get("mode")
+    else:
+        raise reader.error("buttons", key, f"expected an action name or {{ action = ..., mode = ... }}, got {value!r}")
+    if action not in ACTIONS:
+        raise reader.error("buttons", key, f"unknown action {action!r}", f"Use one of {list(ACTIONS)}")
+    if action in PRESS_ACTIONS:
+        if mode not in (None, "press"):
+            raise reader.error(
+                "buttons", key, f"mode {mode!r} does not apply to {action!r}, which fires once per press",
+                "Remove the mode or use mode = \"press\"",
+            )
+        return action, "press"
+    if mode not in (None, "hold", "toggle"):
+        raise reader.error("buttons", key, f"mode {mode!r} is not \"hold\" or \"toggle\"")
+    return action, mode or "hold"
+
+
+class _Reader:
+    """Typed access to the parsed TOML with errors that point at the line of the key."""
+
+    def __init__(self, text: str, source: str):
+        self.lines = text.splitlines()
+        self.source = source
+
+    def line_of(self, table: str | None, key: str | None = None) -> int | None:
+        """1-based line of ``key`` in ``[table]`` (or of the table header when ``key`` is None)."""
+        current: str | None = None
+        for number, line in enumerate(self.lines, 1):
+            header = re.match(r"\s*\[\s*([A-Za-z0-9_\-]+)\s*\]", line)
+            if header:
+                current = header.group(1)
+                if key is None and current == table:
+                    return number
+                continue
+            if key is None or current != table:
+                continue
+            entry = re.match(r"\s*([\"']?)([^\"'=\s]+)\1\s*=", line)
+            if entry and entry.group(2) == key:
+                return number
+        return None
+
+    def error(self, table: str | None, key: str, what: str, fix: str | None = None) -> ConfigError:
+        line = self.line_of(table, key)
+        where = f"{self.source}:{line}" if line else self.source
+        setting = f"[{table}] {key}" if table else key
+        return ConfigError(f"{setting}: {what}", where, fix)
+
+    def table(self, data: Mapping[str, Any], name: str) -> Mapping[str, Any]:
+        value = data.get(name, {})
+        if not isinstance(value, Mapping):
+            raise self.error(None, name, f"expected a table [{name}], got {value!r}")
+        return value
+
+    def check_keys(self, table: str | None, data: Mapping[str, Any], known: set[str], key: str | None = None) -> None:
+        for name in data:
+            if name not in known:
+                raise self.error(
+                    table, key or name, f"unknown setting {name!r}", f"Known settings here: {sorted(known)}"
+                )
+
+    def string(self, table: str | None, data: Mapping[str, Any], key: str, default: str) -> str:
+        value = data.get(key, default)
+        if not isinstance(value, str):
+            raise self.error(table, key, f"expected a string, got {value!r}")
+        return value
+
+    def boolean(self, table: str | None, data: Mapping[str, Any], key: str, default: bool) -> bool:
+        value = data.get(key, default)
+        if not isinstance(value, bool):
+            raise self.error(table, key, f"expected true or false, got {value!r}")
+        return value
+
+    def choice(self, table: str | None, data: Mapping[str, Any], key: str, options: tuple[str, ...], default: str) -> str:
+        value = data.get(key, default)
+        if value not in options:
+            raise self.error(table, key, f"{value!r} is not one of {list(options)}")
+        return value
+
+    def number(
+        self,
+        table: str | None,
+        data: Mapping[str, Any],
+        key: str,
+        default: float,
+        low: float,
+        high: float,
+        open_low: bool = False,
+    ) -> float:
+        value = data.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise self.error(table, key, f"expected a number, got {value!r}")
+        if value > high or value < low or (open_low and value == low):
+            bracket = "(" if open_low else "["
+            raise self.error(table, key, f"{value} is outside {bracket}{low}, {high}]")
+        return float(value)
