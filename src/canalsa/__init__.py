@@ -4,6 +4,15 @@ __version__ = "0.1.0"
 
 from .build import CanalConfig, build_canal, canal_from_directrix  # noqa: E402
 from .canal import Canal, Disk  # noqa: E402
+from .control import (  # noqa: E402
+    Command,
+    ControllerConfig,
+    ControllerState,
+    Intent,
+    SessionLog,
+    SessionSummary,
+    SharedController,
+)
 from .demos import Demonstration, check_demonstration_set  # noqa: E402
 from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError  # noqa: E402
 from .formats import FORMATS, load_demonstrations, save_demonstration  # noqa: E402
@@ -24,6 +33,13 @@ from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene
 __all__ = [
     "FORMATS",
     "TASKS",
+    "Command",
+    "ControllerConfig",
+    "ControllerState",
+    "Intent",
+    "SessionLog",
+    "SessionSummary",
+    "SharedController",
     "DynamicMapping",
     "DynamicMappingConfig",
     "FixedAxesMapping",

@@ -72,19 +72,32 @@ class Disk:
     orientation: tuple[float, float, float, float]
 
 
-def _slerp(a: tuple[float, ...], b: tuple[float, ...], t: float) -> tuple[float, ...]:
-    """Slerp of unit vectors given as tuples (3 or 4 components), in plain floats for speed."""
-    dot = sum(x * y for x, y in zip(a, b))
-    dot = max(-1.0, min(1.0, dot))
-    omega = math.acos(dot)
+def _slerp3(a: tuple[float, float, float], b: tuple[float, float, float], t: float) -> tuple[float, float, float]:
+    """Slerp of unit 3-vectors, in plain floats (numpy is slow on 3-vectors)."""
+    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    omega = math.acos(max(-1.0, min(1.0, dot)))
     if omega < 1e-9:
         return a
     sin_omega = math.sin(omega)
     wa = math.sin((1.0 - t) * omega) / sin_omega
     wb = math.sin(t * omega) / sin_omega
-    mixed = [wa * x + wb * y for x, y in zip(a, b)]
-    norm = math.sqrt(sum(x * x for x in mixed))
-    return tuple(x / norm for x in mixed)
+    x, y, z = wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2]
+    norm = math.sqrt(x * x + y * y + z * z)
+    return (x / norm, y / norm, z / norm)
+
+
+def _slerp4(a: tuple[float, ...], b: tuple[float, ...], t: float) -> tuple[float, float, float, float]:
+    """Slerp of unit quaternions in the same hemisphere, in plain floats."""
+    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+    omega = math.acos(max(-1.0, min(1.0, dot)))
+    if omega < 1e-9:
+        return a
+    sin_omega = math.sin(omega)
+    wa = math.sin((1.0 - t) * omega) / sin_omega
+    wb = math.sin(t * omega) / sin_omega
+    q = (wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2], wa * a[3] + wb * b[3])
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
 
 
 def _frozen(array: Any, dtype: Any = float) -> np.ndarray:
@@ -243,8 +256,8 @@ class Canal:
         c1, t1, x1, y1, r1, q1 = self._rows[i + 1]
         u = 1.0 - t
         center = (u * c0[0] + t * c1[0], u * c0[1] + t * c1[1], u * c0[2] + t * c1[2])
-        tangent = _slerp(t0, t1, t)
-        x_axis = _orthonormal_to(_slerp(x0, x1, t), tangent)
+        tangent = _slerp3(t0, t1, t)
+        x_axis = _orthonormal_to(_slerp3(x0, x1, t), tangent)
         y_axis = _cross(tangent, x_axis)
         if y_axis[0] * y0[0] + y_axis[1] * y0[1] + y_axis[2] * y0[2] < 0.0:
             y_axis = (-y_axis[0], -y_axis[1], -y_axis[2])
@@ -256,7 +269,7 @@ class Canal:
             x_axis=x_axis,
             y_axis=y_axis,
             radius=u * r0 + t * r1,
-            orientation=_slerp(q0, q1, t),
+            orientation=_slerp4(q0, q1, t),
         )
 
     def point(self, s: float, rho: float, phi: float) -> np.ndarray:

@@ -95,6 +95,18 @@ def plot(
 
 
 @app.command()
+def controls(
+    profile: str = typer.Option("xbox", help="A bundled profile name (xbox, dualsense, ps5_access, generic) or a .toml file."),
+    output: Path = typer.Option(..., "-o", "--output", help="Image to write (.png, .pdf, .svg)."),
+) -> None:
+    """Render a printable cheat sheet of a controller profile's buttons."""
+    from .devices import load_profile, render_cheat_sheet
+
+    render_cheat_sheet(load_profile(profile), output)
+    console.print(f"wrote [bold]{output}[/bold]")
+
+
+@app.command()
 def demo(out: Path = typer.Option(Path("out"), help="Folder for canals and plots.")) -> None:
     """Build the canals of the three bundled study tasks, summarise them and plot them."""
     from .build import build_canal

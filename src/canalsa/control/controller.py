@@ -1,0 +1,587 @@
+"""The shared-autonomy controller: the robot advances along the canal, the user corrects it.
+
+:class:`SharedController` is a pure state machine: ``tick(dt, intent) -> Command``. It never reads
+a clock, sleeps or does I/O; the caller passes the time step ``dt`` (seconds), so every behaviour is
+the same at any tick rate. ``docs/controller.md`` draws the states and lists the rules.
+
+The target is kept in canal coordinates ``(s, rho, phi)``. Progress changes ``s`` only, so the ratio
+rule (``rho`` and ``phi`` kept on later disks) holds by construction; a correction changes ``rho``
+and ``phi`` on the disk at ``s`` only. The commanded position follows the target through the safety
+limits of :mod:`canalsa.control.safety`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..canal import Canal, Disk
+from ..config import config_to_dict
+from ..errors import ConfigError
+from ..mapping import InputMapping, MappedAxes, ViewFrame
+from .command import Command, ControllerState
+from .config import ControllerConfig
+from .correction import elastic_step, shrink_back_excess
+from .intent import Intent
+from .progress import ProgressProfile
+from .safety import InputGuard, MotionLimiter, SafetyCounts, clamp_to_disk
+from .session_log import SessionLog
+
+__all__ = ["SharedController"]
+
+IDLE = ControllerState.IDLE
+RUNNING = ControllerState.RUNNING
+CORRECTING = ControllerState.CORRECTING
+PAUSED = ControllerState.PAUSED
+AT_END = ControllerState.AT_END
+STOPPED = ControllerState.STOPPED
+
+#: States in which the robot moves (progress, corrections, rotation).
+_MOVING = (RUNNING, CORRECTING, AT_END)
+
+_NOTHING = Intent()
+
+
+def _plane_matrix(axes: MappedAxes, disk: Disk) -> tuple[float, float, float, float]:
+    """How the stick moves the target in the disk's ``(x_s, y_s)`` coordinates.
+
+    Returns ``(m_ax, m_ay, m_bx, m_by)``: a full push ``(jx, jy)`` moves the target by
+    ``(m_ax jx + m_ay jy, m_bx jx + m_by jy)`` times the correction speed, the mapped world
+    directions projected on the disk.
+    """
+    right = [axes.d_x * c for c in axes.a_x.tolist()]
+    forward = [axes.d_y * c for c in axes.a_y.tolist()]
+    x, y = disk.x_axis, disk.y_axis
+    return (
+        right[0] * x[0] + right[1] * x[1] + right[2] * x[2],
+        forward[0] * x[0] + forward[1] * x[1] + forward[2] * x[2],
+        right[0] * y[0] + right[1] * y[1] + right[2] * y[2],
+        forward[0] * y[0] + forward[1] * y[1] + forward[2] * y[2],
+    )
+
+
+def _json_number(value: object) -> object:
+    """``value``, with an infinite float written as the string ``"inf"`` (strict JSON has no infinity)."""
+    if isinstance(value, float) and math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    return value
+
+
+class _Correction:
+    """Bookkeeping of the correction in progress (for the session log)."""
+
+    __slots__ = ("start", "s", "rho", "phi", "distance", "case")
+
+    def __init__(self, start: float, s: float, rho: float, phi: float, case: str) -> None:
+        self.start, self.s, self.rho, self.phi, self.case = start, s, rho, phi, case
+        self.distance = 0.0
+
+
+class SharedController:
+    """Runs a canal in shared autonomy, one tick at a time.
+
+    Parameters
+    ----------
+    canal : Canal
+        The task's canal.
+    mapping : InputMapping
+        How the stick maps onto each disk (:func:`canalsa.mapping.mapping_from_name`). The
+        controller owns it from now on (it keeps the mapping's hysteresis state) and resets it.
+    view : ViewFrame
+        Where the user is; change it later with :meth:`set_view`.
+    config : ControllerConfig, optional
+        Defaults that work when omitted.
+    log : SessionLog, optional
+        Where events go; a new one (with the session's metadata) when omitted.
+
+    Raises
+    ------
+    ConfigError
+        If an argument has the wrong type.
+
+    Notes
+    -----
+    A tick does, in this order: check ``dt`` (clamped to ``[0, max_dt]``, controller time
+    advances by it); ``stop`` (latches; nothing else happens while stopped); the device
+    connection (disconnected: pause, ignore the rest); the actions ``pause_toggle``, ``start``,
+    ``reverse``, ``home``, ``speed_up``, ``speed_down``, ``gripper_toggle``; then motion: a
+    correction while the stick is held, else progress; rotation; finally the command through
+    the safety limits.
+    """
+
+    def __init__(
+        self,
+        canal: Canal,
+        mapping: InputMapping,
+        view: ViewFrame,
+        config: ControllerConfig | None = None,
+        log: SessionLog | None = None,
+    ) -> None:
+        where = "SharedController"
+        if not isinstance(canal, Canal):
+            raise ConfigError(f"canal is a {type(canal).__name__}", where, "Pass a Canal (Canal.load or build_canal)")
+        if not (callable(getattr(mapping, "map", None)) and callable(getattr(mapping, "reset", None))):
+            raise ConfigError(
+                f"mapping is a {type(mapping).__name__}, not an input mapping",
+                where,
+                "Pass e.g. canalsa.mapping.mapping_from_name('dynamic')",
+            )
+        config = ControllerConfig() if config is None else config
+        if not isinstance(config, ControllerConfig):
+            raise ConfigError(f"config is a {type(config).__name__}", where, "Pass a ControllerConfig")
+        self._check_view(view)
+        self._canal = canal
+        self._mapping = mapping
+        self._view = view
+        self._config = config
+        self._profile = ProgressProfile(canal, config)
+        self._log = SessionLog(self._metadata(canal, mapping, view, config)) if log is None else log
+        self._guard = InputGuard(config, self._log)
+        self._levels = config.speed_levels
+        self._overshoot = config.overshoot
+        self._window = config.shrink_back_disks * canal.spacing
+        self._length = canal.length
+        self._nominal_length = self._profile.nominal_length
+        self._grippers = None if canal.gripper is None else [1.0 if g >= 0.5 else 0.0 for g in canal.gripper.tolist()]
+
+        self._state = IDLE
+        self._time = 0.0
+        self._s = 0.0
+        self._u = 0.0
+        self._rho = 0.0
+        self._phi = 0.0
+        self._direction = 1
+        self._level = config.initial_speed_level
+        self._homing = False
+        self._gripper = self._grippers[0] if self._grippers is not None else 0.0
+        self._rotation = 0.0
+        self._speed = 0.0
+
+        self._correction: _Correction | None = None
+        self._latched: MappedAxes | None = None
+        self._matrix_axes: MappedAxes | None = None
+        self._matrix = (1.0, 0.0, 0.0, 1.0)
+        self._shrink_excess = 0.0
+        self._shrink_travel = 0.0
+        self._shrinking = False
+        self._excursion: list[float] | None = None  # [start time, start s, largest excess]
+        self._rotation_start: tuple[float, float] | None = None  # (time, accumulated angle)
+        self._rotation_total = 0.0
+        self._distance_clamped = 0
+
+        mapping.reset()
+        self._disk = canal.disk_at(0.0)
+        self._axes: MappedAxes | None = None
+        self._limiter = MotionLimiter(self._target(), config.max_speed, config.max_acceleration)
+
+    # ------------------------------------------------------------------------- properties
+    @property
+    def canal(self) -> Canal:
+        return self._canal
+
+    @property
+    def config(self) -> ControllerConfig:
+        return self._config
+
+    @property
+    def mapping(self) -> InputMapping:
+        return self._mapping
+
+    @property
+    def view(self) -> ViewFrame:
+        """The user's view frame."""
+        return self._view
+
+    @property
+    def log(self) -> SessionLog:
+        """The session log the controller writes to."""
+        return self._log
+
+    @property
+    def profile(self) -> ProgressProfile:
+        """The speed factors along the canal."""
+        return self._profile
+
+    @property
+    def state(self) -> ControllerState:
+        return self._state
+
+    @property
+    def time(self) -> float:
+        """Controller time, s: the sum of the integrated ``dt``."""
+        return self._time
+
+    def safety_counts(self) -> SafetyCounts:
+        """How often each safety rule acted so far."""
+        guard, limiter = self._guard, self._limiter
+        return SafetyCounts(
+            nonfinite_inputs=guard.nonfinite_inputs,
+            nonpositive_dt=guard.nonpositive_dt,
+            clamped_dt=guard.clamped_dt,
+            stale_stick=guard.stale_stick,
+            disconnections=guard.disconnections,
+            speed_limited=limiter.speed_limited,
+            acceleration_limited=limiter.acceleration_limited,
+            distance_clamped=self._distance_clamped,
+        )
+
+    # ------------------------------------------------------------------------- public API
+    def set_view(self, view: ViewFrame) -> None:
+        """The user moved: map the stick for ``view`` from the next tick on.
+
+        With ``latch_mapping`` a correction in progress keeps its mapping until the stick is
+        released.
+        """
+        self._check_view(view)
+        self._view = view
+        self._axes = None
+        self._log.record("view", self._time, **self._view_record(view))
+
+    def reset(self) -> None:
+        """Leave any state (in particular ``stopped``) for ``idle``, where the robot is.
+
+        The target, the rotation offset, the gripper and the speed level are kept and the
+        commanded position starts from where it was held, so nothing jumps; ``start`` then
+        runs forward from here and ``home`` drives back to the start.
+        """
+        if self._correction is not None:
+            self._finish_correction(self._time)
+        self._state = IDLE
+        self._direction = 1
+        self._homing = False
+        self._log.record("reset", self._time, s=self._s)
+
+    def tick(self, dt: float, intent: Intent = _NOTHING) -> Command:
+        """Advance the controller by ``dt`` seconds with the user's ``intent``.
+
+        Parameters
+        ----------
+        dt : float
+            Time since the previous tick, s. Non-finite or ``<= 0``: nothing moves (counted);
+            above ``max_dt``: clamped (counted).
+        intent : Intent
+            The user's input on this tick; ``Intent()`` (the default) is nothing pressed.
+
+        Returns
+        -------
+        Command
+            Always finite, within ``radius + overshoot`` of the disk centre at ``s``.
+        """
+        guard = self._guard
+        dt = guard.check_dt(dt, self._time)
+        self._time += dt
+        t = self._time
+        self._log.end_time = t
+        self._speed = 0.0
+        if self._state is STOPPED or intent.stop:
+            if self._state is not STOPPED:
+                self._stop(t)
+            return self._command(0.0)
+        if guard.check_connected(intent.connected, t):
+            jx, jy = guard.check_stick(intent.stick, intent.stick_age, t)
+            self._act(intent, t)
+            turn = intent.rotate_cw - intent.rotate_ccw
+        else:
+            jx = jy = 0.0
+            turn = 0
+            if self._state in _MOVING:
+                self._pause(t, "disconnected")
+        state = self._state
+        if state in _MOVING:
+            if jx != 0.0 or jy != 0.0:
+                self._correct(jx, jy, dt, t)
+            else:
+                if state is CORRECTING:
+                    self._release(t)
+                if self._state is RUNNING:
+                    self._advance(dt, t)
+            self._rotate(turn, dt, t)
+        elif self._rotation_start is not None:
+            self._rotate(0, dt, t)
+        return self._command(dt)
+
+    # ------------------------------------------------------------------------ actions
+    def _act(self, intent: Intent, t: float) -> None:
+        if intent.pause_toggle:
+            if self._state in _MOVING:
+                self._pause(t, "user")
+            elif self._state is PAUSED:
+                self._resume(t)
+        if intent.start:
+            if self._state is IDLE:
+                self._start(t)
+            elif self._state is PAUSED:
+                self._resume(t)
+        if intent.reverse and self._state in (RUNNING, CORRECTING, AT_END, PAUSED):
+            self._reverse(t)
+        if intent.home:
+            self._home(t)
+        if intent.speed_up or intent.speed_down:
+            level = min(max(self._level + intent.speed_up - intent.speed_down, 0), len(self._levels) - 1)
+            if level != self._level:
+                self._level = level
+                self._log.record("speed", t, level=level, speed=self._levels[level])
+        if intent.gripper_toggle:
+            self._gripper = 1.0 - self._gripper
+            self._log.record("gripper", t, value=self._gripper, s=self._s)
+
+    def _at_end(self) -> bool:
+        """Whether the target is at the end of the canal it is heading to."""
+        return self._s >= self._length if self._direction > 0 else self._s <= 0.0
+
+    def _end_name(self) -> str:
+        return "far" if self._s >= self._length else "start"
+
+    def _start(self, t: float) -> None:
+        self._direction = 1
+        self._homing = False
+        self._log.record("start", t, s=self._s)
+        self._state = RUNNING
+        if self._at_end():
+            self._arrive(t)
+
+    def _resume(self, t: float) -> None:
+        self._state = AT_END if self._at_end() else RUNNING
+        self._log.record("resume", t, s=self._s)
+
+    def _pause(self, t: float, reason: str) -> None:
+        if self._state is CORRECTING:
+            self._finish_correction(t)
+        self._state = PAUSED
+        self._log.record("pause", t, reason=reason, s=self._s)
+
+    def _stop(self, t: float) -> None:
+        if self._correction is not None:
+            self._finish_correction(t)
+        if self._rotation_start is not None:
+            self._rotate(0, 0.0, t)
+        self._state = STOPPED
+        self._limiter.hold(self._limiter.position)
+        self._log.record("stop", t, s=self._s)
+
+    def _reverse(self, t: float) -> None:
+        self._direction = -self._direction
+        self._homing = False
+        self._log.record("reverse", t, direction=self._direction, s=self._s)
+        if self._state is RUNNING and self._at_end():
+            self._arrive(t)
+        elif self._state is AT_END and not self._at_end():
+            self._state = RUNNING
+
+    def _home(self, t: float) -> None:
+        if self._state is IDLE and self._s <= 0.0:
+            return
+        self._homing = True
+        self._direction = -1
+        self._log.record("home", t, s=self._s)
+        if self._state in (IDLE, PAUSED, AT_END, RUNNING):
+            self._state = RUNNING
+            if self._s <= 0.0:
+                self._arrive(t)
+
+    def _arrive(self, t: float) -> None:
+        """The running target reached the end it was heading to."""
+        if self._homing:
+            self._homing = False
+            self._direction = 1
+            self._state = IDLE
+            self._log.record("homed", t, s=self._s)
+        else:
+            self._state = AT_END
+            self._log.record("at_end", t, end=self._end_name(), s=self._s)
+
+    # ------------------------------------------------------------------------- motion
+    def _advance(self, dt: float, t: float) -> None:
+        """Progress along the canal for ``dt`` seconds at the level speed and the zone factor."""
+        u = self._u + self._direction * self._levels[self._level] * dt
+        if u <= 0.0:
+            u, s = 0.0, 0.0
+        elif u >= self._nominal_length:
+            u, s = self._nominal_length, self._length
+        else:
+            s = self._profile.arc_length_at(u)
+        s_before = self._s
+        self._u, self._s = u, s
+        self._speed = self._levels[self._level] * self._profile.factor_at(s)
+        if s != s_before:
+            self._disk = self._canal.disk_at(s)
+            self._axes = None
+            if self._shrinking:
+                self._shrink(abs(s - s_before), t)
+        if self._at_end():
+            self._arrive(t)
+
+    def _shrink(self, travelled: float, t: float) -> None:
+        """Bring an excursion back towards the boundary after ``travelled`` metres of progress."""
+        self._shrink_travel += travelled
+        excess = shrink_back_excess(self._shrink_excess, self._shrink_travel, self._window)
+        radius = self._disk.radius
+        self._rho = (radius + excess) / radius
+        if excess <= 0.0:
+            self._rho = 1.0
+            self._shrinking = False
+            self._end_excursion(t)
+
+    def _current_axes(self) -> MappedAxes:
+        """The mapping on the disk at ``s`` for the current view (evaluated once per disk)."""
+        if self._axes is None:
+            disk = self._disk
+            self._axes = self._mapping.map(disk.center, disk.tangent, disk.x_axis, disk.y_axis, self._view)
+        return self._axes
+
+    def _correct(self, jx: float, jy: float, dt: float, t: float) -> None:
+        """Move the target on the current disk with the stick (no progress)."""
+        if self._state is not CORRECTING:
+            self._begin_correction(t)
+        axes = self._latched if self._latched is not None else self._current_axes()
+        if axes is not self._matrix_axes:
+            self._matrix = _plane_matrix(axes, self._disk)
+            self._matrix_axes = axes
+        m_ax, m_ay, m_bx, m_by = self._matrix
+        step = self._config.correction_speed * dt
+        radius = self._disk.radius
+        r = self._rho * radius
+        a, b = r * math.cos(self._phi), r * math.sin(self._phi)
+        da, db = (m_ax * jx + m_ay * jy) * step, (m_bx * jx + m_by * jy) * step
+        a2, b2, r2 = elastic_step(a, b, da, db, radius, self._overshoot)
+        self._correction.distance += math.hypot(a2 - a, b2 - b)
+        self._rho = r2 / radius
+        if r2 > 0.0:
+            self._phi = math.atan2(b2, a2)
+        excess = r2 - radius
+        if excess > 0.0:
+            if self._excursion is None:
+                self._excursion = [t, self._s, excess]
+                self._log.record("excursion_start", t, s=self._s, phi=self._phi)
+            elif excess > self._excursion[2]:
+                self._excursion[2] = excess
+        elif self._excursion is not None:
+            self._end_excursion(t)
+
+    def _begin_correction(self, t: float) -> None:
+        axes = self._current_axes()
+        self._latched = axes if self._config.latch_mapping else None
+        self._shrinking = False
+        self._correction = _Correction(t, self._s, self._rho, self._phi, axes.case)
+        self._state = CORRECTING
+
+    def _release(self, t: float) -> None:
+        """The stick was let go: log the correction and go back to progress (or the end)."""
+        self._finish_correction(t)
+        self._state = RUNNING
+        if self._at_end():
+            if self._homing:
+                self._arrive(t)
+            else:
+                self._state = AT_END
+
+    def _finish_correction(self, t: float) -> None:
+        c = self._correction
+        self._log.record(
+            "correction",
+            t,
+            start=c.start,
+            end=t,
+            duration=t - c.start,
+            distance=c.distance,
+            s=c.s,
+            rho_start=c.rho,
+            phi_start=c.phi,
+            rho_end=self._rho,
+            phi_end=self._phi,
+            mapping_case=c.case,
+        )
+        self._correction = None
+        self._latched = None
+        if self._rho > 1.0:
+            self._shrink_excess = (self._rho - 1.0) * self._disk.radius
+            self._shrink_travel = 0.0
+            self._shrinking = True
+
+    def _end_excursion(self, t: float) -> None:
+        start, s_start, largest = self._excursion
+        self._log.record(
+            "excursion_end", t, start=start, duration=t - start, largest_excess=largest, s_start=s_start, s=self._s
+        )
+        self._excursion = None
+
+    def _rotate(self, turn: int, dt: float, t: float) -> None:
+        """Turn the tool about its approach axis while a rotate action is held."""
+        if turn:
+            if self._rotation_start is None:
+                self._rotation_start = (t, self._rotation_total)
+            angle = turn * self._config.rotation_rate * dt
+            self._rotation_total += angle
+            self._rotation = math.remainder(self._rotation + angle, math.tau)
+        elif self._rotation_start is not None:
+            start, total = self._rotation_start
+            self._log.record("rotation", t, start=start, duration=t - start, angle=self._rotation_total - total)
+            self._rotation_start = None
+
+    # ------------------------------------------------------------------------ command
+    def _target(self) -> tuple[float, float, float]:
+        disk = self._disk
+        r = self._rho * disk.radius
+        a, b = r * math.cos(self._phi), r * math.sin(self._phi)
+        c, x, y = disk.center, disk.x_axis, disk.y_axis
+        return (c[0] + a * x[0] + b * y[0], c[1] + a * x[1] + b * y[1], c[2] + a * x[2] + b * y[2])
+
+    def _command(self, dt: float) -> Command:
+        disk = self._disk
+        target = self._target()
+        limiter = self._limiter
+        previous = limiter.position
+        position, clamped = clamp_to_disk(
+            limiter.step(target, dt), disk.center, disk.tangent, disk.radius + self._overshoot
+        )
+        if clamped:
+            self._distance_clamped += 1
+            limiter.correct(position, dt, previous)
+        qx, qy, qz, qw = disk.orientation
+        half = 0.5 * self._rotation
+        sz, cz = math.sin(half), math.cos(half)
+        axes = self._latched if self._latched is not None else self._current_axes()
+        return Command(
+            position=position,
+            orientation=(qx * cz + qy * sz, qy * cz - qx * sz, qw * sz + qz * cz, qw * cz - qz * sz),
+            gripper=self._gripper,
+            state=self._state,
+            s=self._s,
+            disk_index=disk.index,
+            rho=self._rho,
+            phi=self._phi,
+            out_of_canal=self._rho > 1.0,
+            mapping_case=axes.case,
+            mapped_axes=axes,
+            speed_level=self._level,
+            speed=self._speed,
+            direction=self._direction,
+            target=target,
+            rotation_offset=self._rotation,
+            demonstrated_gripper=None if self._grippers is None else self._grippers[disk.index],
+            time=self._time,
+        )
+
+    # ------------------------------------------------------------------------ helpers
+    @staticmethod
+    def _check_view(view: object) -> None:
+        if not isinstance(view, ViewFrame):
+            raise ConfigError(
+                f"view is a {type(view).__name__}", "SharedController", "Pass a ViewFrame, e.g. ViewFrame.front()"
+            )
+
+    @staticmethod
+    def _view_record(view: ViewFrame) -> dict:
+        return {"origin": view.origin.tolist(), "right": view.right.tolist(), "forward": view.forward.tolist()}
+
+    @classmethod
+    def _metadata(cls, canal: Canal, mapping: InputMapping, view: ViewFrame, config: ControllerConfig) -> dict:
+        return {
+            "mapping": getattr(mapping, "name", type(mapping).__name__),
+            "view": cls._view_record(view),
+            "config": {key: _json_number(value) for key, value in config_to_dict(config).items()},
+            "canal": {
+                "length": canal.length,
+                "n_disks": canal.n_disks,
+                "sources": [str(source) for source in canal.provenance.get("sources", [])],
+            },
+        }
