@@ -28,6 +28,7 @@ from .mapping import (  # noqa: E402
     mapping_from_name,
 )
 from .ratio import carry_point  # noqa: E402
+from .robots import Robot, RobotState  # noqa: E402
 from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene  # noqa: E402
 
 __all__ = [
@@ -40,6 +41,8 @@ __all__ = [
     "SessionLog",
     "SessionSummary",
     "SharedController",
+    "Robot",
+    "RobotState",
     "DynamicMapping",
     "DynamicMappingConfig",
     "FixedAxesMapping",

@@ -1,0 +1,277 @@
+"""The simulated robot: a MuJoCo arm with a gripper that follows end-effector pose commands.
+
+:class:`SimRobot` implements :class:`canalsa.robots.Robot`. Each :meth:`SimRobot.command` sets the
+target pose and gripper, then advances the simulation by ``dt`` of simulated time: physics steps
+at ``1 / timestep`` (default 500 Hz) and, at the IK rate (default 100 Hz), one differential-IK
+solve (:mod:`canalsa.robots.sim.ik`) that moves the joint targets of the position actuators.
+The simulation never reads a clock; its time is ``state().time``.
+
+A rejected command (non-finite or malformed values) never raises: the robot holds its last good
+target for ``dt`` and its state says ``ok=False`` with the reason, until the next good command.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import mink
+import mujoco
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ...errors import ConfigError
+from ...geometry import quaternions_wxyz_to_xyzw
+from .. import RobotState
+from .cameras import FRONT_VIEW, CameraView, Cameras
+from .ik import DifferentialIK, IKSettings
+from .model import PANDA, RobotDescription, SceneHook, build_spec, compile_model
+
+__all__ = ["SimRobot", "MAX_COMMAND_DT"]
+
+#: Longest ``dt`` one command may ask for, seconds (keeps every call bounded in time).
+MAX_COMMAND_DT = 10.0
+
+
+def _as_vector(values, size: int) -> np.ndarray | None:
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return array if array.shape == (size,) and np.all(np.isfinite(array)) else None
+
+
+class SimRobot:
+    """A simulated robot arm in MuJoCo, tracking end-effector poses with mink IK.
+
+    Parameters
+    ----------
+    model_path : str or Path, optional
+        URDF or MJCF of the robot; default: the Franka Panda of ``pybullet_data``.
+    description : RobotDescription
+        Joint names, home posture, limits, gains, gripper and end-effector site of that model
+        (default :data:`~canalsa.robots.sim.model.PANDA`).
+    ee_site : str, optional
+        End-effector site name, overriding ``description.ee_site``.
+    scene : callable(mujoco.MjSpec) -> None, optional
+        Adds tables, objects, boards to the spec before it is compiled (see
+        :func:`~canalsa.robots.sim.model.build_spec`).
+    ik : IKSettings
+        Controller rate, task costs and QP solver of the differential IK.
+    timestep : float
+        Physics time step, seconds, at most 0.002 (500 Hz).
+    front_view : CameraView
+        Pose of the fixed ``"front"`` camera.
+
+    Attributes
+    ----------
+    spec : mujoco.MjSpec
+        The spec the model was compiled from.
+    model : mujoco.MjModel
+    data : mujoco.MjData
+        Live simulation state (read it; do not step it behind the robot's back).
+    cameras : Cameras
+        Offscreen renderer of the model's cameras.
+    """
+
+    def __init__(
+        self,
+        model_path: str | Path | None = None,
+        description: RobotDescription = PANDA,
+        ee_site: str | None = None,
+        scene: SceneHook | None = None,
+        ik: IKSettings = IKSettings(),
+        timestep: float = 0.002,
+        front_view: CameraView = FRONT_VIEW,
+    ):
+        if ee_site is not None:
+            description = dataclasses.replace(description, ee_site=ee_site)
+        if ik.period < timestep:
+            raise ConfigError(
+                f"IK rate {ik.rate} Hz is faster than the physics rate {1 / timestep:.0f} Hz",
+                "SimRobot",
+                "Lower IKSettings.rate or the physics timestep",
+            )
+        self.description = description
+        self.spec = build_spec(description, model_path, scene, timestep, front_view)
+        self.model = compile_model(self.spec)
+        self.data = mujoco.MjData(self.model)
+        self.cameras = Cameras(self.model, self.data)
+        self._check_home()
+        self._ik = DifferentialIK(self.model, description, description.ee_site, ik)
+        self._site = self.model.site(description.ee_site).id
+        self._arm_qpos = self._ik.arm_qpos
+        self._arm_actuators = np.array([self.model.actuator(f"{name}_position").id for name in description.arm_joints])
+        gains = self.model.actuator_gainprm[self._arm_actuators, 0]
+        self._velocity_lead = -self.model.actuator_biasprm[self._arm_actuators, 2] / gains
+        self._ctrl_range = self.model.actuator_ctrlrange[self._arm_actuators]
+        if description.finger_joints:
+            self._finger_qpos = np.array([self.model.joint(name).qposadr[0] for name in description.finger_joints])
+            self._gripper_actuator = self.model.actuator("gripper").id
+        self.reset()
+
+    # --- the Robot protocol -----------------------------------------------------------------
+
+    def reset(self) -> RobotState:
+        """Home posture, gripper open, time 0, target = the home pose; returns the state."""
+        mujoco.mj_resetData(self.model, self.data)
+        home = np.asarray(self.description.home, dtype=float)
+        self.data.qpos[self._arm_qpos] = home
+        self.data.ctrl[self._arm_actuators] = home
+        self._gripper_target = 0.0
+        if self.description.finger_joints:
+            self.data.qpos[self._finger_qpos] = self.description.finger_open
+            self.data.ctrl[self._gripper_actuator] = self.description.finger_open
+        mujoco.mj_forward(self.model, self.data)
+        self._ik.reset(home)
+        self._target_position, self._target_orientation = self._measured_pose()
+        self._end_time = 0.0
+        self._next_ik_time = 0.0
+        self._error = ""
+        return self.state()
+
+    def command(self, position: np.ndarray, orientation: np.ndarray, gripper: float, dt: float) -> RobotState:
+        """Pursue a pose and gripper closure for ``dt`` seconds of simulated time.
+
+        Parameters
+        ----------
+        position : ndarray, shape (3,)
+            Target end-effector position, metres, robot base frame.
+        orientation : ndarray, shape (4,)
+            Target orientation, scalar-last quaternion ``(x, y, z, w)``; normalised here.
+        gripper : float
+            Target closure, 0 open to 1 closed; clipped to [0, 1].
+        dt : float
+            Simulated time to advance, seconds, in [0, :data:`MAX_COMMAND_DT`].
+
+        Returns
+        -------
+        RobotState
+            ``ok=False`` with the reason if the command was rejected: the robot then held its
+            previous target for ``dt`` (or did not move, if ``dt`` itself was invalid).
+        """
+        problem = self._dt_problem(dt)
+        if problem:
+            self._error = problem
+            return self.state()
+        target = _as_vector(position, 3), _as_vector(orientation, 4)
+        closure = _as_vector([gripper], 1)
+        if target[0] is None or target[1] is None or closure is None or np.linalg.norm(target[1]) < 1e-6:
+            self._error = (
+                f"rejected command position={position!r} orientation={orientation!r} gripper={gripper!r}: "
+                "need finite position (3,), non-zero finite quaternion (4,) and finite gripper; holding the last target"
+            )
+        else:
+            self._target_position = target[0]
+            self._target_orientation = target[1] / np.linalg.norm(target[1])
+            self._gripper_target = float(np.clip(closure[0], 0.0, 1.0))
+            self._ik.set_target(self._target_position, self._target_orientation)
+            self._error = ""
+        self._advance(float(dt))
+        return self.state()
+
+    def state(self) -> RobotState:
+        """The measured state now (no time passes)."""
+        position, orientation = self._measured_pose()
+        relative = Rotation.from_quat(self._target_orientation).inv() * Rotation.from_quat(orientation)
+        return RobotState(
+            position=position,
+            orientation=orientation,
+            gripper=self._measured_closure(),
+            joint_positions=self.data.qpos[self._arm_qpos],
+            time=self.data.time,
+            position_error=float(np.linalg.norm(self._target_position - position)),
+            orientation_error=float(relative.magnitude()),
+            ok=not self._error,
+            error=self._error,
+        )
+
+    # --- simulation -------------------------------------------------------------------------
+
+    def step(self, dt: float) -> RobotState:
+        """Advance ``dt`` seconds holding the current targets (e.g. to let the scene settle)."""
+        problem = self._dt_problem(dt)
+        if problem:
+            self._error = problem
+        else:
+            self._advance(float(dt))
+        return self.state()
+
+    def render(self, camera: str = "front", width: int = 640, height: int = 480) -> np.ndarray:
+        """Camera image of the current state, shape (height, width, 3), uint8; see :class:`Cameras`."""
+        return self.cameras.render(camera, width, height)
+
+    def close(self) -> None:
+        """Free the rendering contexts."""
+        self.cameras.close()
+
+    @property
+    def time(self) -> float:
+        """Simulated time since :meth:`reset`, seconds."""
+        return float(self.data.time)
+
+    @property
+    def joint_targets(self) -> np.ndarray:
+        """The IK's arm configuration, shape (n_arm,), radians: what the servos pursue."""
+        return self._ik.configuration.q[self._arm_qpos].copy()
+
+    @property
+    def joint_limits(self) -> np.ndarray:
+        """Arm joint ranges, shape (n_arm, 2), radians."""
+        return np.array([self.model.joint(name).range for name in self.description.arm_joints])
+
+    def _check_home(self) -> None:
+        limits = self.joint_limits
+        home = np.asarray(self.description.home)
+        outside = np.flatnonzero((home < limits[:, 0]) | (home > limits[:, 1]))
+        if len(outside):
+            k = int(outside[0])
+            raise ConfigError(
+                f"home position {home[k]} rad of joint {self.description.arm_joints[k]!r} is outside its range "
+                f"[{limits[k, 0]:.4g}, {limits[k, 1]:.4g}] rad",
+                f"RobotDescription {self.description.name!r}",
+                "Fix the home posture, or the joint range (an MJCF file without <compiler angle=\"radian\"/> "
+                "gives ranges in degrees)",
+            )
+
+    def _dt_problem(self, dt) -> str:
+        try:
+            seconds = float(dt)
+        except (TypeError, ValueError):
+            seconds = float("nan")
+        if np.isfinite(seconds) and 0.0 <= seconds <= MAX_COMMAND_DT:
+            return ""
+        return f"rejected dt={dt!r}: need 0 <= dt <= {MAX_COMMAND_DT} s; the robot did not move"
+
+    def _advance(self, dt: float) -> None:
+        self._end_time += dt
+        timestep = self.model.opt.timestep
+        while self.data.time < self._end_time - 0.5 * timestep:
+            if self.data.time >= self._next_ik_time - 0.5 * timestep:
+                self._control_tick()
+                self._next_ik_time += self._ik.settings.period
+            mujoco.mj_step(self.model, self.data)
+
+    def _control_tick(self) -> None:
+        try:
+            positions, velocities = self._ik.solve(self.data.qpos[self._arm_qpos])
+        except mink.NoSolutionFound as exc:
+            self._error = f"IK found no solution ({exc}); holding the previous joint targets"
+        else:
+            # Velocity feed-forward: kp (ctrl - q) - kv dq = kp (q* - q) + kv (v* - dq).
+            ctrl = positions + self._velocity_lead * velocities
+            self.data.ctrl[self._arm_actuators] = np.clip(ctrl, self._ctrl_range[:, 0], self._ctrl_range[:, 1])
+        if self.description.finger_joints:
+            open_, closed = self.description.finger_open, self.description.finger_closed
+            self.data.ctrl[self._gripper_actuator] = open_ + self._gripper_target * (closed - open_)
+
+    def _measured_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        quaternion = np.empty(4)
+        mujoco.mju_mat2Quat(quaternion, self.data.site_xmat[self._site])
+        return self.data.site_xpos[self._site].copy(), quaternions_wxyz_to_xyzw(quaternion)
+
+    def _measured_closure(self) -> float:
+        if not self.description.finger_joints:
+            return 0.0
+        open_, closed = self.description.finger_open, self.description.finger_closed
+        return float(np.clip((self.data.qpos[self._finger_qpos[0]] - open_) / (closed - open_), 0.0, 1.0))
