@@ -107,21 +107,101 @@ def controls(
 
 
 @app.command()
-def demo(out: Path = typer.Option(Path("out"), help="Folder for canals and plots.")) -> None:
+def tasks(out: Path = typer.Option(Path("out"), help="Folder for canals and plots.")) -> None:
     """Build the canals of the three bundled study tasks, summarise them and plot them."""
-    from .build import build_canal
     from .plotting import plot_canal
-    from .tasks import TASKS, bundled_demonstrations
+    from .tasks import TASKS
 
     for task in TASKS:
-        started = time.perf_counter()
-        canal = build_canal(bundled_demonstrations(task))
-        seconds = time.perf_counter() - started
+        canal, seconds = _bundled_canal(task)
         canal_path = canal.save(out / f"{task}.npz")
         plot_path = plot_canal(canal, out / f"{task}.png", title=f"{task} canal")
         console.rule(f"[bold]{task}")
         console.print(canal_summary(canal, seconds))
         console.print(f"wrote {canal_path} and {plot_path}")
+
+
+def _bundled_canal(task: str):
+    from .build import build_canal
+    from .tasks import bundled_demonstrations
+
+    started = time.perf_counter()
+    canal = build_canal(bundled_demonstrations(task))
+    return canal, time.perf_counter() - started
+
+
+_INPUT_HELP = "auto, gamepad, keyboard, web, autopilot or script:FILE."
+_USER_HELP = "Where the user sits: front, left, right or rear."
+
+
+def _launch(canal, task: str | None, **choices) -> None:
+    from .launch import LaunchOptions, launch
+
+    options = LaunchOptions(task=task, **choices)
+    result, files = launch(canal, options, print_line=console.print)
+    summary = canal_run_summary(result)
+    console.print(summary)
+    for name, path in files.items():
+        console.print(f"wrote {name}: {path}")
+
+
+def canal_run_summary(result) -> Table:
+    """A short table describing a finished run."""
+    table = Table(show_header=False, box=None, pad_edge=False)
+    table.add_column(style="bold")
+    table.add_column()
+    table.add_row("final state", str(result.last_command.state))
+    table.add_row("simulated", f"{result.simulated_seconds:.1f} s in {result.ticks} ticks")
+    table.add_row("real-time factor", f"{result.real_time_factor:.1f}×")
+    table.add_row("largest IK tracking error", f"{result.max_tracking_error * 1000:.1f} mm")
+    if result.score is not None:
+        table.add_row("task score", f"{result.score.value:g} of {result.score.maximum:g}")
+    return table
+
+
+@app.command()
+def demo(
+    task: str = typer.Option("relocation", help="relocation, painting or laundry."),
+    input: str = typer.Option("auto", "--input", help=_INPUT_HELP),
+    mapping: str = typer.Option("dynamic", help="dynamic, fixed or view-aligned."),
+    user: str = typer.Option("front", help=_USER_HELP),
+    profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
+    host: str = typer.Option("127.0.0.1", help="Viewer address; anything else exposes the controls."),
+    port: int = typer.Option(8080, help="Viewer port."),
+    headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
+    duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
+    out: Path = typer.Option(Path("out"), help="Folder for the session log, summary and painting."),
+    seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+) -> None:
+    """Run a bundled study task on the simulated robot with the browser viewer."""
+    canal, _ = _bundled_canal(task)
+    _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
+            headless=headless, duration=duration, out=out, seed=seed)  # fmt: skip
+
+
+@app.command()
+def run(
+    canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
+    robot: str = typer.Option("sim", help="The robot: sim."),
+    scene: Optional[str] = typer.Option(None, help="Simulated task scene: relocation, painting or laundry."),
+    input: str = typer.Option("auto", "--input", help=_INPUT_HELP),
+    mapping: str = typer.Option("dynamic", help="dynamic, fixed or view-aligned."),
+    user: str = typer.Option("front", help=_USER_HELP),
+    profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
+    host: str = typer.Option("127.0.0.1", help="Viewer address."),
+    port: int = typer.Option(8080, help="Viewer port."),
+    headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
+    duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
+    out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
+) -> None:
+    """Run your own canal on a robot (the simulator for now)."""
+    from .canal import Canal
+    from .errors import ConfigError
+
+    if robot != "sim":
+        raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim")
+    _launch(Canal.load(canal_file), scene, input=input, mapping=mapping, user=user, profile=profile, host=host,
+            port=port, headless=headless, duration=duration, out=out)  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,198 @@
+"""Assemble a run from command-line choices: canal, mapping, user, input, robot, task, viewer.
+
+The command line (``canalsa demo`` and ``canalsa run``) calls :func:`launch`; everything here is
+wiring of parts that live in their own modules.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from .canal import Canal
+from .control import ControllerConfig, SharedController
+from .errors import ConfigError
+from .mapping import ViewFrame, mapping_from_name
+from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, Runner
+
+__all__ = ["LaunchOptions", "INPUT_KINDS", "open_inputs", "launch"]
+
+#: Values of ``--input`` besides ``script:FILE``.
+INPUT_KINDS = ("auto", "gamepad", "keyboard", "web", "autopilot")
+
+
+@dataclass(frozen=True)
+class LaunchOptions:
+    """Choices of one run, as the command line gives them.
+
+    Attributes
+    ----------
+    task : str or None
+        Study task whose scene is simulated (``relocation``, ``painting``, ``laundry``), or None.
+    input : str
+        ``auto``, ``gamepad``, ``keyboard``, ``web``, ``autopilot`` or ``script:FILE``.
+    mapping : str
+        ``dynamic``, ``fixed`` or ``view-aligned``.
+    user : str
+        Where the user sits: ``front``, ``left``, ``right`` or ``rear``.
+    profile : str or None
+        Gamepad profile name or file; None picks one for the connected pad.
+    host, port : str, int
+        Where the viewer listens (127.0.0.1 unless exposed on purpose).
+    headless : bool
+        No viewer; the loop runs as fast as the machine allows.
+    duration : float or None
+        Simulated seconds to run; None runs until the autopilot finishes or Ctrl-C.
+    out : Path
+        Folder for the session log, the summary and the painting.
+    seed : int
+        Seed of the task's randomised start.
+    """
+
+    task: str | None = None
+    input: str = "auto"
+    mapping: str = "dynamic"
+    user: str = "front"
+    profile: str | None = None
+    host: str = "127.0.0.1"
+    port: int = 8080
+    headless: bool = False
+    duration: float | None = None
+    out: Path = Path("out")
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
+            raise ConfigError(
+                f"unknown input {self.input!r}", "--input", f"Use one of {list(INPUT_KINDS)} or script:FILE"
+            )
+        if self.duration is not None and not self.duration > 0:
+            raise ConfigError(f"duration {self.duration} is not positive", "--duration", "Give seconds, e.g. 60")
+        if self.headless and self.input == "web":
+            raise ConfigError("--input web needs the viewer", "--headless", "Drop --headless or pick another input")
+
+
+def _gamepad(profile: str | None, required: bool) -> InputSource | None:
+    try:
+        from .devices import Gamepad, list_gamepads, load_profile, suggest_profile
+    except ImportError as exc:
+        if required:
+            raise ConfigError(
+                f"gamepad support is not installed ({exc})", "--input gamepad", "pip install 'canalsa[gamepad]'"
+            ) from None
+        return None
+    pads = list_gamepads()
+    if not pads and not required:
+        return None
+    name = profile or (suggest_profile(pads[0]) if pads else "xbox")
+    return Gamepad(load_profile(name))
+
+
+def open_inputs(options: LaunchOptions, stack: contextlib.ExitStack) -> InputSource | None:
+    """The input source the options ask for; None means only the viewer's on-screen controls.
+
+    Devices are registered on ``stack`` so that they are closed however the run ends.
+    """
+    kind = options.input
+    if kind.startswith("script:"):
+        from .devices import ScriptedInput
+
+        return ScriptedInput(Path(kind.removeprefix("script:")))
+    if kind == "autopilot":
+        return AutoPilot()
+    if kind == "gamepad":
+        return _register(stack, _gamepad(options.profile, required=True))
+    if kind == "keyboard":
+        from .devices import TerminalKeyboard
+
+        return _register(stack, TerminalKeyboard())
+    if kind == "web":
+        return None
+    # auto: a connected gamepad, plus the terminal keyboard when there is one; headless and
+    # without a device, the autopilot runs the canal so the whole loop is seen.
+    sources = [s for s in (_register(stack, _gamepad(options.profile, required=False)),) if s is not None]
+    if not options.headless and os.isatty(sys.stdin.fileno()):
+        from .devices import TerminalKeyboard
+
+        sources.append(_register(stack, TerminalKeyboard()))
+    if options.headless and not sources:
+        return AutoPilot()
+    if not sources:
+        return None
+    return sources[0] if len(sources) == 1 else MergedInput(sources)
+
+
+def _register(stack: contextlib.ExitStack, source):
+    if source is not None and hasattr(source, "close"):
+        stack.callback(source.close)
+    return source
+
+
+class _NoInput:
+    def poll(self, now: float):
+        from .control import Intent
+
+        return Intent()
+
+
+def launch(
+    canal: Canal,
+    options: LaunchOptions,
+    print_line: Callable[[str], None] = print,
+    controller_config: ControllerConfig | None = None,
+) -> tuple[RunResult, dict[str, str]]:
+    """Run the canal on the simulated robot with the chosen inputs; returns the result and files."""
+    from .robots.sim import SimRobot
+
+    view = ViewFrame.from_name(options.user)
+    controller = SharedController(canal, mapping_from_name(options.mapping), view, controller_config)
+    episode = None
+    scene_hook = None
+    if options.task is not None:
+        from .tasks.episode import make_episode
+
+        episode = make_episode(options.task, seed=options.seed)
+        scene_hook = episode.add_to_spec
+    with contextlib.ExitStack() as stack:
+        robot = SimRobot(scene=scene_hook)
+        stack.callback(robot.close)
+        if episode is not None:
+            episode.attach(robot)
+        inputs = open_inputs(options, stack)
+        viewer = None
+        if not options.headless:
+            from .tasks import scene as task_scene
+            from .viewer import Viewer
+
+            viewer = Viewer(
+                canal,
+                host=options.host,
+                port=options.port,
+                profile=options.profile or "xbox",
+                scene=task_scene(options.task) if options.task else None,
+                view=view,
+            ).start()
+            stack.callback(viewer.stop)
+            print_line(f"viewer: open {viewer.url} in a browser (Ctrl-C to end)")
+        runner = Runner(
+            controller,
+            robot,
+            inputs or _NoInput(),
+            episode=episode,
+            viewer=viewer,
+            config=RunConfig(realtime=not options.headless),
+        )
+        # The autopilot and scripts end the run when they are done, unless a duration is given.
+        until = (lambda: inputs.finished) if hasattr(inputs, "finished") else None
+        if options.duration is None and until is None and options.headless:
+            raise ConfigError(
+                "a headless run with this input never ends by itself", "--duration", "Give --duration SECONDS"
+            )
+        runner.approach()
+        result = runner.run(duration=options.duration, until=until)
+        files = runner.write_outputs(options.out, result)
+    return result, files

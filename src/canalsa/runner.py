@@ -1,0 +1,325 @@
+"""The run loop: input → controller → robot → task, viewer and log, at a fixed control rate.
+
+This is the edge of the system where clocks, devices and the simulator meet the pure core. One
+:meth:`Runner.tick` reads every input source, ticks the controller with the control period, sends
+the command to the robot and lets the task, the viewer and the log see the result.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Protocol, Sequence
+
+import numpy as np
+
+from .control import Command, ControllerState, Intent, SharedController
+from .errors import ConfigError
+from .robots import Robot, RobotState
+
+__all__ = ["InputSource", "AutoPilot", "MergedInput", "RunConfig", "RunResult", "Runner"]
+
+
+class InputSource(Protocol):
+    """Anything that turns a user (or a script) into intents: gamepads, keyboards, the viewer."""
+
+    def poll(self, now: float) -> Intent:
+        """The intent at time ``now`` (seconds on the run loop's clock)."""
+
+
+class AutoPilot:
+    """Runs the canal without a user: start, to the far end, back to the start, done.
+
+    Used by ``canalsa demo --headless`` when no input device is given, so the whole loop runs.
+    """
+
+    def __init__(self) -> None:
+        self._phase = "start"
+        self._state: ControllerState | None = None
+
+    @property
+    def finished(self) -> bool:
+        """True once the robot is back at the start."""
+        return self._phase == "done"
+
+    def observe(self, command: Command) -> None:
+        """Watch the controller's last command to decide the next press."""
+        self._state = command.state
+        if command.state == ControllerState.AT_END:
+            if self._phase == "forward" and command.direction > 0:
+                self._phase = "reverse"
+            elif self._phase == "backward" and command.direction < 0:
+                self._phase = "done"
+
+    def poll(self, now: float) -> Intent:
+        if self._phase == "start":
+            self._phase = "forward"
+            return Intent(start=True)
+        if self._phase == "reverse":
+            self._phase = "backward"
+            return Intent(reverse=True)
+        return Intent()
+
+
+class MergedInput:
+    """Several input sources as one: sticks by priority, actions from any, disconnect from any.
+
+    Parameters
+    ----------
+    sources : sequence of InputSource
+        In priority order: the first source with its stick pushed wins.
+    """
+
+    def __init__(self, sources: Sequence[InputSource]):
+        if not sources:
+            raise ConfigError("no input source given", "MergedInput", "Give at least one input source")
+        self.sources = list(sources)
+
+    def poll(self, now: float) -> Intent:
+        intents = [source.poll(now) for source in self.sources]
+        pushed = next((i for i in intents if i.stick != (0.0, 0.0)), intents[0])
+        flags = {
+            name: any(getattr(i, name) for i in intents)
+            for name in (
+                "start", "stop", "pause_toggle", "reverse", "gripper_toggle",
+                "speed_up", "speed_down", "home", "rotate_cw", "rotate_ccw",
+            )
+        }  # fmt: skip
+        connected = all(i.connected for i in intents)
+        return Intent(stick=pushed.stick, stick_age=pushed.stick_age, connected=connected, **flags)
+
+    def observe(self, command: Command) -> None:
+        for source in self.sources:
+            observe = getattr(source, "observe", None)
+            if observe is not None:
+                observe(command)
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """How the run loop runs.
+
+    Attributes
+    ----------
+    control_rate : float
+        Controller and robot command rate, Hz.
+    realtime : bool
+        Pace the loop to the wall clock; False runs as fast as the machine allows (headless).
+    camera_rate : float
+        How often the front camera is rendered for the viewer, Hz (rendering is costly).
+    """
+
+    control_rate: float = 100.0
+    realtime: bool = True
+    camera_rate: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not 1.0 <= self.control_rate <= 2000.0:
+            raise ConfigError(f"control_rate = {self.control_rate} Hz is out of range", "RunConfig", "Use 1 to 2000 Hz")
+        if not 0.0 < self.camera_rate <= 60.0:
+            raise ConfigError(f"camera_rate = {self.camera_rate} Hz is out of range", "RunConfig", "Use e.g. 2 Hz")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What a run did: its length, last command, task score and where the files went."""
+
+    ticks: int
+    simulated_seconds: float
+    wall_seconds: float
+    last_command: Command
+    robot_state: RobotState
+    score: Any = None
+    files: dict[str, str] = field(default_factory=dict)
+    max_tracking_error: float = 0.0
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return self.simulated_seconds / max(self.wall_seconds, 1e-9)
+
+
+class Runner:
+    """Connects the controller to a robot, an input source, and optionally a task and a viewer.
+
+    Parameters
+    ----------
+    controller : SharedController
+    robot : Robot
+    inputs : InputSource
+    episode : optional
+        A task episode with ``step(robot_state, command)`` and ``score()``.
+    viewer : optional
+        A started :class:`canalsa.viewer.Viewer`.
+    config : RunConfig, optional
+    clock : callable() -> float
+        Wall clock, seconds (``time.monotonic``).
+    """
+
+    def __init__(
+        self,
+        controller: SharedController,
+        robot: Robot,
+        inputs: InputSource,
+        episode: Any = None,
+        viewer: Any = None,
+        config: RunConfig | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ):
+        self.controller = controller
+        self.robot = robot
+        self.inputs = inputs if viewer is None else MergedInput([inputs, _ViewerInput(viewer)])
+        self.episode = episode
+        self.viewer = viewer
+        self.config = config or RunConfig()
+        self._clock = clock
+        self._stop_requested = False
+        self._last_camera = -float("inf")
+        self.ticks = 0
+        self.max_tracking_error = 0.0
+        self.robot_state = robot.reset()
+        self.command: Command | None = None
+
+    @property
+    def dt(self) -> float:
+        """Control period, seconds."""
+        return 1.0 / self.config.control_rate
+
+    def request_stop(self, *_: object) -> None:
+        """Ask the loop to end after the current tick (used by SIGINT/SIGTERM handlers)."""
+        self._stop_requested = True
+
+    def tick(self, now: float) -> Command:
+        """One control period: input, controller, robot, task, viewer."""
+        intent = self.inputs.poll(now)
+        command = self.controller.tick(self.dt, intent)
+        observe = getattr(self.inputs, "observe", None)
+        if observe is not None:
+            observe(command)
+        self.robot_state = self.robot.command(command.position, command.orientation, command.gripper, self.dt)
+        self.max_tracking_error = max(self.max_tracking_error, float(self.robot_state.position_error))
+        if self.episode is not None:
+            self.episode.step(self.robot_state, command)
+        if self.viewer is not None:
+            self._show(command, now)
+        self.command = command
+        self.ticks += 1
+        return command
+
+    def approach(self, seconds: float = 3.0, settle: float = 0.5) -> RobotState:
+        """Bring the robot from where it is to the canal's start pose before the run begins.
+
+        The controller is not ticked: the approach is not part of the session. Positions are
+        interpolated with a smooth (minimum-jerk) profile, orientations by slerp.
+        """
+        from scipy.spatial.transform import Rotation, Slerp
+
+        target = self.controller.tick(0.0, Intent())
+        start = self.robot_state
+        steps = max(1, int(round(seconds / self.dt)))
+        rotations = Slerp([0.0, 1.0], Rotation.from_quat([start.orientation, target.orientation]))
+        p0, p1 = np.asarray(start.position, dtype=float), np.asarray(target.position, dtype=float)
+        for k in range(1, steps + int(round(settle / self.dt)) + 1):
+            u = min(k / steps, 1.0)
+            u = u**3 * (10 - 15 * u + 6 * u**2)
+            position = p0 + u * (p1 - p0)
+            self.robot_state = self.robot.command(position, rotations(u).as_quat(), target.gripper, self.dt)
+        return self.robot_state
+
+    def _show(self, command: Command, now: float) -> None:
+        image = None
+        render = getattr(self.robot, "render", None)
+        if render is not None and now - self._last_camera >= 1.0 / self.config.camera_rate:
+            self._last_camera = now
+            image = render("front", 320, 240)
+        score = self.episode.score() if self.episode is not None else None
+        objects = self.episode.object_poses() if hasattr(self.episode, "object_poses") else None
+        self.viewer.update(command, self.robot_state, objects, score, self.controller.time, image)
+
+    def run(self, duration: float | None = None, until: Callable[[], bool] | None = None) -> RunResult:
+        """Tick until ``duration`` simulated seconds, ``until()`` is true, or a stop is requested.
+
+        SIGINT and SIGTERM end the loop cleanly: the robot is told to hold where it is.
+        """
+        previous = {sig: signal.signal(sig, self.request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+        started = self._clock()
+        next_tick = started
+        try:
+            while not self._stop_requested:
+                if duration is not None and self.controller.time >= duration - 1e-9:
+                    break
+                if until is not None and until():
+                    break
+                now = self._clock() if self.config.realtime else started + self.ticks * self.dt
+                self.tick(now)
+                if self.config.realtime:
+                    next_tick += self.dt
+                    delay = next_tick - self._clock()
+                    if delay > 0:
+                        time.sleep(delay)
+                    else:
+                        next_tick = self._clock()
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            self._hold()
+        return RunResult(
+            ticks=self.ticks,
+            simulated_seconds=self.controller.time,
+            wall_seconds=self._clock() - started,
+            last_command=self.command if self.command is not None else self.controller.tick(0.0, Intent()),
+            robot_state=self.robot_state,
+            score=self.episode.score() if self.episode is not None else None,
+            max_tracking_error=self.max_tracking_error,
+        )
+
+    def _hold(self) -> None:
+        """Command the robot to stay where it is (after the loop ends, however it ends)."""
+        state = self.robot_state
+        if state is not None and state.ok:
+            self.robot_state = self.robot.command(state.position, state.orientation, state.gripper, 0.0)
+
+    def write_outputs(self, out: Path, result: RunResult) -> dict[str, str]:
+        """Write the session log, its summary and the task's artefacts into ``out``."""
+        out.mkdir(parents=True, exist_ok=True)
+        files = {"session_log": str(out / "session.jsonl"), "summary": str(out / "summary.json")}
+        self.controller.log.write_jsonl(files["session_log"])
+        summary = _plain(self.controller.log.summary())
+        summary.update(
+            ticks=result.ticks,
+            simulated_seconds=result.simulated_seconds,
+            real_time_factor=result.real_time_factor,
+            max_tracking_error_m=result.max_tracking_error,
+            score=_plain(result.score),
+            final_state=str(result.last_command.state),
+        )
+        Path(files["summary"]).write_text(json.dumps(summary, indent=2, default=str) + "\n")
+        save_png = getattr(self.episode, "save_png", None)
+        if save_png is not None:
+            files["painting"] = str(out / "painting.png")
+            save_png(files["painting"])
+        return files
+
+
+class _ViewerInput:
+    def __init__(self, viewer: Any):
+        self.viewer = viewer
+
+    def poll(self, now: float) -> Intent:
+        return self.viewer.web_intent()
+
+
+def _plain(value: Any) -> Any:
+    """A JSON-ready copy of a dataclass, mapping or value."""
+    import dataclasses
+
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {k: _plain(v) for k, v in dataclasses.asdict(value).items()}
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value

@@ -1,0 +1,98 @@
+"""The whole loop headless: input → controller → simulated Panda, through the CLI and in code."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from canalsa import SessionLog, SharedController, ViewFrame, build_canal, mapping_from_name  # noqa: E402
+from canalsa.cli import main  # noqa: E402
+from canalsa.runner import AutoPilot, MergedInput, Runner, RunConfig  # noqa: E402
+from canalsa.tasks import bundled_demonstrations  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def robot():
+    from canalsa.robots.sim import SimRobot
+
+    robot = SimRobot()
+    yield robot
+    robot.close()
+
+
+@pytest.fixture(scope="module")
+def painting_canal():
+    return build_canal(bundled_demonstrations("painting"))
+
+
+def test_autopilot_runs_to_the_far_end_and_back(robot, painting_canal):
+    controller = SharedController(painting_canal, mapping_from_name("dynamic"), ViewFrame.front())
+    runner = Runner(controller, robot, AutoPilot(), config=RunConfig(realtime=False))
+    runner.approach()
+    pilot = runner.inputs
+    result = runner.run(until=lambda: pilot.finished, duration=120.0)
+    assert pilot.finished
+    assert result.last_command.state == "at_end" and result.last_command.s == pytest.approx(0.0, abs=1e-9)
+    events = [r["event"] for r in controller.log.to_records()]
+    assert "start" in events and "reverse" in events
+    assert result.max_tracking_error < 0.01
+    assert result.real_time_factor > 1.0
+
+
+def test_merged_input_prefers_a_pushed_stick_and_collects_actions():
+    from canalsa import Intent
+
+    class Fixed:
+        def __init__(self, intent):
+            self.intent = intent
+
+        def poll(self, now):
+            return self.intent
+
+    merged = MergedInput([Fixed(Intent(start=True)), Fixed(Intent(stick=(0.5, 0.0), connected=False))])
+    intent = merged.poll(0.0)
+    assert intent.start and intent.stick == (0.5, 0.0) and not intent.connected
+
+
+def test_cli_run_with_a_scripted_correction_gripper_and_reverse(tmp_path, painting_canal):
+    canal_path = painting_canal.save(tmp_path / "painting.npz")
+    script = tmp_path / "script.jsonl"
+    script.write_text(
+        "\n".join(
+            json.dumps(step)
+            for step in (
+                {"t": 0.0, "press": ["start"]},
+                {"t": 2.0, "stick": [0.3, 0.0]},
+                {"t": 3.0, "stick": [0.0, 0.0], "press": ["gripper_toggle"]},
+                {"t": 6.0, "press": ["reverse"]},
+                {"t": 9.0},
+            )
+        )
+        + "\n"
+    )
+    out = tmp_path / "out"
+    status = main(["run", str(canal_path), "--headless", "--input", f"script:{script}", "--out", str(out)])
+    assert status == 0
+    log = SessionLog.read_jsonl(out / "session.jsonl")
+    events = [r["event"] for r in log.to_records()]
+    for expected in ("start", "correction", "gripper", "reverse"):
+        assert any(e.startswith(expected) for e in events), (expected, events)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["corrections"] == 1
+    # 1 s at 30 % deflection, 0.033 m/s per axis at full deflection, inside the canal.
+    assert summary["correction_distance"] == pytest.approx(0.3 * 0.033, rel=0.05)
+    assert summary["max_tracking_error_m"] < 0.01
+    for record in log.to_records():
+        for value in record.values():
+            if isinstance(value, float):
+                assert math.isfinite(value)
+
+
+def test_headless_run_needs_a_way_to_end(tmp_path, painting_canal):
+    canal_path = painting_canal.save(tmp_path / "painting.npz")
+    assert main(["run", str(canal_path), "--headless", "--input", "gamepad", "--out", str(tmp_path)]) == 1
