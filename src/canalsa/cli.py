@@ -26,6 +26,15 @@ console = Console()
 errors = Console(stderr=True)
 
 
+def _mount_sub_apps() -> None:
+    from .study.cli import study_app
+
+    app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
+
+
+_mount_sub_apps()
+
+
 def canal_summary(canal, seconds: float | None = None) -> Table:
     """A one-screen table describing a canal."""
     table = Table(show_header=False, box=None, pad_edge=False)
