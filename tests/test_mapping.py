@@ -583,3 +583,18 @@ def test_carried_mapping_lies_on_the_new_disk_with_two_independent_directions(fi
     assert carried.case == latched.case and carried.case in MAPPING_CASES
     min_sine = math.sin(VIEW_ALIGNED_MIN_ANGLE) if name == "view-aligned" else 0.999
     assert_two_independent_directions_in_plane(carried, second[1], min_sine)
+
+
+def test_view_aligned_keeps_its_choice_on_disks_the_view_cannot_decide():
+    """Disks facing sideways, with a little noise: stick right must not flip from disk to disk."""
+    rng = np.random.default_rng(3)
+    mapping, view = ViewAlignedMapping(), VIEWS["front"]
+    rights = []
+    for _ in range(60):
+        tangent = unit(Y + rng.normal(0.0, 0.02, 3))
+        t, x, y = disk_with_tangent(tangent, X)
+        rights.append(mapping.map((0.45, 0.0, 0.6), t, x, y, view).right_direction)
+    turns = [float(a @ b) for a, b in zip(rights[1:], rights[:-1])]
+    assert min(turns) > 0.9
+    mapping.reset()
+    assert mapping._turn_sign is None

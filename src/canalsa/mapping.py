@@ -73,6 +73,10 @@ _TINY = 1e-9
 #: Shorter projections on a disk plane have no reliable direction (rounding is ~1e-16).
 _MIN_PROJECTION = 1e-6
 
+#: A unit intended direction whose projection on the disk is shorter than this (it makes more
+#: than ~78 degrees with the disk) gives no usable direction of its own.
+_SHORT_PROJECTION = 0.2
+
 #: Unit vector from the robot base towards the user, for each named view.
 _VIEW_SIDES = {
     "front": (1.0, 0.0, 0.0),
@@ -792,27 +796,42 @@ class DynamicMapping:
         return side < margin if was_left else side < -margin
 
 
-def _in_plane_pair(u: Vector3, v: Vector3, normal: Vector3) -> tuple[Vector3, Vector3]:
+def _in_plane_pair(
+    u: Vector3, v: Vector3, normal: Vector3, previous_sign: float | None = None
+) -> tuple[Vector3, Vector3, float]:
     """Two unit, non-parallel directions in the plane of unit ``normal``, close to ``u`` and ``v``.
 
     Normally ``u`` and ``v`` projected on the plane and normalised. When a projection vanishes,
     or the two are closer than :data:`VIEW_ALIGNED_MIN_ANGLE`, the longer projection is kept
     and the other direction becomes it rotated by 90 degrees in the plane, with the sign that
-    agrees with its own projection (``+`` when that is zero).
+    agrees with its own projection (``+`` when that is zero). ``u`` and ``v`` are unit; a
+    projection shorter than :data:`_SHORT_PROJECTION` is too short to give a direction (its
+    direction would follow noise from disk to disk): then the rotated direction keeps
+    ``previous_sign`` unless its own projection clearly decides.
+
+    Returns
+    -------
+    a, b : tuple of 3 floats
+        The directions for ``u`` and ``v``.
+    sign : float
+        The sign the rotated direction took (+1 when none was rotated).
     """
     pu, pv = _in_plane(u, normal), _in_plane(v, normal)
     lu, lv = math.sqrt(_dot(pu, pu)), math.sqrt(_dot(pv, pv))
-    if lu > _MIN_PROJECTION and lv > _MIN_PROJECTION:
+    if lu > _SHORT_PROJECTION and lv > _SHORT_PROJECTION:
         a, b = _scaled(pu, 1.0 / lu), _scaled(pv, 1.0 / lv)
         cross = _cross(a, b)
         if _dot(cross, cross) >= _MIN_SINE * _MIN_SINE:
-            return a, b
+            return a, b, 1.0
     keep_u = lu >= lv
     longer, length, shorter = (pu, lu, pv) if keep_u else (pv, lv, pu)
     kept = _scaled(longer, 1.0 / length) if length > _MIN_PROJECTION else _any_perpendicular(normal)
     turned = _normalized(_cross(normal, kept))
-    turned = _scaled(turned, _sign(_dot(turned, shorter)))
-    return (kept, turned) if keep_u else (turned, kept)
+    agreement = _dot(turned, shorter)
+    undecided = abs(agreement) < _SHORT_PROJECTION
+    sign = previous_sign if undecided and previous_sign is not None else _sign(agreement)
+    turned = _scaled(turned, sign)
+    return ((kept, turned) if keep_u else (turned, kept)) + (sign,)
 
 
 class ViewAlignedMapping:
@@ -824,12 +843,17 @@ class ViewAlignedMapping:
     on a vertical one, and exactly in the plane of a disk leaning away from the user). Both are
     projected on the disk plane and normalised, without snapping to the correction axes;
     when a projection vanishes or the two are closer than :data:`VIEW_ALIGNED_MIN_ANGLE`, the
-    longer one is kept and the other becomes it rotated by 90 degrees in the plane. Stateless: it needs no hysteresis. On a disk leaning towards the
-    user, stick forward flips from away-and-down to back-and-up at 45 degrees of tilt, where
+    longer one is kept and the other becomes it rotated by 90 degrees in the plane. Where the
+    view cannot decide that rotation's sign (disks facing sideways), the previous disk's sign
+    is kept, so the direction does not flicker; :meth:`reset` forgets it. On a disk leaning
+    towards the user, stick forward flips from away-and-down to back-and-up at 45 degrees of tilt, where
     the intended direction is the disk normal.
     """
 
     name: ClassVar[str] = "view-aligned"
+
+    def __init__(self) -> None:
+        self._turn_sign: float | None = None
 
     def map(
         self, center: ArrayLike, tangent: ArrayLike, x_axis: ArrayLike, y_axis: ArrayLike, view: ViewFrame
@@ -865,11 +889,14 @@ class ViewAlignedMapping:
         lean = abs(normal[2])
         rise = math.sqrt(max(0.0, 1.0 - lean * lean))
         (rx, ry), (fx, fy) = view._right_xy, view._forward_xy
-        a_x, a_y = _in_plane_pair((rx, ry, 0.0), (lean * fx, lean * fy, rise), normal)
+        a_x, a_y, self._turn_sign = _in_plane_pair(
+            (rx, ry, 0.0), (lean * fx, lean * fy, rise), normal, self._turn_sign
+        )
         return MappedAxes(a_x, 1.0, a_y, 1.0, "view-aligned")
 
     def reset(self) -> None:
-        """Nothing to forget: the view-aligned mapping has no state."""
+        """Forget the sign kept for directions that the view cannot decide."""
+        self._turn_sign = None
 
 
 def carry_mapping(latched: MappedAxes, x_axis: ArrayLike, y_axis: ArrayLike, tangent: ArrayLike) -> MappedAxes:
@@ -907,7 +934,7 @@ def carry_mapping(latched: MappedAxes, x_axis: ArrayLike, y_axis: ArrayLike, tan
     t, x, y = _read_disk_axes(tangent, x_axis, y_axis, where)
     right, forward = latched._right, latched._forward
     if latched.case == "view-aligned":
-        a_x, a_y = _in_plane_pair(right, forward, _normalized(t))
+        a_x, a_y, _ = _in_plane_pair(right, forward, _normalized(t))
         return MappedAxes(a_x, 1.0, a_y, 1.0, "view-aligned")
     swapped, d_x, d_y = _pair_by_alignment(
         _dot(right, x), _dot(right, y), _dot(forward, x), _dot(forward, y), None, 1.0
