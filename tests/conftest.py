@@ -34,3 +34,15 @@ def tlgc_dir() -> Path:
     if not TLGC_DIR.is_dir():
         pytest.skip(f"TLGC reference data not found at {TLGC_DIR} (a fresh clone has no ../shared)")
     return TLGC_DIR
+
+# MuJoCo reads MUJOCO_GL once, at its first import, and some test modules import libraries that
+# import mujoco (mink) before canalsa.robots.sim would choose a headless backend.
+try:
+    from canalsa.robots.sim.gl_backend import choose_gl_backend
+
+    choose_gl_backend()
+except ImportError:  # the sim extra is not installed; those tests skip themselves
+    pass
+
+# Wide terminal for rich tables printed by the CLI under test.
+os.environ.setdefault("COLUMNS", "200")

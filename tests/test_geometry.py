@@ -89,7 +89,7 @@ def test_frame_does_not_flip_through_a_straight_segment_and_an_inflection():
 @given(st.integers(0, 10_000))
 def test_correction_axes_are_unit_orthogonal_to_tangent_and_continuous(seed):
     points, tangents = random_curve(seed)
-    x_axes, y_axes, handedness = correction_axes(points, tangents)
+    x_axes, y_axes, handedness = correction_axes(tangents)
     for axes in (x_axes, y_axes):
         assert np.abs(np.linalg.norm(axes, axis=1) - 1).max() < 1e-9
         assert np.abs(np.einsum("ij,ij->i", axes, tangents)).max() < 1e-9
@@ -104,7 +104,7 @@ def test_x_axis_follows_world_x_where_the_disk_contains_it():
     u = np.linspace(0, np.pi, 200)
     points = np.c_[0.45 + 0 * u, -0.4 * np.cos(u), 0.4 + 0.3 * np.sin(u)]  # arch in the y-z plane
     tangents = normalize(np.gradient(points, axis=0))
-    x_axes, _, _ = correction_axes(points, tangents)
+    x_axes, _, _ = correction_axes(tangents)
     np.testing.assert_allclose(x_axes, np.tile([1.0, 0, 0], (200, 1)), atol=1e-12)
 
 
@@ -112,6 +112,6 @@ def test_x_axis_is_carried_where_world_x_is_the_tangent():
     x = np.linspace(0, 0.5, 100)
     points = np.c_[x, 0 * x, 0 * x + 0.3]  # straight along world x: projection vanishes
     tangents = normalize(np.gradient(points, axis=0))
-    x_axes, y_axes, _ = correction_axes(points, tangents)
+    x_axes, y_axes, _ = correction_axes(tangents)
     assert np.isfinite(x_axes).all()
     np.testing.assert_allclose(x_axes, np.tile(x_axes[0], (100, 1)), atol=1e-12)

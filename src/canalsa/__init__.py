@@ -29,6 +29,7 @@ from .mapping import (  # noqa: E402
 )
 from .ratio import carry_point  # noqa: E402
 from .robots import Robot, RobotState  # noqa: E402
+from .smoothing import SmoothingConfig, SmoothingResult, disk_intersections, smooth_canal  # noqa: E402
 from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene  # noqa: E402
 
 __all__ = [
@@ -43,6 +44,10 @@ __all__ = [
     "SharedController",
     "Robot",
     "RobotState",
+    "SmoothingConfig",
+    "SmoothingResult",
+    "disk_intersections",
+    "smooth_canal",
     "DynamicMapping",
     "DynamicMappingConfig",
     "FixedAxesMapping",

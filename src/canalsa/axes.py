@@ -1,7 +1,8 @@
 """Correction axes of every disk: the two directions the user moves the robot along.
 
 ``x_s`` follows GeoSACS's *global alignment*: world x projected on the disk, slerped towards the
-previous disk's ``x_s`` as that projection degrades (weight ``t = angle(world x, projection) /
+previous disk's ``x_s`` (carried by the smallest rotation between the two disks' normals) as
+that projection degrades (weight ``t = angle(world x, projection) /
 90°``). ``y_s`` follows its *local alignment*: ``y_s = T x x_s``, its sign kept consistent with
 the mean of the previous disks' ``y_s`` in a window.
 
@@ -16,7 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .frames import initial_normal, transport_by_double_reflection
+from .frames import initial_normal
 
 __all__ = ["correction_axes"]
 
@@ -47,14 +48,34 @@ def _slerp(a, b, t):
 
 
 @numba.njit(cache=True)
-def _global_x_axes(points, tangents, x0):
-    n = points.shape[0]
+def _carry(vector, t0, t1):
+    """``vector`` (unit, orthogonal to ``t0``) turned by the smallest rotation taking t0 to t1.
+
+    Two reflections, across the planes orthogonal to ``t0`` and to ``t0 + t1``, compose to the
+    rotation about ``t0 x t1`` by the angle between the tangents: the disk normal turns, and
+    nothing twists about it. It depends on the disks alone, so it stays right when smoothing
+    tilts disks away from the directrix's chords.
+    """
+    c = t0 + t1
+    c_sq = _dot(c, c)
+    if c_sq < 1e-12:  # opposite tangents: no unique smallest rotation; keep the vector
+        carried = vector.copy()
+    else:
+        reflected = vector - 2.0 * _dot(vector, t0) * t0
+        carried = reflected - (2.0 / c_sq) * _dot(reflected, c) * c
+    carried = carried - _dot(carried, t1) * t1
+    return _unit(carried)
+
+
+@numba.njit(cache=True)
+def _global_x_axes(tangents, x0):
+    n = tangents.shape[0]
     x_axes = np.empty((n, 3))
     x_axes[0] = x0
     world_x = np.array([1.0, 0.0, 0.0])
     for i in range(1, n):
         # The previous x_s carried onto this disk without twist (always unit and in the disk).
-        carried = transport_by_double_reflection(points[i - 1 : i + 1], tangents[i - 1 : i + 1], x_axes[i - 1])[1]
+        carried = _carry(x_axes[i - 1], tangents[i - 1], tangents[i])
         t_i = tangents[i]
         projection = world_x - _dot(world_x, t_i) * t_i
         length = np.sqrt(_dot(projection, projection))
@@ -89,17 +110,14 @@ def _windowed_y_axes(tangents, x_axes, window):
     return y_axes
 
 
-def correction_axes(
-    points: np.ndarray, tangents: np.ndarray, window: int = 10
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def correction_axes(tangents: np.ndarray, window: int = 10) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Correction axes ``x_s``, ``y_s`` of every disk.
 
     Parameters
     ----------
-    points : ndarray, shape (N, 3)
-        Disk centres (the directrix), metres.
     tangents : ndarray, shape (N, 3)
-        Unit tangents of the directrix.
+        Unit disk normals (the directrix's tangents, or the smoothed ones), in order along the
+        canal.
     window : int
         Number of previous disks whose mean ``y_s`` fixes the sign of the next one.
 
@@ -111,10 +129,9 @@ def correction_axes(
         ``+1`` where ``(x_s, y_s, T)`` is right-handed (``x_s x y_s = T``), ``-1`` where the
         window flipped ``y_s``.
     """
-    points = np.ascontiguousarray(points, dtype=float)
     tangents = np.ascontiguousarray(tangents, dtype=float)
     x0 = initial_normal(tangents[0])
-    x_axes = _global_x_axes(points, tangents, x0)
+    x_axes = _global_x_axes(tangents, x0)
     y_axes = _windowed_y_axes(tangents, x_axes, int(window))
     handedness = np.sign(np.einsum("ij,ij->i", np.cross(x_axes, y_axes), tangents)).astype(np.int8)
     return x_axes, y_axes, handedness

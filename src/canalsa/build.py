@@ -140,7 +140,7 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
     tangents = _tangents(centers, s)
     radii = demonstration_radii(centers, tangents, resampled, config.radius_method)
     radii = _smoothed_radii(radii, config)
-    x_axes, y_axes, handedness = correction_axes(centers, tangents, config.axis_window)
+    x_axes, y_axes, handedness = correction_axes(tangents, config.axis_window)
     orientations, spread = _mean_orientations(demos, alignment, u, step, parameters)
 
     return Canal(
@@ -198,7 +198,7 @@ def canal_from_directrix(
     centers = np.asarray(centers, dtype=float)
     s = arc_length(centers)
     tangents = _tangents(centers, s)
-    x_axes, y_axes, handedness = correction_axes(centers, tangents, axis_window)
+    x_axes, y_axes, handedness = correction_axes(tangents, axis_window)
     n = len(centers)
     if orientations is None:
         orientations = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))

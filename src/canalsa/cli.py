@@ -29,7 +29,10 @@ errors = Console(stderr=True)
 def _mount_sub_apps() -> None:
     from .study.cli import study_app
 
+    from .recording.cli import record_command
+
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
+    app.command("record")(record_command)
 
 
 _mount_sub_apps()
@@ -67,15 +70,14 @@ def build(
     spacing: float = typer.Option(0.005, help="Distance between disks along the canal, metres."),
     format: Optional[str] = typer.Option(None, "--format", help="Force the file format instead of detecting it."),
     topic: Optional[str] = typer.Option(None, help="ROS bag topic with geometry_msgs/PoseStamped."),
+    smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
-    from .build import CanalConfig, build_canal
+    from .build import CanalConfig
     from .formats import load_demonstrations
 
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
-    started = time.perf_counter()
-    canal = build_canal(demonstrations, CanalConfig(spacing=spacing))
-    seconds = time.perf_counter() - started
+    canal, seconds = _built_canal(demonstrations, CanalConfig(spacing=spacing), smooth)
     canal.save(output)
     console.print(canal_summary(canal, seconds))
     console.print(f"saved [bold]{output}[/bold]")
@@ -130,16 +132,25 @@ def tasks(out: Path = typer.Option(Path("out"), help="Folder for canals and plot
         console.print(f"wrote {canal_path} and {plot_path}")
 
 
-def _bundled_canal(task: str):
+def _built_canal(demonstrations, config=None, smooth: bool = True):
+    """The canal of ``demonstrations``, smoothed unless asked not to, and the seconds it took."""
     from .build import build_canal
-    from .tasks import bundled_demonstrations
+    from .smoothing import smooth_canal
 
     started = time.perf_counter()
-    canal = build_canal(bundled_demonstrations(task))
+    canal = build_canal(demonstrations, config)
+    if smooth:
+        canal = smooth_canal(canal).canal
     return canal, time.perf_counter() - started
 
 
-_INPUT_HELP = "auto, gamepad, keyboard, web, autopilot or script:FILE."
+def _bundled_canal(task: str):
+    from .tasks import bundled_demonstrations
+
+    return _built_canal(bundled_demonstrations(task))
+
+
+_INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
 
 
@@ -191,7 +202,9 @@ def demo(
 @app.command()
 def run(
     canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
-    robot: str = typer.Option("sim", help="The robot: sim."),
+    robot: str = typer.Option("sim", help="The robot: sim or rosbridge."),
+    url: Optional[str] = typer.Option(None, help="rosbridge server ws://HOST:9090 (--robot rosbridge)."),
+    config: Optional[Path] = typer.Option(None, help="Robot settings TOML (docs/ros.md)."),
     scene: Optional[str] = typer.Option(None, help="Simulated task scene: relocation, painting or laundry."),
     input: str = typer.Option("auto", "--input", help=_INPUT_HELP),
     mapping: str = typer.Option("dynamic", help="dynamic, fixed or view-aligned."),
@@ -203,13 +216,10 @@ def run(
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
 ) -> None:
-    """Run your own canal on a robot (the simulator for now)."""
+    """Run your own canal on the simulated robot or a real one through rosbridge."""
     from .canal import Canal
-    from .errors import ConfigError
 
-    if robot != "sim":
-        raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim")
-    _launch(Canal.load(canal_file), scene, input=input, mapping=mapping, user=user, profile=profile, host=host,
+    _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
             port=port, headless=headless, duration=duration, out=out)  # fmt: skip
 
 

@@ -75,6 +75,12 @@ def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1))
 
 
+def _any_perpendicular(vectors: np.ndarray) -> np.ndarray:
+    """Unit vectors (..., 3) orthogonal to unit ``vectors``: each crossed with its least aligned world axis."""
+    axes = np.eye(3)[np.argmin(np.abs(vectors), axis=-1)]
+    return normalize(np.cross(vectors, axes))
+
+
 def slerp_unit_vectors(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> np.ndarray:
     """Spherical linear interpolation between unit vectors.
 
@@ -88,8 +94,8 @@ def slerp_unit_vectors(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> n
     Returns
     -------
     ndarray, shape (..., 3)
-        Unit vectors on the great circle from ``a`` to ``b``. Antipodal inputs, whose great
-        circle is undefined, fall back to normalised linear interpolation.
+        Unit vectors on the great circle from ``a`` to ``b``. For antipodal inputs, whose great
+        circle is not unique, one through a direction perpendicular to ``a`` is used.
     """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -100,7 +106,12 @@ def slerp_unit_vectors(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> n
     denominator = np.where(safe, sin_omega, 1.0)
     wa = np.where(safe, np.sin((1.0 - t) * omega) / denominator, 1.0 - t)
     wb = np.where(safe, np.sin(t * omega) / denominator, t)
-    return normalize(wa * a + wb * b)
+    result = normalize(wa * a + wb * b)
+    antipodal = ~safe & (np.sum(a * b, axis=-1, keepdims=True) < 0.0)
+    if antipodal.any():
+        half_turn = np.cos(np.pi * t) * a + np.sin(np.pi * t) * _any_perpendicular(a)
+        result = np.where(antipodal, half_turn, result)
+    return result
 
 
 def quaternions_wxyz_to_xyzw(quaternions: np.ndarray) -> np.ndarray:

@@ -22,7 +22,7 @@ from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, R
 __all__ = ["LaunchOptions", "INPUT_KINDS", "open_inputs", "launch"]
 
 #: Values of ``--input`` besides ``script:FILE``.
-INPUT_KINDS = ("auto", "gamepad", "keyboard", "web", "autopilot")
+INPUT_KINDS = ("auto", "gamepad", "keyboard", "web", "autopilot", "joy")
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,12 @@ class LaunchOptions:
         Folder for the session log, the summary and the painting.
     seed : int
         Seed of the task's randomised start.
+    robot : str
+        ``sim`` (MuJoCo Panda) or ``rosbridge`` (a real robot through rosbridge).
+    url : str or None
+        The rosbridge server, ``ws://HOST:9090``.
+    robot_config : Path or None
+        Robot settings TOML (``docs/ros.md``).
     """
 
     task: str | None = None
@@ -64,6 +70,9 @@ class LaunchOptions:
     duration: float | None = None
     out: Path = Path("out")
     seed: int = 0
+    robot: str = "sim"
+    url: str | None = None
+    robot_config: Path | None = None
 
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
@@ -72,6 +81,10 @@ class LaunchOptions:
             )
         if self.duration is not None and not self.duration > 0:
             raise ConfigError(f"duration {self.duration} is not positive", "--duration", "Give seconds, e.g. 60")
+        if self.input == "joy" and self.robot != "rosbridge":
+            raise ConfigError("--input joy reads /joy through rosbridge", "--input", "Use it with --robot rosbridge")
+        if self.task is not None and self.robot != "sim":
+            raise ConfigError("task scenes exist only in the simulator", "--scene", "Drop --scene with --robot rosbridge")
         if self.headless and self.input == "web":
             raise ConfigError("--input web needs the viewer", "--headless", "Drop --headless or pick another input")
 
@@ -92,10 +105,14 @@ def _gamepad(profile: str | None, required: bool) -> InputSource | None:
     return Gamepad(load_profile(name))
 
 
-def open_inputs(options: LaunchOptions, stack: contextlib.ExitStack) -> InputSource | None:
+def open_inputs(
+    options: LaunchOptions, stack: contextlib.ExitStack, canal: Canal | None = None, robot=None
+) -> InputSource | None:
     """The input source the options ask for; None means only the viewer's on-screen controls.
 
-    Devices are registered on ``stack`` so that they are closed however the run ends.
+    Devices are registered on ``stack`` so that they are closed however the run ends. The
+    autopilot carries objects where ``canal``'s demonstrations did; ``robot`` is needed for
+    ``joy`` (it reads ``/joy`` through the robot's rosbridge connection).
     """
     kind = options.input
     if kind.startswith("script:"):
@@ -103,7 +120,13 @@ def open_inputs(options: LaunchOptions, stack: contextlib.ExitStack) -> InputSou
 
         return ScriptedInput(Path(kind.removeprefix("script:")))
     if kind == "autopilot":
-        return AutoPilot()
+        return _autopilot(canal)
+    if kind == "joy":
+        from .devices import load_profile
+        from .robots.rosbridge import JoyInput
+
+        layout, topic = robot.config.joy, robot.config.joy_topic
+        return JoyInput.subscribed(robot.client, load_profile(options.profile or "xbox"), layout, topic)
     if kind == "gamepad":
         return _register(stack, _gamepad(options.profile, required=True))
     if kind == "keyboard":
@@ -120,16 +143,26 @@ def open_inputs(options: LaunchOptions, stack: contextlib.ExitStack) -> InputSou
 
         sources.append(_register(stack, TerminalKeyboard()))
     if options.headless and not sources:
-        return AutoPilot()
+        return _autopilot(canal)
     if not sources:
         return None
     return sources[0] if len(sources) == 1 else MergedInput(sources)
+
+
+def _autopilot(canal: Canal | None) -> AutoPilot:
+    return AutoPilot() if canal is None else AutoPilot.for_canal(canal)
 
 
 def _register(stack: contextlib.ExitStack, source):
     if source is not None and hasattr(source, "close"):
         stack.callback(source.close)
     return source
+
+
+def _camera_for(task: str | None) -> str:
+    """The camera the viewer shows: the user's view, or the task overview where the user's
+    view is blocked (in the painting scene the front camera sees the back of the board)."""
+    return "task" if task == "painting" else "front"
 
 
 class _NoInput:
@@ -146,7 +179,7 @@ def launch(
     controller_config: ControllerConfig | None = None,
 ) -> tuple[RunResult, dict[str, str]]:
     """Run the canal on the simulated robot with the chosen inputs; returns the result and files."""
-    from .robots.sim import SimRobot
+    from .robots.factory import make_robot
 
     view = ViewFrame.from_name(options.user)
     controller = SharedController(canal, mapping_from_name(options.mapping), view, controller_config)
@@ -158,11 +191,19 @@ def launch(
         episode = make_episode(options.task, seed=options.seed)
         scene_hook = episode.add_to_spec
     with contextlib.ExitStack() as stack:
-        robot = SimRobot(scene=scene_hook)
+        robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook)
         stack.callback(robot.close)
         if episode is not None:
             episode.attach(robot)
-        inputs = open_inputs(options, stack)
+        user_inputs = open_inputs(options, stack, canal, robot)
+        # The autopilot and scripts end the run when they are done, unless a duration is given.
+        until = (lambda: user_inputs.finished) if hasattr(user_inputs, "finished") else None
+        inputs = user_inputs or _NoInput()
+        if hasattr(robot, "healthy"):
+            # A real robot: a lost connection or a stale pose pauses the controller.
+            from .robots.rosbridge import RobotHealthInput
+
+            inputs = MergedInput([inputs, RobotHealthInput(robot)])
         viewer = None
         if not options.headless:
             from .tasks import scene as task_scene
@@ -175,24 +216,27 @@ def launch(
                 profile=options.profile or "xbox",
                 scene=task_scene(options.task) if options.task else None,
                 view=view,
+                show_robot=options.robot == "sim",
             ).start()
             stack.callback(viewer.stop)
             print_line(f"viewer: open {viewer.url} in a browser (Ctrl-C to end)")
         runner = Runner(
             controller,
             robot,
-            inputs or _NoInput(),
+            inputs,
             episode=episode,
             viewer=viewer,
-            config=RunConfig(realtime=not options.headless),
+            config=RunConfig(realtime=not options.headless, camera=_camera_for(options.task)),
         )
-        # The autopilot and scripts end the run when they are done, unless a duration is given.
-        until = (lambda: inputs.finished) if hasattr(inputs, "finished") else None
         if options.duration is None and until is None and options.headless:
             raise ConfigError(
                 "a headless run with this input never ends by itself", "--duration", "Give --duration SECONDS"
             )
-        runner.approach()
+        if episode is not None:
+            # The task knows a way to its start that clears its furniture (the basket's wall).
+            runner.robot_state = episode.approach_start(canal, dt=runner.dt)
+        else:
+            runner.approach()
         result = runner.run(duration=options.duration, until=until)
         files = runner.write_outputs(options.out, result)
     return result, files

@@ -31,14 +31,33 @@ class InputSource(Protocol):
 
 
 class AutoPilot:
-    """Runs the canal without a user: start, to the far end, back to the start, done.
+    """Runs the canal without a user: grasp, to the far end, release, back to the start, done.
 
     Used by ``canalsa demo --headless`` when no input device is given, so the whole loop runs.
+    Where the demonstrations carried something (the canal's gripper is closed mid-way), it
+    closes the gripper before starting and opens it at the far end, waiting ``gripper_wait``
+    seconds each time for the fingers.
+
+    Parameters
+    ----------
+    carries : bool
+        Whether to close the gripper for the way out and open it at the far end.
+    gripper_wait : float
+        Seconds to wait after a gripper toggle, s.
     """
 
-    def __init__(self) -> None:
-        self._phase = "start"
-        self._state: ControllerState | None = None
+    def __init__(self, carries: bool = False, gripper_wait: float = 1.0) -> None:
+        self.carries = carries
+        self.gripper_wait = gripper_wait
+        self._phase = "grasp" if carries else "start"
+        self._since = 0.0
+        self._command: Command | None = None
+
+    @classmethod
+    def for_canal(cls, canal) -> "AutoPilot":
+        """An autopilot that carries where the canal's demonstrations held the gripper closed."""
+        carries = canal.gripper is not None and bool(canal.gripper[canal.n_disks // 2] > 0.5)
+        return cls(carries=carries)
 
     @property
     def finished(self) -> bool:
@@ -47,18 +66,27 @@ class AutoPilot:
 
     def observe(self, command: Command) -> None:
         """Watch the controller's last command to decide the next press."""
-        self._state = command.state
-        if command.state == ControllerState.AT_END:
-            if self._phase == "forward" and command.direction > 0:
-                self._phase = "reverse"
-            elif self._phase == "backward" and command.direction < 0:
-                self._phase = "done"
+        self._command = command
+        if command.state != ControllerState.AT_END:
+            return
+        if self._phase == "forward" and command.direction > 0:
+            self._phase = "release" if self.carries else "reverse"
+        elif self._phase == "backward" and command.direction < 0:
+            self._phase = "done"
 
     def poll(self, now: float) -> Intent:
-        if self._phase == "start":
+        phase, command = self._phase, self._command
+        if phase == "grasp" and command is not None:
+            self._phase, self._since = "grasping", now
+            return Intent(gripper_toggle=command.gripper < 0.5)
+        if phase == "release":
+            self._phase, self._since = "releasing", now
+            return Intent(gripper_toggle=command is not None and command.gripper >= 0.5)
+        waited = now - self._since >= self.gripper_wait
+        if phase == "start" or (phase == "grasping" and waited):
             self._phase = "forward"
             return Intent(start=True)
-        if self._phase == "reverse":
+        if phase == "reverse" or (phase == "releasing" and waited):
             self._phase = "backward"
             return Intent(reverse=True)
         return Intent()
@@ -109,12 +137,15 @@ class RunConfig:
     realtime : bool
         Pace the loop to the wall clock; False runs as fast as the machine allows (headless).
     camera_rate : float
-        How often the front camera is rendered for the viewer, Hz (rendering is costly).
+        How often the camera is rendered for the viewer, Hz (rendering is costly).
+    camera : str
+        The robot camera shown in the viewer (``front``: where the user sits).
     """
 
     control_rate: float = 100.0
     realtime: bool = True
     camera_rate: float = 2.0
+    camera: str = "front"
 
     def __post_init__(self) -> None:
         if not 1.0 <= self.control_rate <= 2000.0:
@@ -219,6 +250,10 @@ class Runner:
 
         target = self.controller.tick(0.0, Intent())
         start = self.robot_state
+        if not start.ok:
+            raise ConfigError(
+                f"the robot is not ready ({start.error})", "approach to the canal's start", "Check the robot and retry"
+            )
         steps = max(1, int(round(seconds / self.dt)))
         rotations = Slerp([0.0, 1.0], Rotation.from_quat([start.orientation, target.orientation]))
         p0, p1 = np.asarray(start.position, dtype=float), np.asarray(target.position, dtype=float)
@@ -234,7 +269,7 @@ class Runner:
         render = getattr(self.robot, "render", None)
         if render is not None and now - self._last_camera >= 1.0 / self.config.camera_rate:
             self._last_camera = now
-            image = render("front", 320, 240)
+            image = render(self.config.camera, 320, 240)
         score = self.episode.score() if self.episode is not None else None
         objects = self.episode.object_poses() if hasattr(self.episode, "object_poses") else None
         self.viewer.update(command, self.robot_state, objects, score, self.controller.time, image)

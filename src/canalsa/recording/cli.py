@@ -1,0 +1,145 @@
+"""``canalsa record``: record a demonstration from a real robot or by teleoperating the simulator.
+
+``record_command`` is a typer command function; the ``canalsa`` application mounts it as
+``record``. User mistakes raise :class:`~canalsa.errors.CanalsaError`, which the application
+prints as one line.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+
+from ..errors import ConfigError
+
+__all__ = ["RECORD_INPUTS", "record_command", "check_output"]
+
+#: Values of ``--input`` for recording, besides ``script:FILE``.
+RECORD_INPUTS = ("auto", "keyboard", "gamepad", "joy")
+
+_SUFFIXES = (".csv", ".npz")
+
+console = Console()
+
+
+def check_output(path: Path, force: bool) -> None:
+    """Refuse a path with another suffix than .csv/.npz, or an existing file without ``force``."""
+    if path.suffix.lower() not in _SUFFIXES:
+        raise ConfigError(f"cannot write a demonstration to {path.name!r}", "-o", "Use a name ending in .csv or .npz")
+    if path.exists() and not force:
+        raise ConfigError(f"{path} exists already", "-o", "Choose another name, or add --force to overwrite it")
+    if not path.parent.is_dir():
+        raise ConfigError(f"folder {path.parent} does not exist", "-o", "Create it first")
+
+
+def _open_inputs(kind: str, profile: Optional[str], stack: contextlib.ExitStack, client=None, config=None):
+    """The input that starts and stops the recording (and drives the simulator)."""
+    if kind == "joy":
+        if client is None:
+            raise ConfigError("--input joy reads /joy through rosbridge", "--input", "Use it with --robot rosbridge")
+        from ..devices import load_profile
+        from ..robots.rosbridge import JoyInput
+
+        return JoyInput.subscribed(client, load_profile(profile or "xbox"), config.joy, config.joy_topic)
+    if kind not in RECORD_INPUTS and not kind.startswith("script:"):
+        raise ConfigError(
+            f"unknown input {kind!r} for recording", "--input", f"Use one of {list(RECORD_INPUTS)} or script:FILE"
+        )
+    from ..launch import LaunchOptions, open_inputs
+
+    inputs = open_inputs(LaunchOptions(input=kind, profile=profile), stack)
+    if inputs is None:
+        raise ConfigError(
+            "no keyboard (standard input is not a terminal) and no gamepad to start and stop the recording",
+            "--input",
+            "Run in a terminal, plug in a gamepad, or give --input script:FILE",
+        )
+    return inputs
+
+
+def _save(demo, output: Path) -> None:
+    from ..formats import save_demonstration
+
+    save_demonstration(demo, output)
+    console.print(
+        f"wrote [bold]{output}[/bold]: {demo.n_samples} samples, {demo.times[-1]:.2f} s, path {demo.path_length:.3f} m"
+    )
+
+
+def record_command(
+    output: Path = typer.Option(..., "-o", "--output", help="Demonstration file to write (.csv or .npz)."),
+    robot: str = typer.Option("sim", help="sim (teleoperate the simulated arm) or rosbridge (a real robot)."),
+    url: Optional[str] = typer.Option(None, help="rosbridge server, ws://HOST:9090 (--robot rosbridge)."),
+    config: Optional[Path] = typer.Option(
+        None, help="Robot settings (TOML, tables rosbridge and joy; see docs/ros.md)."
+    ),
+    topic: Optional[str] = typer.Option(None, help="Measured pose topic (default /lio_1c/pose or the config's)."),
+    gripper_topic: Optional[str] = typer.Option(None, help="Also record the gripper from this topic."),
+    input: str = typer.Option("auto", "--input", help="auto, keyboard, gamepad, joy (rosbridge) or script:FILE."),
+    profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
+    user: str = typer.Option("front", help="Where you sit (sim): front, left, right or rear."),
+    force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
+) -> None:
+    """Record a demonstration: start and stop with Enter or the pad's start button.
+
+    --robot rosbridge: move the arm by hand (kinesthetic teaching); its pose topic is recorded.
+
+    --robot sim: the stick (W A S D) moves the simulated arm right/left and away/towards you.
+
+    Hold rotate-right, or press change-direction (R) once, to move it up/down instead; G: gripper.
+    """
+    check_output(output, force)
+    with contextlib.ExitStack() as stack:
+        if robot == "rosbridge":
+            demo = _record_rosbridge(output, url, config, topic, gripper_topic, input, profile, stack)
+        elif robot == "sim":
+            if url is not None or config is not None or topic is not None or gripper_topic is not None:
+                raise ConfigError(
+                    "--url, --config, --topic and --gripper-topic are for --robot rosbridge", "--robot sim"
+                )
+            demo = _record_sim(output, input, profile, user, stack)
+        else:
+            raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim or --robot rosbridge")
+    _save(demo, output)
+
+
+def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, profile, stack):
+    from ..robots.rosbridge import RosbridgeClient, load_rosbridge_config
+    from .rosbridge_feed import RosbridgeFeed
+    from .session import record_from_rosbridge
+
+    config = load_rosbridge_config(config_path, url=url)
+    changes = {"pose_topic": topic, "gripper_topic": gripper_topic}
+    config = dataclasses.replace(config, **{k: v for k, v in changes.items() if v is not None})
+    if gripper_topic is not None and config.gripper_type == "none":
+        raise ConfigError(
+            "--gripper-topic needs a gripper_type",
+            "[rosbridge]",
+            "Set gripper_type to std_msgs/String or std_msgs/Float64",
+        )
+    client = RosbridgeClient(config.url, config.connect_timeout, config.reconnect_max_delay)
+    stack.callback(client.close)
+    client.connect()
+    console.print(f"connected to {config.url}")
+    feed = RosbridgeFeed(client, config, source=str(output), record_gripper=gripper_topic is not None)
+    inputs = _open_inputs(input, profile, stack, client, config)
+    return record_from_rosbridge(feed, client, inputs, print_line=console.print)
+
+
+def _record_sim(output, input, profile, user, stack):
+    from ..robots.sim import SimRobot  # first: it chooses MuJoCo's OpenGL backend
+
+    from ..mapping import ViewFrame
+    from .session import record_from_sim
+
+    view = ViewFrame.from_name(user)
+    inputs = _open_inputs(input, profile, stack)
+    robot = SimRobot()
+    stack.callback(robot.close)
+    realtime = not input.startswith("script:")
+    return record_from_sim(robot, inputs, view, source=str(output), print_line=console.print, realtime=realtime)

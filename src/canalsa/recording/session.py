@@ -1,0 +1,170 @@
+"""The recording loops: read the user's input, start and stop, collect samples until the stop.
+
+* :func:`record_from_rosbridge`: a kinesthetic demonstration on a real robot, poses from a topic.
+* :func:`record_from_sim`: teleoperating the simulated arm (:class:`~canalsa.recording.teleop.Teleop`).
+
+Both end when the user stops the recording (``start`` again, or ``stop``), or when a scripted
+input has played its last step (the recording then stops there). Both print what happens
+through ``print_line``.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+from ..control.intent import Intent
+from ..demos import Demonstration
+from ..errors import ConfigError
+from ..mapping import ViewFrame
+from ..robots.rosbridge.client import RosbridgeClient
+from ..runner import InputSource
+from .recorder import DemonstrationRecorder, RecorderState
+from .rosbridge_feed import RosbridgeFeed
+from .teleop import Teleop, TeleopConfig
+
+__all__ = ["record_from_rosbridge", "record_from_sim"]
+
+_STARTED = "recording: press start again (Enter) or stop (Space) to finish"
+
+
+def _script_ended(inputs: InputSource, state: RecorderState) -> bool:
+    """Whether a finite input (a script) is over; raises if it never started the recording."""
+    if not getattr(inputs, "finished", False):
+        return False
+    if state is RecorderState.WAITING:
+        raise ConfigError(
+            "the input script ended before the recording started",
+            "--input",
+            'Add a step such as {"t": 0.5, "press": ["start"]}',
+        )
+    return True
+
+
+def _report(state: RecorderState, samples: int, print_line: Callable[[str], None]) -> None:
+    if state is RecorderState.RECORDING:
+        print_line(_STARTED)
+    elif state is RecorderState.STOPPED:
+        print_line(f"stopped after {samples} samples")
+
+
+def record_from_rosbridge(
+    feed: RosbridgeFeed,
+    client: RosbridgeClient,
+    inputs: InputSource,
+    print_line: Callable[[str], None] = print,
+    poll_rate: float = 50.0,
+    clock: Callable[[], float] = time.monotonic,
+    sleep: Callable[[float], None] = time.sleep,
+) -> Demonstration:
+    """Record until the user stops, polling ``inputs`` ``poll_rate`` times a second.
+
+    Parameters
+    ----------
+    feed : RosbridgeFeed
+        Subscribed to the pose (and gripper) topic.
+    client : RosbridgeClient
+        Its connection, watched to report drops (the recording goes on; samples resume when
+        the connection is back).
+    inputs : InputSource
+        Start and stop come from its ``start`` and ``stop`` actions.
+
+    Raises
+    ------
+    ConfigError
+        If no pose arrives within ``connect_timeout``, or a script ends before starting.
+    DemonstrationError
+        If too few usable samples were recorded.
+    """
+    config = feed.config
+    if not feed.wait_for_pose(config.connect_timeout):
+        raise ConfigError(
+            f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
+            config.url,
+            "Check the topic name (--topic) and that the robot driver publishes it",
+        )
+    print_line(f"receiving {config.pose_topic}; press start (Enter, or the pad's start button) to record")
+    connected = True
+    while True:
+        if feed.handle(inputs.poll(clock())):
+            _report(feed.state, feed.n_samples, print_line)
+        if feed.state is RecorderState.STOPPED:
+            break
+        if _script_ended(inputs, feed.state):
+            feed.stop()
+            _report(feed.state, feed.n_samples, print_line)
+            break
+        if client.connected != connected:
+            connected = client.connected
+            print_line("rosbridge connection back" if connected else "rosbridge connection lost; reconnecting")
+        sleep(1.0 / poll_rate)
+    return feed.demonstration()
+
+
+def record_from_sim(
+    robot,
+    inputs: InputSource,
+    view: ViewFrame,
+    source: str = "recording",
+    print_line: Callable[[str], None] = print,
+    realtime: bool = True,
+    control_rate: float = 100.0,
+    teleop: TeleopConfig = TeleopConfig(),
+) -> Demonstration:
+    """Teleoperate the simulated arm and record its measured poses and the gripper.
+
+    Parameters
+    ----------
+    robot : SimRobot
+        Reset here. Its simulated time is the clock of ``inputs`` and of the samples.
+    inputs : InputSource
+        Stick and buttons (see :mod:`canalsa.recording.teleop`); ``start`` and ``stop`` start and
+        stop the recording.
+    view : ViewFrame
+        Where the user is.
+    source : str
+        Name of the demonstration.
+    realtime : bool
+        Pace the loop to the wall clock (a person at the controls); False runs as fast as
+        possible (scripts).
+    control_rate : float
+        Commands per simulated second, Hz.
+    teleop : TeleopConfig
+
+    Raises
+    ------
+    ConfigError
+        If a script ends before starting the recording.
+    DemonstrationError
+        If too few usable samples were recorded.
+    """
+    state = robot.reset()
+    driver = Teleop(view, state.position, state.orientation, teleop)
+    recorder = DemonstrationRecorder(source, with_gripper=True)
+    dt = 1.0 / control_rate
+    next_tick = time.monotonic()
+    print_line("simulator ready; press start (Enter, or the pad's start button) to record")
+    while True:
+        intent: Intent = inputs.poll(robot.time)
+        if recorder.handle(intent):
+            _report(recorder.state, recorder.n_samples, print_line)
+        if recorder.state is RecorderState.STOPPED:
+            break
+        if _script_ended(inputs, recorder.state):
+            recorder.stop()
+            _report(recorder.state, recorder.n_samples, print_line)
+            break
+        height_mode = driver.height_mode
+        position, orientation, gripper = driver.tick(dt, intent, state.position)
+        if driver.height_mode != height_mode:
+            print_line("stick forward/back: " + ("up/down" if driver.height_mode else "away/towards you"))
+        state = robot.command(position, orientation, gripper, dt)
+        recorder.add(state.time, state.position, state.orientation, gripper)
+        if realtime:
+            next_tick += dt
+            delay = next_tick - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            else:
+                next_tick = time.monotonic()
+    return recorder.demonstration()

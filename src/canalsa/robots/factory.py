@@ -1,0 +1,61 @@
+"""Choose and open the robot a run drives: ``--robot sim`` or ``--robot rosbridge``.
+
+:func:`make_robot` is what the command line calls; each kind is imported only when chosen, so
+the simulator's MuJoCo is not loaded for a real robot and ``roslibpy`` not for the simulator.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import ConfigError
+from . import Robot
+
+__all__ = ["ROBOT_KINDS", "make_robot"]
+
+#: Values of ``--robot``.
+ROBOT_KINDS = ("sim", "rosbridge")
+
+
+def make_robot(kind: str, url: str | None = None, config_path: str | Path | None = None, scene=None) -> Robot:
+    """Open a robot.
+
+    Parameters
+    ----------
+    kind : {"sim", "rosbridge"}
+        The simulated Panda, or a real robot behind ``rosbridge_server``.
+    url : str, optional
+        ``ws://HOST:PORT`` of the rosbridge server (overrides the configuration file's ``url``).
+    config_path : path, optional
+        TOML file with ``[rosbridge]`` and ``[joy]`` tables (``docs/ros.md``); defaults without.
+    scene : callable(mujoco.MjSpec) -> None, optional
+        Task scene added to the simulation (``--robot sim`` only).
+
+    Returns
+    -------
+    Robot
+        Connected and reset; close it with ``robot.close()``.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown kind, options that do not apply to it, an unreachable robot or a bad
+        configuration file.
+    """
+    if kind == "sim":
+        if url is not None or config_path is not None:
+            raise ConfigError(
+                "--url and --config are for --robot rosbridge", "--robot sim", "Drop them, or use --robot rosbridge"
+            )
+        from .sim import SimRobot
+
+        return SimRobot(scene=scene)
+    if kind == "rosbridge":
+        if scene is not None:
+            raise ConfigError(
+                "a simulated task scene cannot be added to a real robot", "--robot rosbridge", "Drop --scene / --task"
+            )
+        from .rosbridge import RosbridgeRobot, load_rosbridge_config
+
+        return RosbridgeRobot(load_rosbridge_config(config_path, url=url))
+    raise ConfigError(f"unknown robot {kind!r}", "--robot", f"Use one of {', '.join(ROBOT_KINDS)}")
