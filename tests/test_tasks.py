@@ -218,9 +218,10 @@ def test_script_writes_exactly_the_shipped_files(tmp_path):
 @pytest.mark.parametrize("task", TASKS)
 def test_demonstrations_start_and_end_at_the_targets(task, generated):
     task_scene = scene(task)
+    goal_tolerance = 0.065 if task == "painting" else 0.02  # painting ends spread over the sheet
     for demo in generated[task]:
         assert np.linalg.norm(demo.positions[0] - task_scene.start.position) < 0.02
-        assert np.linalg.norm(demo.positions[-1] - task_scene.goal.position) < 0.02
+        assert np.linalg.norm(demo.positions[-1] - task_scene.goal.position) < goal_tolerance
 
 
 @pytest.mark.parametrize("task", TASKS)
@@ -271,7 +272,9 @@ def test_two_demonstrations_spread_mid_path_and_agree_at_the_ends(task, generate
     spread = np.linalg.norm(second - middle, axis=1).min()
     assert 0.02 < spread < 0.15
     assert np.linalg.norm(first[0] - second[0]) < 0.03
-    assert np.linalg.norm(first[-1] - second[-1]) < 0.03
+    # Painting ends spread over the sheet (the end disk is the area to paint on).
+    goal_gap = np.linalg.norm(first[-1] - second[-1])
+    assert 0.07 < goal_gap < 0.11 if task == "painting" else goal_gap < 0.03
 
 
 @pytest.mark.parametrize("task", TASKS)

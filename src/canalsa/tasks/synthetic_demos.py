@@ -57,16 +57,19 @@ class _Route:
     via : nominal mid-path waypoint, metres.
     duration : nominal duration of a demonstration, seconds.
     releases : whether the gripper opens again at the goal (the painting brush stays held).
+    goal_spread : how far apart the two demonstrations end, metres (smallest, largest). Painting
+        ends spread over the sheet, so that the canal's end disk covers the area to paint on.
     """
 
     via: tuple[float, float, float]
     duration: float
     releases: bool
+    goal_spread: tuple[float, float] = (0.008, 0.016)
 
 
 _ROUTES = {
     "relocation": _Route(via=(0.40, 0.0, 0.68), duration=8.5, releases=True),
-    "painting": _Route(via=(0.50, -0.17, 0.66), duration=7.0, releases=False),
+    "painting": _Route(via=(0.50, -0.17, 0.66), duration=7.0, releases=False, goal_spread=(0.08, 0.10)),
     "laundry": _Route(via=(0.50, -0.03, 0.52), duration=9.5, releases=True),
 }
 
@@ -123,7 +126,7 @@ def _draw_plans(task_scene: Scene, route: _Route, rng: np.random.Generator) -> l
     """Draw the two demonstrations' plans together, so that their differences (end points,
     mid-path waypoint, tilt) are of controlled size."""
     start_offsets = _paired_offsets(rng, _direction_across(rng, task_scene.start.approach), 0.008, 0.014)
-    goal_offsets = _paired_offsets(rng, _direction_across(rng, task_scene.goal.approach), 0.008, 0.016)
+    goal_offsets = _paired_offsets(rng, _direction_across(rng, task_scene.goal.approach), *route.goal_spread)
     via_offsets = _paired_offsets(rng, _spread_direction(rng, task_scene), 0.055, 0.075)
     tilts = _paired_offsets(rng, normalize(rng.normal(size=3)), np.radians(2.0), np.radians(5.0))
     plans = []
