@@ -29,14 +29,12 @@ import numpy as np
 
 from ...errors import ConfigError, FormatError
 from .. import RobotState
+from ..commands import MAX_COMMAND_DT, checked_pose, dt_problem
 from .client import RosbridgeClient
 from .config import RosbridgeConfig
 from .messages import gripper_message, pose_stamped_message, read_compressed_image, read_pose
 
 __all__ = ["MAX_COMMAND_DT", "MeasuredPose", "RosbridgeRobot"]
-
-#: Longest ``dt`` one command may ask for, seconds (as for the simulated robot).
-MAX_COMMAND_DT = 10.0
 
 _EPSILON = 1e-9
 
@@ -61,24 +59,6 @@ class MeasuredPose:
     orientation: np.ndarray
     stamp: float | None
     received: float
-
-
-def _as_vector(values, size: int) -> np.ndarray | None:
-    try:
-        array = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    return array if array.shape == (size,) and np.all(np.isfinite(array)) else None
-
-
-def _dt_problem(dt) -> str:
-    try:
-        seconds = float(dt)
-    except (TypeError, ValueError):
-        seconds = float("nan")
-    if math.isfinite(seconds) and 0.0 <= seconds <= MAX_COMMAND_DT:
-        return ""
-    return f"rejected dt={dt!r}: need 0 <= dt <= {MAX_COMMAND_DT} s; nothing was sent"
 
 
 class RosbridgeRobot:
@@ -204,23 +184,19 @@ class RosbridgeRobot:
             ``ok=False`` with the reason when the command was rejected (non-finite values, a
             bad ``dt``) or the robot is unhealthy; the last good target is then kept.
         """
-        problem = _dt_problem(dt)
+        problem = dt_problem(dt, "nothing was sent")
         if problem:
             self._error = problem
             return self.state()
-        target = _as_vector(position, 3), _as_vector(orientation, 4)
-        closure = _as_vector([gripper], 1)
+        target = checked_pose(position, orientation, gripper)
         if self.health_problem():
             self._error = ""  # state() reports the health problem; the target is held
-        elif target[0] is None or target[1] is None or closure is None or np.linalg.norm(target[1]) < 1e-6:
-            self._error = (
-                f"rejected command position={position!r} orientation={orientation!r} gripper={gripper!r}: "
-                "need finite position (3,), non-zero finite quaternion (4,) and finite gripper; holding the last target"
-            )
+        elif isinstance(target, str):
+            self._error = target
         else:
-            self._target_position = target[0]
-            self._target_orientation = target[1] / np.linalg.norm(target[1])
-            self._command_gripper(float(np.clip(closure[0], 0.0, 1.0)))
+            self._target_position = target.position
+            self._target_orientation = target.orientation
+            self._command_gripper(target.gripper)
             self._error = ""
         self._publish_when_due()
         self._wait(float(dt))

@@ -23,22 +23,12 @@ from scipy.spatial.transform import Rotation
 from ...errors import ConfigError
 from ...geometry import quaternions_wxyz_to_xyzw
 from .. import RobotState
+from ..commands import MAX_COMMAND_DT, checked_pose, dt_problem
 from .cameras import FRONT_VIEW, CameraView, Cameras
 from .ik import DifferentialIK, IKSettings
 from .model import PANDA, RobotDescription, SceneHook, build_spec, compile_model
 
 __all__ = ["SimRobot", "MAX_COMMAND_DT"]
-
-#: Longest ``dt`` one command may ask for, seconds (keeps every call bounded in time).
-MAX_COMMAND_DT = 10.0
-
-
-def _as_vector(values, size: int) -> np.ndarray | None:
-    try:
-        array = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    return array if array.shape == (size,) and np.all(np.isfinite(array)) else None
 
 
 class SimRobot:
@@ -150,21 +140,17 @@ class SimRobot:
             ``ok=False`` with the reason if the command was rejected: the robot then held its
             previous target for ``dt`` (or did not move, if ``dt`` itself was invalid).
         """
-        problem = self._dt_problem(dt)
+        problem = dt_problem(dt, "the robot did not move")
         if problem:
             self._error = problem
             return self.state()
-        target = _as_vector(position, 3), _as_vector(orientation, 4)
-        closure = _as_vector([gripper], 1)
-        if target[0] is None or target[1] is None or closure is None or np.linalg.norm(target[1]) < 1e-6:
-            self._error = (
-                f"rejected command position={position!r} orientation={orientation!r} gripper={gripper!r}: "
-                "need finite position (3,), non-zero finite quaternion (4,) and finite gripper; holding the last target"
-            )
+        target = checked_pose(position, orientation, gripper)
+        if isinstance(target, str):
+            self._error = target
         else:
-            self._target_position = target[0]
-            self._target_orientation = target[1] / np.linalg.norm(target[1])
-            self._gripper_target = float(np.clip(closure[0], 0.0, 1.0))
+            self._target_position = target.position
+            self._target_orientation = target.orientation
+            self._gripper_target = target.gripper
             self._ik.set_target(self._target_position, self._target_orientation)
             self._error = ""
         self._advance(float(dt))
@@ -190,7 +176,7 @@ class SimRobot:
 
     def step(self, dt: float) -> RobotState:
         """Advance ``dt`` seconds holding the current targets (e.g. to let the scene settle)."""
-        problem = self._dt_problem(dt)
+        problem = dt_problem(dt, "the robot did not move")
         if problem:
             self._error = problem
         else:
@@ -233,15 +219,6 @@ class SimRobot:
                 "Fix the home posture, or the joint range (an MJCF file without <compiler angle=\"radian\"/> "
                 "gives ranges in degrees)",
             )
-
-    def _dt_problem(self, dt) -> str:
-        try:
-            seconds = float(dt)
-        except (TypeError, ValueError):
-            seconds = float("nan")
-        if np.isfinite(seconds) and 0.0 <= seconds <= MAX_COMMAND_DT:
-            return ""
-        return f"rejected dt={dt!r}: need 0 <= dt <= {MAX_COMMAND_DT} s; the robot did not move"
 
     def _advance(self, dt: float) -> None:
         self._end_time += dt

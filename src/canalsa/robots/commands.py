@@ -1,0 +1,59 @@
+"""Checks every robot applies to a command before it moves (the control loop never raises).
+
+A robot that gets a bad command holds its last good target and reports the reason in
+``RobotState.error``; these functions give that reason, in the same words for every robot.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["MAX_COMMAND_DT", "PoseTarget", "dt_problem", "checked_pose"]
+
+#: Longest time step a robot accepts in one command, seconds.
+MAX_COMMAND_DT = 10.0
+
+
+@dataclass(frozen=True)
+class PoseTarget:
+    """A checked command: finite position (3,) m, unit scalar-last quaternion (4,), gripper in [0, 1]."""
+
+    position: np.ndarray
+    orientation: np.ndarray
+    gripper: float
+
+
+def _as_vector(values, size: int) -> np.ndarray | None:
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return array if array.shape == (size,) and np.all(np.isfinite(array)) else None
+
+
+def dt_problem(dt, consequence: str) -> str:
+    """Why ``dt`` is not a usable time step ("" when it is); ``consequence`` ends the message."""
+    try:
+        seconds = float(dt)
+    except (TypeError, ValueError):
+        seconds = float("nan")
+    if math.isfinite(seconds) and 0.0 <= seconds <= MAX_COMMAND_DT:
+        return ""
+    return f"rejected dt={dt!r}: need 0 <= dt <= {MAX_COMMAND_DT} s; {consequence}"
+
+
+def checked_pose(position, orientation, gripper) -> PoseTarget | str:
+    """The command as a :class:`PoseTarget`, or the reason it is rejected.
+
+    The quaternion is normalised and the gripper clipped to [0, 1].
+    """
+    target, turn, closure = _as_vector(position, 3), _as_vector(orientation, 4), _as_vector([gripper], 1)
+    if target is None or turn is None or closure is None or np.linalg.norm(turn) < 1e-6:
+        return (
+            f"rejected command position={position!r} orientation={orientation!r} gripper={gripper!r}: "
+            "need finite position (3,), non-zero finite quaternion (4,) and finite gripper; holding the last target"
+        )
+    return PoseTarget(target, turn / np.linalg.norm(turn), float(np.clip(closure[0], 0.0, 1.0)))
