@@ -7,6 +7,7 @@ wiring of parts that live in their own modules.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import sys
 from dataclasses import dataclass
@@ -159,6 +160,16 @@ def _register(stack: contextlib.ExitStack, source):
     return source
 
 
+def _viewer_scene(task: str | None, episode):
+    """The task scene for the viewer; its objects come from the running episode instead."""
+    if task is None:
+        return None
+    from .tasks import scene
+
+    task_scene = scene(task)
+    return task_scene if episode is None else dataclasses.replace(task_scene, objects=())
+
+
 def _camera_for(task: str | None) -> str:
     """The camera the viewer shows: the user's view, or the task overview where the user's
     view is blocked (in the painting scene the front camera sees the back of the board)."""
@@ -206,7 +217,6 @@ def launch(
             inputs = MergedInput([inputs, RobotHealthInput(robot)])
         viewer = None
         if not options.headless:
-            from .tasks import scene as task_scene
             from .viewer import Viewer
 
             viewer = Viewer(
@@ -214,9 +224,10 @@ def launch(
                 host=options.host,
                 port=options.port,
                 profile=options.profile or "xbox",
-                scene=task_scene(options.task) if options.task else None,
+                scene=_viewer_scene(options.task, episode),
                 view=view,
                 show_robot=options.robot == "sim",
+                camera_rate=1.0,  # software rendering of the camera costs ~0.1 s a frame
             ).start()
             stack.callback(viewer.stop)
             print_line(f"viewer: open {viewer.url} in a browser (Ctrl-C to end)")
@@ -226,7 +237,9 @@ def launch(
             inputs,
             episode=episode,
             viewer=viewer,
-            config=RunConfig(realtime=not options.headless, camera=_camera_for(options.task)),
+            config=RunConfig(
+                realtime=not options.headless, camera=_camera_for(options.task), web_only=user_inputs is None
+            ),
         )
         if options.duration is None and until is None and options.headless:
             raise ConfigError(

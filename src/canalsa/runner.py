@@ -7,6 +7,7 @@ the command to the robot and lets the task, the viewer and the log see the resul
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import signal
 import time
@@ -136,22 +137,22 @@ class RunConfig:
         Controller and robot command rate, Hz.
     realtime : bool
         Pace the loop to the wall clock; False runs as fast as the machine allows (headless).
-    camera_rate : float
-        How often the camera is rendered for the viewer, Hz (rendering is costly).
     camera : str
-        The robot camera shown in the viewer (``front``: where the user sits).
+        The robot camera shown in the viewer (``front``: where the user sits); the viewer
+        asks for a frame only as often as it shows one (rendering is costly).
+    web_only : bool
+        The viewer's page is the only input: closing it pauses the robot. With another device
+        (a gamepad, the keyboard) the page may stay closed.
     """
 
     control_rate: float = 100.0
     realtime: bool = True
-    camera_rate: float = 2.0
     camera: str = "front"
+    web_only: bool = False
 
     def __post_init__(self) -> None:
         if not 1.0 <= self.control_rate <= 2000.0:
             raise ConfigError(f"control_rate = {self.control_rate} Hz is out of range", "RunConfig", "Use 1 to 2000 Hz")
-        if not 0.0 < self.camera_rate <= 60.0:
-            raise ConfigError(f"camera_rate = {self.camera_rate} Hz is out of range", "RunConfig", "Use e.g. 2 Hz")
 
 
 @dataclass(frozen=True)
@@ -202,13 +203,14 @@ class Runner:
     ):
         self.controller = controller
         self.robot = robot
-        self.inputs = inputs if viewer is None else MergedInput([inputs, _ViewerInput(viewer)])
+        self.config = config or RunConfig()
+        if viewer is not None:
+            inputs = MergedInput([inputs, _ViewerInput(viewer, pauses_when_closed=self.config.web_only)])
+        self.inputs = inputs
         self.episode = episode
         self.viewer = viewer
-        self.config = config or RunConfig()
         self._clock = clock
         self._stop_requested = False
-        self._last_camera = -float("inf")
         self.ticks = 0
         self.max_tracking_error = 0.0
         self.robot_state = robot.reset()
@@ -265,11 +267,8 @@ class Runner:
         return self.robot_state
 
     def _show(self, command: Command, now: float) -> None:
-        image = None
         render = getattr(self.robot, "render", None)
-        if render is not None and now - self._last_camera >= 1.0 / self.config.camera_rate:
-            self._last_camera = now
-            image = render(self.config.camera, 320, 240)
+        image = None if render is None else (lambda: render(self.config.camera, 256, 192))
         score = self.episode.score() if self.episode is not None else None
         objects = self.episode.object_poses() if hasattr(self.episode, "object_poses") else None
         self.viewer.update(command, self.robot_state, objects, score, self.controller.time, image)
@@ -340,17 +339,21 @@ class Runner:
 
 
 class _ViewerInput:
-    def __init__(self, viewer: Any):
+    """The viewer's on-screen controls; a closed page pauses only when it is the sole input."""
+
+    def __init__(self, viewer: Any, pauses_when_closed: bool):
         self.viewer = viewer
+        self.pauses_when_closed = pauses_when_closed
 
     def poll(self, now: float) -> Intent:
-        return self.viewer.web_intent()
+        intent = self.viewer.web_intent()
+        if intent.connected or self.pauses_when_closed:
+            return intent
+        return dataclasses.replace(intent, connected=True)
 
 
 def _plain(value: Any) -> Any:
     """A JSON-ready copy of a dataclass, mapping or value."""
-    import dataclasses
-
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {k: _plain(v) for k, v in dataclasses.asdict(value).items()}
     if isinstance(value, dict):

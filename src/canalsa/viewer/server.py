@@ -1,0 +1,277 @@
+"""The browser viewer: a viser server showing the canal, the robot and the controls.
+
+:class:`Viewer` owns the server. The run loop calls :meth:`Viewer.update` with every command
+(it throttles itself: the 3-D scene at ``scene_rate``, the status text at ``panel_rate``, the
+camera image at ``camera_rate``) and, for users without a gamepad, reads the page's on-screen
+joystick, buttons and keyboard with :meth:`Viewer.web_intent`.
+
+The server binds to 127.0.0.1 by default, so only this computer can open the page. Anyone who can
+open it can move the robot: binding to another address (``host="0.0.0.0"``, the CLI's
+``--host``) is a deliberate choice and warns. The page works offline: viser ships its web
+client in its wheel and the viewer loads nothing from elsewhere.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+import numpy as np
+import viser
+
+from ..canal import Canal
+from ..control.command import Command
+from ..control.intent import Intent
+from ..devices.profile import Profile, load_profile
+from ..errors import ConfigError
+from ..mapping import ViewFrame
+from ..tasks.scenes import Scene
+from .panel import StatusPanel
+from .scene import SceneDrawing, default_urdf_path, load_urdf
+from .web_input import WebControls, WebInput, add_web_controls
+
+__all__ = ["LOCAL_HOSTS", "Viewer"]
+
+#: Host names that only this computer can reach.
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+
+#: Eye height of a user in a wheelchair, metres: where the initial camera looks from.
+_EYE_HEIGHT = 1.15
+
+
+class Viewer:
+    """A browser page showing the canal, the robot, the controls and an on-screen joystick.
+
+    Parameters
+    ----------
+    canal : Canal
+        The canal being run.
+    host : str
+        Address to bind to; 127.0.0.1 (this computer only) by default. Any other address
+        exposes the robot's controls to the network and warns.
+    port : int
+        TCP port; if it is taken, viser uses the next free one (see :attr:`url`).
+    urdf : str or Path, optional
+        Robot model to draw; by default the Franka Panda of ``pybullet_data`` if ``pybullet``
+        is installed, else only the end-effector markers.
+    show_robot : bool
+        Draw the robot model; False shows only the end-effector markers.
+    profile : Profile or str, optional
+        Gamepad profile (or a bundled profile's name or a ``.toml`` path) for the cheat sheet.
+    scene : Scene, optional
+        The task set-up (:func:`canalsa.tasks.scene`) to draw.
+    view : ViewFrame, optional
+        Where the user sits; the page's camera starts there (default: in front of the robot).
+    disk_every : int, optional
+        Draw every k-th disk (default: about 40 disks).
+    shadows : bool
+        Cast shadows (they show how high the tool is above a table). Software-rendered browsers
+        (no GPU) draw the robot several times faster without them.
+    scene_rate, panel_rate, camera_rate : float
+        Largest update rates of the 3-D scene, the status text and the camera image, Hz.
+    clock : callable() -> float
+        Wall clock for the throttling and the on-screen buttons, seconds (default
+        :func:`time.monotonic`); :meth:`web_intent` expects ``now`` from the same clock.
+
+    Raises
+    ------
+    ConfigError
+        For a bad rate, port or profile.
+    FormatError
+        If the URDF cannot be read.
+    """
+
+    def __init__(
+        self,
+        canal: Canal,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        urdf: str | Path | None = None,
+        profile: Profile | str | None = None,
+        *,
+        show_robot: bool = True,
+        scene: Scene | None = None,
+        view: ViewFrame | None = None,
+        disk_every: int | None = None,
+        shadows: bool = True,
+        scene_rate: float = 30.0,
+        panel_rate: float = 5.0,
+        camera_rate: float = 4.0,
+        clock: Callable[[], float] = time.monotonic,
+    ):
+        if not isinstance(canal, Canal):
+            raise ConfigError(f"canal is a {type(canal).__name__}", "Viewer", "Pass a Canal")
+        if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+            raise ConfigError(f"port {port!r} is not a TCP port", "Viewer", "Use a number from 1024 to 65535, e.g. 8080")
+        self._periods = {}
+        for name, rate in (("scene", scene_rate), ("panel", panel_rate), ("camera", camera_rate)):
+            if not (isinstance(rate, (int, float)) and 0.0 < rate < float("inf")):
+                raise ConfigError(f"{name}_rate = {rate!r} is not a positive rate", "Viewer", "Use e.g. 30 (Hz)")
+            self._periods[name] = 1.0 / rate
+        self.canal = canal
+        self.host = host
+        self.port = port
+        self.profile = load_profile(profile) if isinstance(profile, (str, Path)) else profile
+        self.task_scene = scene
+        self.view = view or ViewFrame.front()
+        self.disk_every = disk_every
+        self.shadows = bool(shadows)
+        self.urdf_path = None if not show_robot else Path(urdf) if urdf is not None else default_urdf_path()
+        self._urdf = load_urdf(self.urdf_path) if self.urdf_path is not None else None
+        self._clock = clock
+        self.web_input = WebInput(clock=clock)
+        """WebInput: the page's joystick, buttons and keys (fed by the server's threads)."""
+        self._server: viser.ViserServer | None = None
+        self.drawing: SceneDrawing | None = None
+        self.panel: StatusPanel | None = None
+        self.controls: WebControls | None = None
+        self._last = {"scene": -np.inf, "panel": -np.inf, "camera": -np.inf}
+
+    # -- life cycle ----------------------------------------------------------------------------
+
+    @property
+    def running(self) -> bool:
+        """Whether the server is started (and not stopped)."""
+        return self._server is not None
+
+    @property
+    def server(self) -> viser.ViserServer:
+        """The viser server (after :meth:`start`)."""
+        return self._checked_server()
+
+    @property
+    def url(self) -> str:
+        """Address of the page, e.g. ``http://127.0.0.1:8080`` (the actual port once started)."""
+        port = self._server.get_port() if self._server is not None else self.port
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{port}"
+
+    def start(self) -> "Viewer":
+        """Start the server and build the page; returns the viewer. Starting twice does nothing."""
+        if self._server is not None:
+            return self
+        if self.host not in LOCAL_HOSTS:
+            warnings.warn(
+                f"the viewer listens on {self.host}:{self.port}, reachable from other computers: "
+                "anyone who can open the page can move the robot. Use the default host 127.0.0.1 "
+                "unless you mean to share it on a trusted network",
+                UserWarning,
+                stacklevel=2,
+            )
+        server = viser.ViserServer(host=self.host, port=self.port, label="canalsa", verbose=False)
+        try:
+            self._build(server)
+        except BaseException:
+            server.stop()
+            raise
+        self._server = server
+        self._last = {"scene": -np.inf, "panel": -np.inf, "camera": -np.inf}
+        return self
+
+    def _build(self, server: viser.ViserServer) -> None:
+        server.gui.configure_theme(control_width="large", show_share_button=False, show_logo=False)
+        server.scene.set_up_direction("+z")
+        server.scene.configure_default_lights(cast_shadow=self.shadows)
+        server.scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, position=(0.4, 0.0, 0.0))
+        self._place_camera(server)
+        self.drawing = SceneDrawing(server, self.canal, self.task_scene, self._urdf, self.disk_every)
+        self.panel = StatusPanel(server, self.canal.length, self.profile)
+        self.controls = add_web_controls(server, self.web_input)
+        server.on_client_connect(lambda _client: self.web_input.page_opened())
+        server.on_client_disconnect(lambda _client: self.web_input.page_closed())
+        server.gui.main_panel.dock_right()
+
+    def _place_camera(self, server: viser.ViserServer) -> None:
+        """Initial camera: from the user's eyes, a little behind them, looking at the canal."""
+        target = self.canal.centers.mean(axis=0)
+        eye = np.asarray(self.view.origin, dtype=float) - 0.5 * np.asarray(self.view.forward, dtype=float)
+        eye[2] = _EYE_HEIGHT
+        server.initial_camera.position = tuple(eye)
+        server.initial_camera.look_at = tuple(target)
+        server.initial_camera.up = (0.0, 0.0, 1.0)
+
+    def stop(self) -> None:
+        """Stop the server (idempotent)."""
+        server, self._server = self._server, None
+        if server is not None:
+            server.stop()
+        self.web_input.release_all()
+
+    def __enter__(self) -> "Viewer":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+    def _checked_server(self) -> viser.ViserServer:
+        if self._server is None:
+            raise ConfigError("the viewer is not running", "Viewer", "Call start() first (or use it as a context manager)")
+        return self._server
+
+    # -- per tick ------------------------------------------------------------------------------
+
+    def _due(self, what: str, now: float) -> bool:
+        if now - self._last[what] < self._periods[what]:
+            return False
+        self._last[what] = now
+        return True
+
+    def update(
+        self,
+        command: Command,
+        robot_state=None,
+        scene_objects: Mapping | None = None,
+        score=None,
+        timer: float | None = None,
+        camera_image: np.ndarray | Callable[[], np.ndarray] | None = None,
+    ) -> None:
+        """Show the latest command, robot state, objects, score, timer and camera image.
+
+        Cheap to call on every tick: each part is sent at most at its own rate, the rest of the
+        calls return at once.
+
+        Parameters
+        ----------
+        command : Command
+            The controller's latest command.
+        robot_state : RobotState, optional
+            The robot's measured state (:class:`canalsa.robots.RobotState`).
+        scene_objects : mapping, optional
+            Object name to ``(position, orientation[, size])``, see :meth:`SceneDrawing.update`.
+        score : number or str, optional
+            The task's score so far.
+        timer : float, optional
+            Task time, seconds.
+        camera_image : ndarray, shape (H, W, 3), uint8, or callable() -> ndarray, optional
+            The front camera's image, or a function rendering it: the viewer calls it only
+            when an image is due (at most ``camera_rate`` times a second), so the caller
+            need not render on every tick.
+
+        Raises
+        ------
+        ConfigError
+            If the viewer is not running, or for a malformed camera image or object.
+        """
+        self._checked_server()
+        now = self._clock()
+        if self._due("scene", now):
+            self.drawing.update(command, robot_state, scene_objects)
+        if self._due("panel", now):
+            self.panel.show_status(command, score, timer)
+        if camera_image is not None and self._due("camera", now):
+            self.panel.show_camera(camera_image() if callable(camera_image) else camera_image)
+
+    def web_intent(self, now: float | None = None) -> Intent:
+        """The on-screen joystick, buttons and keys as an Intent (press actions are taken).
+
+        ``connected`` is False while no page is open: a controller fed by the page pauses when
+        its last page closes.
+
+        Parameters
+        ----------
+        now : float, optional
+            Time on the viewer's ``clock`` (default: read it now), seconds.
+        """
+        return self.web_input.intent(self._clock() if now is None else now)

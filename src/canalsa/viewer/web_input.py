@@ -1,0 +1,385 @@
+"""The browser page as an input device: on-screen joystick, on-screen buttons and the keyboard.
+
+The page shows a 3 x 3 pad of direction buttons (the joystick) and one big button per action.
+Direction buttons and the rotation buttons are *held*: while the mouse button, finger or key is
+down, the browser repeats a hold message :data:`HOLD_RATE` times per second (viser's
+``GuiButtonHandle.on_hold``), and the direction counts as held until :data:`RELEASE_AFTER`
+seconds after the last one. Press actions (start, stop, gripper...) fire once per click.
+
+Viser gives Python no keyboard events, and uses WASD and the arrow keys to fly its camera. A
+small script on the page (:func:`keyboard_bridge_html`) therefore listens to the keyboard before
+viser does and *presses the on-screen buttons* with the keys of
+:data:`canalsa.devices.keyboard.STICK_KEYS` and :data:`~canalsa.devices.keyboard.ACTION_KEYS`:
+a key held down holds its button, so the server sees the same messages as for a mouse. The
+camera keys then no longer move the camera (the mouse still does).
+
+:class:`WebInput` is the pure bookkeeping (any thread may feed it; :meth:`WebInput.intent`
+turns it into an :class:`~canalsa.control.intent.Intent`); :func:`add_web_controls` builds the
+viser widgets and wires them to it.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import viser
+
+from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
+from ..devices.keyboard import ACTION_KEYS, STICK_KEYS
+from ..devices.profile import ACTION_LABELS
+from ..errors import ConfigError
+
+__all__ = [
+    "HOLD_RATE",
+    "RELEASE_AFTER",
+    "MIN_STRENGTH",
+    "PAD_DIRECTIONS",
+    "PAD_LABELS",
+    "ACTION_BUTTON_LABELS",
+    "WebInput",
+    "WebControls",
+    "add_web_controls",
+    "keyboard_bridge_html",
+]
+
+#: Hold messages per second the browser sends while a held button is down, Hz.
+HOLD_RATE = 20.0
+
+#: A held button counts as released this long after its last hold message, seconds. Four
+#: periods of :data:`HOLD_RATE`, below the controller's default ``stick_timeout`` (0.25 s).
+RELEASE_AFTER = 0.2
+
+#: Smallest stick strength of the pad (the slider's lower end).
+MIN_STRENGTH = 0.1
+
+#: Stick value of each pad button, ``(jx, jy)``: right and forward, unit length.
+PAD_DIRECTIONS: dict[str, tuple[float, float]] = {
+    "forward_left": (-math.sqrt(0.5), math.sqrt(0.5)),
+    "forward": (0.0, 1.0),
+    "forward_right": (math.sqrt(0.5), math.sqrt(0.5)),
+    "left": (-1.0, 0.0),
+    "right": (1.0, 0.0),
+    "back_left": (-math.sqrt(0.5), -math.sqrt(0.5)),
+    "back": (0.0, -1.0),
+    "back_right": (math.sqrt(0.5), -math.sqrt(0.5)),
+}
+
+#: Text on each pad button (unique on the page: the keyboard bridge finds buttons by it).
+PAD_LABELS = {
+    "forward_left": "↖",
+    "forward": "▲",
+    "forward_right": "↗",
+    "left": "◀",
+    "right": "▶",
+    "back_left": "↙",
+    "back": "▼",
+    "back_right": "↘",
+}
+
+#: Text on each action button, in the order they are shown (unique on the page).
+ACTION_BUTTON_LABELS = {
+    "start": "▶ Start",
+    "stop": "■ STOP",
+    "pause_toggle": "❚❚ Pause / resume",
+    "reverse": "⇄ Change direction",
+    "gripper_toggle": "◉ Gripper open / close",
+    "home": "⌂ Home",
+    "speed_down": "− Slower",
+    "speed_up": "+ Faster",
+    "rotate_ccw": "⟲ Rotate left",
+    "rotate_cw": "⟳ Rotate right",
+}
+
+_PAD_LAYOUT = (
+    ("forward_left", "forward", "forward_right"),
+    ("left", None, "right"),
+    ("back_left", "back", "back_right"),
+)
+_BUTTON_COLOURS = {"start": "green", "stop": "red"}
+_PAD_CLASS = "canalsa-pad"
+_BUTTONS_CLASS = "canalsa-buttons"
+
+
+class WebInput:
+    """What the browser page's joystick and buttons ask for, as an Intent.
+
+    Viser calls :meth:`hold_direction`, :meth:`hold_action` and :meth:`press` from its threads;
+    the run loop calls :meth:`intent`. A lock keeps them consistent. The page is the device: the
+    Intent is ``connected`` only while at least one page is open (:meth:`page_opened`,
+    :meth:`page_closed`), so closing the last page pauses a moving robot.
+
+    Parameters
+    ----------
+    release_after : float
+        Seconds after its last hold message that a held button counts as released.
+    clock : callable() -> float
+        Time of the hold messages, seconds; the same clock as the ``now`` given to
+        :meth:`intent` (default :func:`time.monotonic`).
+    """
+
+    def __init__(self, release_after: float = RELEASE_AFTER, clock: Callable[[], float] = time.monotonic):
+        if not release_after > 0.0:
+            raise ConfigError(f"release_after = {release_after!r} must be positive", "WebInput", "Use e.g. 0.2 s")
+        self.release_after = release_after
+        self._clock = clock
+        self._lock = threading.Lock()
+        self._direction_times: dict[str, float] = {}
+        self._action_times: dict[str, float] = {}
+        self._pressed: list[str] = []
+        self._strength = 1.0
+        self._pages = 0
+
+    @property
+    def strength(self) -> float:
+        """Stick magnitude of the pad buttons, in [:data:`MIN_STRENGTH`, 1]."""
+        return self._strength
+
+    def set_strength(self, strength: float) -> None:
+        """Scale the pad's stick (1 = full deflection); clipped to [:data:`MIN_STRENGTH`, 1],
+        non-numbers ignored."""
+        try:
+            value = float(strength)
+        except (TypeError, ValueError):
+            return
+        if math.isfinite(value):
+            self._strength = min(max(value, MIN_STRENGTH), 1.0)
+
+    @property
+    def connected(self) -> bool:
+        """Whether a page is open."""
+        return self._pages > 0
+
+    def page_opened(self) -> None:
+        """A browser page connected."""
+        with self._lock:
+            self._pages += 1
+
+    def page_closed(self) -> None:
+        """A browser page disconnected."""
+        with self._lock:
+            self._pages = max(self._pages - 1, 0)
+
+    def hold_direction(self, direction: str, now: float | None = None) -> None:
+        """A hold message of the pad button ``direction`` (a key of :data:`PAD_DIRECTIONS`)."""
+        if direction not in PAD_DIRECTIONS:
+            raise ConfigError(f"unknown pad direction {direction!r}", "WebInput", f"Use one of {list(PAD_DIRECTIONS)}")
+        with self._lock:
+            self._direction_times[direction] = self._clock() if now is None else now
+
+    def hold_action(self, action: str, now: float | None = None) -> None:
+        """A hold message of a held action's button (``rotate_cw`` or ``rotate_ccw``)."""
+        if action not in HELD_ACTIONS:
+            raise ConfigError(f"{action!r} is not a held action", "WebInput", f"Use one of {list(HELD_ACTIONS)}")
+        with self._lock:
+            self._action_times[action] = self._clock() if now is None else now
+
+    def press(self, action: str) -> None:
+        """A click on a press action's button; it fires once, in the next :meth:`intent`."""
+        if action not in PRESS_ACTIONS:
+            raise ConfigError(f"{action!r} is not a press action", "WebInput", f"Use one of {list(PRESS_ACTIONS)}")
+        with self._lock:
+            if action not in self._pressed:
+                self._pressed.append(action)
+
+    def release_all(self) -> None:
+        """Forget every held button and pending press (e.g. when the page disconnects)."""
+        with self._lock:
+            self._direction_times.clear()
+            self._action_times.clear()
+            self._pressed.clear()
+
+    def intent(self, now: float) -> Intent:
+        """The Intent at time ``now`` (seconds, the :attr:`clock`'s time); takes the pending presses.
+
+        The stick is the sum of the held directions, shortened to unit length if longer, times
+        :attr:`strength`; its ``stick_age`` is the time since the latest hold message;
+        ``connected`` is :attr:`connected`.
+        """
+        with self._lock:
+            directions = [d for d, t in self._direction_times.items() if now - t <= self.release_after]
+            held = frozenset(a for a, t in self._action_times.items() if now - t <= self.release_after)
+            pressed = tuple(self._pressed)
+            self._pressed.clear()
+            latest = max((self._direction_times[d] for d in directions), default=now)
+            connected = self._pages > 0
+        jx = sum(PAD_DIRECTIONS[d][0] for d in directions)
+        jy = sum(PAD_DIRECTIONS[d][1] for d in directions)
+        length = math.hypot(jx, jy)
+        if length < 1e-9:
+            return Intent.from_actions((0.0, 0.0), pressed, held, connected=connected)
+        scale = self._strength / max(length, 1.0)
+        stick = (jx * scale, jy * scale)
+        return Intent.from_actions(stick, pressed, held, stick_age=max(now - latest, 0.0), connected=connected)
+
+
+@dataclass(frozen=True)
+class WebControls:
+    """The viser widgets of the on-screen joystick and buttons.
+
+    Attributes
+    ----------
+    pad : dict of str to viser.GuiButtonHandle
+        One button per key of :data:`PAD_DIRECTIONS`.
+    buttons : dict of str to viser.GuiButtonHandle
+        One button per key of :data:`ACTION_BUTTON_LABELS`.
+    strength : viser.GuiSliderHandle
+        The stick strength slider (``WebInput.strength``).
+    """
+
+    pad: dict
+    buttons: dict
+    strength: object
+
+
+def add_web_controls(server: viser.ViserServer, web_input: WebInput) -> WebControls:
+    """Add the on-screen joystick, the action buttons and the keyboard bridge to the GUI.
+
+    Parameters
+    ----------
+    server : viser.ViserServer
+        Widgets go into the current GUI container (use it inside a ``with folder:`` block).
+    web_input : WebInput
+        Receives the hold messages and clicks.
+
+    Returns
+    -------
+    WebControls
+    """
+    gui = server.gui
+    gui.add_html(keyboard_bridge_html())
+    pad = {}
+    with gui.add_folder("Joystick (hold a button or a key)"):
+        for row in _PAD_LAYOUT:
+            for direction in row:
+                if direction is None:
+                    gui.add_html('<div style="text-align:center;font-size:1.4em;line-height:2em">✥</div>')
+                    continue
+                pad[direction] = gui.add_button(PAD_LABELS[direction], hint=f"stick {direction.replace('_', ' ')}")
+                pad[direction].on_hold(_holder(web_input.hold_direction, direction), callback_hz=HOLD_RATE)
+        strength = gui.add_slider("Stick strength", min=MIN_STRENGTH, max=1.0, step=0.05, initial_value=web_input.strength)
+        strength.on_update(lambda _event: web_input.set_strength(strength.value))
+    buttons = {}
+    with gui.add_folder("Buttons"):
+        for action, label in ACTION_BUTTON_LABELS.items():
+            button = gui.add_button(label, color=_BUTTON_COLOURS.get(action), hint=ACTION_LABELS[action])
+            if action in HELD_ACTIONS:
+                button.on_hold(_holder(web_input.hold_action, action), callback_hz=HOLD_RATE)
+            else:
+                button.on_click(_clicker(web_input, action))
+            buttons[action] = button
+    return WebControls(pad=pad, buttons=buttons, strength=strength)
+
+
+def _holder(hold: Callable[[str], None], name: str) -> Callable[[object], None]:
+    def on_hold(_event: object) -> None:
+        hold(name)
+
+    return on_hold
+
+
+def _clicker(web_input: WebInput, action: str) -> Callable[[object], None]:
+    def on_click(_event: object) -> None:
+        web_input.press(action)
+
+    return on_click
+
+
+def _key_bindings() -> dict[str, list[str]]:
+    """Key name -> ``[kind, button label]`` with kind ``"hold"`` or ``"click"``, for the page script."""
+    bindings: dict[str, list[str]] = {}
+    for key, (jx, jy) in STICK_KEYS.items():
+        direction = next(d for d, v in PAD_DIRECTIONS.items() if v == (jx, jy))
+        bindings[key] = ["hold", PAD_LABELS[direction]]
+    for key, action in ACTION_KEYS.items():
+        kind = "hold" if action in HELD_ACTIONS else "click"
+        bindings[key] = [kind, ACTION_BUTTON_LABELS[action]]
+    return bindings
+
+
+# The page script. It runs once per page (guarded by window.canalsaKeys), sees key events before
+# viser (capture phase on window) and stops the ones it uses, ignores auto-repeat and keys typed
+# into form fields, and presses buttons found by their label: pointerdown/pointerup for held
+# buttons (viser's hold timer), click() for the others. Losing focus releases every held key.
+# It also lays out the pad (3 columns) and the action buttons (2 columns) with CSS grid classes.
+_SCRIPT = """
+if (!window.canalsaKeys) {
+  window.canalsaKeys = true;
+  const keys = %(keys)s;
+  const padLabels = %(pad)s;
+  const buttonLabels = %(buttons)s;
+  const down = new Map();
+  const byLabel = (label) => [...document.querySelectorAll('button')].find((b) => b.textContent.trim() === label);
+  const nameOf = (ev) => (ev.key.length === 1 ? ev.key.toLowerCase() : ev.key);
+  const typing = (t) => t && (t.tagName === 'INPUT' || t.tagName === 'TEXTAREA' || t.isContentEditable);
+  const pointer = (button, type) =>
+    button.dispatchEvent(new PointerEvent(type, {bubbles: true, button: 0, pointerId: 41, isPrimary: true}));
+  window.addEventListener('keydown', (ev) => {
+    const binding = keys[nameOf(ev)];
+    if (!binding || typing(ev.target) || ev.ctrlKey || ev.altKey || ev.metaKey) return;
+    ev.preventDefault(); ev.stopPropagation();
+    if (down.has(nameOf(ev))) return;
+    const button = byLabel(binding[1]);
+    down.set(nameOf(ev), button);
+    if (!button) return;
+    if (binding[0] === 'hold') pointer(button, 'pointerdown'); else button.click();
+  }, true);
+  const release = (name) => {
+    const button = down.get(name);
+    down.delete(name);
+    if (button && keys[name][0] === 'hold') pointer(button, 'pointerup');
+  };
+  window.addEventListener('keyup', (ev) => {
+    if (!keys[nameOf(ev)]) return;
+    ev.preventDefault(); ev.stopPropagation();
+    release(nameOf(ev));
+  }, true);
+  window.addEventListener('blur', () => [...down.keys()].forEach(release));
+  const layout = () => {
+    for (const [labels, cls] of [[padLabels, '%(pad_class)s'], [buttonLabels, '%(buttons_class)s']]) {
+      const button = byLabel(labels[0]);
+      const box = button && button.parentElement && button.parentElement.parentElement;
+      if (box && !box.classList.contains(cls)) box.classList.add(cls);
+    }
+  };
+  new MutationObserver(layout).observe(document.body, {childList: true, subtree: true});
+  layout();
+  document.documentElement.dataset.canalsaKeys = 'ready';
+}
+"""
+
+_STYLE = """
+<style>
+.%(pad_class)s { display: grid !important; grid-template-columns: repeat(3, 1fr); }
+.%(pad_class)s > div:nth-child(n+10) { grid-column: 1 / -1; }
+.%(pad_class)s button { height: 2.6em !important; font-size: 1.15em; }
+.%(buttons_class)s { display: grid !important; grid-template-columns: repeat(2, 1fr); }
+.%(buttons_class)s button { height: 2.6em !important; }
+.%(buttons_class)s > div:nth-child(-n+2) button { font-weight: 700; }
+</style>
+"""
+
+
+def keyboard_bridge_html() -> str:
+    """HTML for ``gui.add_html``: the page script (keyboard to buttons) and the grid layout.
+
+    Viser inserts the HTML with ``innerHTML``, which does not run ``<script>`` elements, so the
+    script runs from the ``onerror`` handler of an image whose (empty, local) data URL never
+    loads: no request leaves the page.
+    """
+    values = {
+        "keys": json.dumps(_key_bindings()),
+        "pad": json.dumps([PAD_LABELS[d] for row in _PAD_LAYOUT for d in row if d is not None]),
+        "buttons": json.dumps(list(ACTION_BUTTON_LABELS.values())),
+        "pad_class": _PAD_CLASS,
+        "buttons_class": _BUTTONS_CLASS,
+    }
+    script = _SCRIPT % values
+    style = _STYLE % values
+    return f'{style}<img alt="" src="data:," style="display:none" onerror="{html.escape(script, quote=True)}">'
+
