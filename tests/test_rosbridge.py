@@ -430,6 +430,10 @@ def test_unhealthy_robot_pauses_the_controller_until_start(server, robot, clock,
             publish_pose(server)
         runner.tick(clock.now)
     assert controller.state is ControllerState.RUNNING
+    # Let every pose in flight arrive first: a late one would be stamped inside the silence.
+    last = np.asarray(HOME) + 0.01
+    publish_pose(server, position=last)
+    wait_until(lambda: np.allclose(robot.state().position, last), what="the last pose before the silence")
     for _ in range(60):  # 0.6 s of silence on the pose topic
         runner.tick(clock.now)
     assert controller.state is ControllerState.PAUSED and not runner.robot_state.ok
