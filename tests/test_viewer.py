@@ -20,6 +20,13 @@ from canalsa.errors import ConfigError  # noqa: E402
 from canalsa.mapping import ViewFrame, mapping_from_name  # noqa: E402
 from canalsa.tasks import scene  # noqa: E402
 from canalsa.viewer import Viewer, WebInput  # noqa: E402
+from canalsa.viewer.access import (  # noqa: E402
+    MAX_WRONG_TOKENS,
+    AccessStatus,
+    ControlAccess,
+    needs_token,
+    prompt_markdown,
+)
 from canalsa.viewer.panel import STATUS_LINES, format_timer, status_markdown  # noqa: E402
 from canalsa.viewer.scene import ARROW_LENGTH, default_urdf_path, ring_segments  # noqa: E402
 from canalsa.viewer.web_input import PAD_DIRECTIONS, RELEASE_AFTER, keyboard_bridge_html  # noqa: E402
@@ -91,9 +98,10 @@ def test_start_serves_the_page_on_localhost_and_stop_closes_it(arch_canal):
 def test_a_non_local_host_warns(arch_canal):
     viewer = Viewer(arch_canal, host="127.0.0.2", port=free_port(), show_robot=False)
     try:
-        with pytest.warns(UserWarning, match="anyone who can open the page can move the robot"):
+        with pytest.warns(UserWarning, match="anyone with the access token can move it"):
             viewer.start()
         assert viewer.url.startswith("http://127.0.0.2:")
+        assert viewer.token is not None and viewer.token not in viewer.url
     finally:
         viewer.stop()
 
@@ -306,11 +314,11 @@ def test_held_direction_releases_after_the_hold_messages_stop():
     web.hold_action("rotate_cw", now=20.0)
     assert web.intent(20.1).rotate_cw and not web.intent(20.0 + RELEASE_AFTER + 0.01).rotate_cw
     assert not intent.connected
-    web.page_opened()
-    web.page_opened()
-    web.page_closed()
+    web.page_opened(0)
+    web.page_opened(1)
+    web.page_closed(0)
     assert web.intent(30.0).connected
-    web.page_closed()
+    web.page_closed(1)
     assert not web.intent(30.0).connected
     with pytest.raises(ConfigError, match="pad direction"):
         web.hold_direction("up")
@@ -344,3 +352,108 @@ def test_keyboard_bridge_binds_the_devices_key_table():
     assert 'src="data:,"' in html and "<script" not in html  # nothing to fetch, nothing innerHTML ignores
     for key in ("ArrowUp", "&quot;w&quot;", "Enter", "&quot; &quot;", "&quot;g&quot;"):
         assert key in html
+
+
+# -- access token -------------------------------------------------------------------------------
+
+TOKEN = "s3cret-T0ken"
+
+
+def test_only_addresses_of_this_computer_need_no_token():
+    for host in ("127.0.0.1", "localhost", "::1", "LocalHost", " 127.0.0.1 "):
+        assert not needs_token(host), host
+    for host in ("0.0.0.0", "::", "", "192.168.1.20", "127.0.0.2", "robot-pc", "10.0.0.1"):
+        assert needs_token(host), host
+
+
+def test_the_viewer_makes_a_random_token_off_this_computer_only(arch_canal):
+    # Construction binds nothing: the servers of these viewers are never started.
+    local = Viewer(arch_canal, show_robot=False)
+    assert local.token is None and not local.access.required and local.access.allows(7)
+    exposed = [Viewer(arch_canal, host="0.0.0.0", show_robot=False) for _ in range(2)]
+    tokens = [viewer.token for viewer in exposed]
+    assert all(isinstance(t, str) and len(t) >= 8 for t in tokens) and tokens[0] != tokens[1]
+    assert all(not viewer.access.allows(7) and viewer.access.allows(None) for viewer in exposed)
+    assert Viewer(arch_canal, show_robot=False, require_token=True).token is not None
+    assert Viewer(arch_canal, show_robot=False, token=TOKEN).token == TOKEN
+    assert Viewer(arch_canal, host="0.0.0.0", show_robot=False, token=TOKEN).token == TOKEN
+    for bad in ("short", "has a space", 12345678, "tøken-with-ü", "tab\tinside"):
+        with pytest.raises(ConfigError, match="printable ASCII"):
+            Viewer(arch_canal, show_robot=False, token=bad)
+
+
+def test_the_right_token_grants_and_wrong_ones_are_counted_until_lock_out():
+    access = ControlAccess(TOKEN, max_wrong=3)
+    for length in range(len(TOKEN)):  # typing the token: every shorter text is free
+        assert access.try_token(1, TOKEN[:length]) == AccessStatus(granted=False)
+    assert access.try_token(1, "x" * len(TOKEN)) == AccessStatus(granted=False, wrong_tokens=1)
+    assert access.try_token(1, TOKEN + "x") == AccessStatus(granted=False, wrong_tokens=2)
+    assert access.try_token(1, f"  {TOKEN}\t") == AccessStatus(granted=True, wrong_tokens=2)  # spaces trimmed
+    assert access.allows(1) and not access.allows(2)
+    for attempt in range(3):
+        assert access.try_token(2, f"wrong-token-{attempt}").wrong_tokens == attempt + 1
+    assert access.status(2) == AccessStatus(granted=False, wrong_tokens=3, locked=True)
+    assert access.try_token(2, TOKEN) == AccessStatus(granted=False, wrong_tokens=3, locked=True)
+    assert not access.allows(2) and access.allows(1)  # one page's lock-out leaves the others alone
+    access.forget(1)
+    assert not access.allows(1) and access.status(1) == AccessStatus(granted=False)
+    assert ControlAccess(None).try_token(5, "anything") == AccessStatus(granted=True)
+    with pytest.raises(ConfigError, match="max_wrong"):
+        ControlAccess(TOKEN, max_wrong=0)
+
+
+def test_the_prompt_says_what_the_page_may_do():
+    waiting = prompt_markdown(AccessStatus(granted=False))
+    assert "Watching only" in waiting and "token printed where canalsa was started" in waiting
+    assert "Wrong" not in waiting
+    assert f"Wrong token (4 of {MAX_WRONG_TOKENS} tries)" in prompt_markdown(AccessStatus(False, 4))
+    assert "Locked out" in prompt_markdown(AccessStatus(False, MAX_WRONG_TOKENS, locked=True))
+    assert "controls the robot" in prompt_markdown(AccessStatus(granted=True, wrong_tokens=2))
+
+
+def test_web_input_ignores_the_pages_without_the_token():
+    access = ControlAccess(TOKEN)
+    web = WebInput(clock=FakeClock(10.0), access=access)
+    watcher, operator = 3, 4
+    web.page_opened(watcher)
+    web.page_opened(operator)
+    assert not web.intent(10.0).connected  # open pages that may only watch do not count
+
+    def act(client_id):
+        web.press("start", client_id=client_id)
+        web.hold_direction("right", now=10.0, client_id=client_id)
+        web.hold_action("rotate_cw", now=10.0, client_id=client_id)
+        web.set_strength(0.5, client_id=client_id)
+
+    act(watcher)
+    act(operator)
+    ignored = web.intent(10.05)
+    assert not ignored.start and ignored.stick == (0.0, 0.0) and not ignored.rotate_cw and web.strength == 1.0
+
+    assert access.try_token(operator, TOKEN).granted
+    act(watcher)
+    assert web.intent(10.05) == Intent.from_actions((0.0, 0.0), (), frozenset(), connected=True)
+    act(operator)
+    accepted = web.intent(10.05)
+    assert accepted.start and accepted.stick == pytest.approx((0.5, 0.0)) and accepted.rotate_cw and accepted.connected
+
+    web.press("stop")  # this program (client id None) may always control
+    assert web.intent(10.1).stop
+    web.page_closed(operator)
+    assert not web.intent(10.1).connected  # the watcher alone does not keep a web-driven robot going
+
+
+def test_a_started_viewer_with_a_token_gates_the_web_input(arch_canal):
+    viewer = Viewer(arch_canal, port=free_port(), show_robot=False, token=TOKEN, clock=FakeClock())
+    viewer.start()
+    try:
+        assert viewer.url == f"http://127.0.0.1:{viewer.server.get_port()}"
+        viewer.web_input.press("start", client_id=11)
+        assert not viewer.web_intent(100.0).start
+        viewer.access.try_token(11, TOKEN)
+        viewer.web_input.press("start", client_id=11)
+        assert viewer.web_intent(100.0).start
+        viewer.controls.strength.value = 0.4  # set by this program: allowed
+        assert viewer.web_input.strength == pytest.approx(0.4)
+    finally:
+        viewer.stop()

@@ -1,7 +1,8 @@
 """The viewer's page in headless Chromium (Debian's ``chromium`` package, driven by Playwright).
 
 The page must load from 127.0.0.1 alone, show the canal and the cheat sheet, and its on-screen
-joystick, buttons and keyboard must move the robot through ``Viewer.web_intent``. Screenshots go
+joystick, buttons and keyboard must move the robot through ``Viewer.web_intent``; with an access
+token, only after the page has entered it. Screenshots go
 to the test's temporary folder; with ``CANALSA_SAVE_SCREENSHOTS=1`` also to ``docs/images/``.
 Never run ``playwright install``: the test uses the system Chromium.
 """
@@ -112,6 +113,13 @@ class Page:
         """Click a GUI button with the mouse (Playwright's own click waits for the software-rendered
         page to be idle for two frames, which takes seconds)."""
         self.page.mouse.click(*self.button_centre(label))
+
+    def field(self, label: str):
+        """The text box of the GUI input labelled ``label`` (viser's labels are not tied to it,
+        but share a row with it)."""
+        row_of_label = "xpath=ancestor::div[contains(@class, 'mantine-Flex-root')][1]"
+        row = self.page.locator("label", has_text=label).locator(row_of_label)
+        return row.locator("input:not([type=hidden])").first
 
     def canvas_screenshot(self) -> bytes:
         return self.page.screenshot(clip=self.page.locator("canvas").first.bounding_box())
@@ -317,3 +325,69 @@ def test_full_loop_with_the_simulated_robot_and_its_camera(browser, canal, tmp_p
             page.close()
         viewer.stop()
         robot.close()
+
+
+def test_a_page_controls_the_robot_only_after_entering_the_token(browser, canal):
+    token = "test-Token-42"
+    viewer = Viewer(canal, port=free_port(), show_robot=False, token=token)
+    viewer.start()
+    operator = watcher = None
+    try:
+        controller = SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front())
+        viewer.update(controller.tick(0.01))
+        operator = Page(browser, viewer, width=1100, height=720)
+        operator.page.get_by_text("Watching only").wait_for(timeout=20_000)
+        operator.wait_for_smooth_frames()
+        assert not viewer.web_intent().connected  # an open page without the token does not count
+
+        operator.click(ACTION_BUTTON_LABELS["start"])
+        operator.page.mouse.move(*operator.button_centre(PAD_LABELS["right"]))
+        operator.page.mouse.down()
+        ignored = drive(viewer, controller, 1.0)
+        operator.page.mouse.up()
+        assert not any(intent.start or intent.stick != (0.0, 0.0) for intent, _ in ignored)
+        assert ignored[-1][1].state == ControllerState.IDLE
+
+        # The page sends at most one message per 50 ms and drops the older one of two sent
+        # closer together: pause between inputs.
+        time.sleep(0.2)
+        strength = operator.field("Stick strength")
+        strength.fill("0.3")
+        strength.press("Tab")
+        deadline = time.monotonic() + 10.0
+        while strength.input_value() != "1" and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert strength.input_value() == "1"  # the slider went back: the page may not change it
+        assert viewer.web_input.strength == 1.0
+
+        operator.field("Access token").fill("wrong-Token-4")
+        operator.page.get_by_text("Wrong token (1 of 10 tries)").wait_for(timeout=20_000)
+        time.sleep(0.2)
+        operator.field("Access token").fill(token)
+        operator.page.get_by_text("This page controls the robot").wait_for(timeout=20_000)
+        assert operator.page.locator("label", has_text="Access token").count() == 0  # the field is gone
+        assert viewer.web_intent().connected
+
+        # A second page sees its own empty field, not the token typed in the first.
+        watcher = Page(browser, viewer, width=900, height=600)
+        watcher.page.get_by_text("Watching only").wait_for(timeout=20_000)
+        assert watcher.field("Access token").input_value() == ""
+        for attempt in range(1, 11):  # ten wrong tokens lock the page out
+            time.sleep(0.1)
+            watcher.field("Access token").fill(f"wrong-Token-{attempt:02d}")
+            expected = "Locked out" if attempt == 10 else f"Wrong token ({attempt} of 10 tries)"
+            watcher.page.get_by_text(expected).wait_for(timeout=20_000)
+        assert watcher.field("Access token").is_disabled()
+        watcher.click(ACTION_BUTTON_LABELS["start"])
+        assert not any(intent.start for intent, _ in drive(viewer, controller, 0.5))
+
+        operator.click(ACTION_BUTTON_LABELS["start"])
+        started = drive(viewer, controller, 0.5)
+        assert any(intent.start for intent, _ in started)
+        assert started[-1][1].state == ControllerState.RUNNING
+        assert operator.foreign_requests(viewer) == [] and watcher.foreign_requests(viewer) == []
+    finally:
+        for page in (operator, watcher):
+            if page is not None:
+                page.close()
+        viewer.stop()

@@ -186,7 +186,7 @@ def demo(
     mapping: str = typer.Option("dynamic", help="dynamic, fixed or view-aligned."),
     user: str = typer.Option("front", help=_USER_HELP),
     profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
-    host: str = typer.Option("127.0.0.1", help="Viewer address; anything else exposes the controls."),
+    host: str = typer.Option("127.0.0.1", help="Viewer address; any other needs the printed access token to control."),
     port: int = typer.Option(8080, help="Viewer port."),
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),

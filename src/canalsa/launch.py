@@ -231,6 +231,8 @@ def launch(
             ).start()
             stack.callback(viewer.stop)
             print_line(f"viewer: open {viewer.url} in a browser (Ctrl-C to end)")
+            if viewer.token is not None:
+                print_line(f"access token: {viewer.token} (enter it in the page to control the robot)")
         runner = Runner(
             controller,
             robot,

@@ -5,10 +5,12 @@
 camera image at ``camera_rate``) and, for users without a gamepad, reads the page's on-screen
 joystick, buttons and keyboard with :meth:`Viewer.web_intent`.
 
-The server binds to 127.0.0.1 by default, so only this computer can open the page. Anyone who can
-open it can move the robot: binding to another address (``host="0.0.0.0"``, the CLI's
-``--host``) is a deliberate choice and warns. The page works offline: viser ships its web
-client in its wheel and the viewer loads nothing from elsewhere.
+The server binds to 127.0.0.1 by default, so only this computer can open the page, and every
+page may control the robot. Binding to another address (``host="0.0.0.0"``, the CLI's
+``--host``) is a deliberate choice and warns: anyone on the network can then open the page, so
+the viewer makes an access token (:attr:`Viewer.token`, printed by the launcher) and a page must
+enter it before its controls count (:mod:`~canalsa.viewer.access`). The page works offline:
+viser ships its web client in its wheel and the viewer loads nothing from elsewhere.
 """
 
 from __future__ import annotations
@@ -28,14 +30,12 @@ from ..devices.profile import Profile, load_profile
 from ..errors import ConfigError
 from ..mapping import ViewFrame
 from ..tasks.scenes import Scene
+from .access import LOCAL_HOSTS, ControlAccess, add_access_prompt, needs_token
 from .panel import StatusPanel
 from .scene import SceneDrawing, default_urdf_path, load_urdf
 from .web_input import WebControls, WebInput, add_web_controls
 
 __all__ = ["LOCAL_HOSTS", "Viewer"]
-
-#: Host names that only this computer can reach.
-LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 
 #: Eye height of a user in a wheelchair, metres: where the initial camera looks from.
 _EYE_HEIGHT = 1.15
@@ -50,7 +50,7 @@ class Viewer:
         The canal being run.
     host : str
         Address to bind to; 127.0.0.1 (this computer only) by default. Any other address
-        exposes the robot's controls to the network and warns.
+        exposes the page to the network, warns, and needs an access token to control.
     port : int
         TCP port; if it is taken, viser uses the next free one (see :attr:`url`).
     urdf : str or Path, optional
@@ -74,11 +74,17 @@ class Viewer:
     clock : callable() -> float
         Wall clock for the throttling and the on-screen buttons, seconds (default
         :func:`time.monotonic`); :meth:`web_intent` expects ``now`` from the same clock.
+    token : str, optional
+        The access token pages must enter to control the robot (8 or more printable ASCII
+        characters, no spaces). Giving one requires it, whatever the host; by default a host
+        other than 127.0.0.1, ``localhost`` and ::1 gets a random one (see :attr:`token`).
+    require_token : bool
+        Require a (random) token on this computer's addresses too.
 
     Raises
     ------
     ConfigError
-        For a bad rate, port or profile.
+        For a bad rate, port, profile or token.
     FormatError
         If the URDF cannot be read.
     """
@@ -100,6 +106,8 @@ class Viewer:
         panel_rate: float = 5.0,
         camera_rate: float = 4.0,
         clock: Callable[[], float] = time.monotonic,
+        token: str | None = None,
+        require_token: bool = False,
     ):
         if not isinstance(canal, Canal):
             raise ConfigError(f"canal is a {type(canal).__name__}", "Viewer", "Pass a Canal")
@@ -121,7 +129,9 @@ class Viewer:
         self.urdf_path = None if not show_robot else Path(urdf) if urdf is not None else default_urdf_path()
         self._urdf = load_urdf(self.urdf_path) if self.urdf_path is not None else None
         self._clock = clock
-        self.web_input = WebInput(clock=clock)
+        self.access = ControlAccess.for_host(host, token, require_token)
+        """ControlAccess: which pages may control the robot."""
+        self.web_input = WebInput(clock=clock, access=self.access)
         """WebInput: the page's joystick, buttons and keys (fed by the server's threads)."""
         self._server: viser.ViserServer | None = None
         self.drawing: SceneDrawing | None = None
@@ -142,8 +152,15 @@ class Viewer:
         return self._checked_server()
 
     @property
+    def token(self) -> str | None:
+        """The access token a page must enter to control the robot; None when every page may."""
+        return self.access.token
+
+    @property
     def url(self) -> str:
-        """Address of the page, e.g. ``http://127.0.0.1:8080`` (the actual port once started)."""
+        """Address of the page, e.g. ``http://127.0.0.1:8080`` (the actual port once started).
+
+        It never contains the :attr:`token`: the page asks for it."""
         port = self._server.get_port() if self._server is not None else self.port
         host = f"[{self.host}]" if ":" in self.host else self.host
         return f"http://{host}:{port}"
@@ -152,11 +169,12 @@ class Viewer:
         """Start the server and build the page; returns the viewer. Starting twice does nothing."""
         if self._server is not None:
             return self
-        if self.host not in LOCAL_HOSTS:
+        if needs_token(self.host):
             warnings.warn(
                 f"the viewer listens on {self.host}:{self.port}, reachable from other computers: "
-                "anyone who can open the page can move the robot. Use the default host 127.0.0.1 "
-                "unless you mean to share it on a trusted network",
+                "anyone there can watch the robot, and anyone with the access token can move it. "
+                "The connection is not encrypted: use it on a trusted network or through an SSH "
+                "tunnel to the default host 127.0.0.1",
                 UserWarning,
                 stacklevel=2,
             )
@@ -179,9 +197,18 @@ class Viewer:
         self.drawing = SceneDrawing(server, self.canal, self.task_scene, self._urdf, self.disk_every)
         self.panel = StatusPanel(server, self.canal.length, self.profile)
         self.controls = add_web_controls(server, self.web_input)
-        server.on_client_connect(lambda _client: self.web_input.page_opened())
-        server.on_client_disconnect(lambda _client: self.web_input.page_closed())
+        server.on_client_connect(self._page_opened)
+        server.on_client_disconnect(self._page_closed)
         server.gui.main_panel.dock_right()
+
+    def _page_opened(self, client: viser.ClientHandle) -> None:
+        if self.access.required:
+            add_access_prompt(client, self.access)
+        self.web_input.page_opened(client.client_id)
+
+    def _page_closed(self, client: viser.ClientHandle) -> None:
+        self.web_input.page_closed(client.client_id)
+        self.access.forget(client.client_id)
 
     def _place_camera(self, server: viser.ViserServer) -> None:
         """Initial camera: from the user's eyes, a little behind them, looking at the canal."""
@@ -266,8 +293,9 @@ class Viewer:
     def web_intent(self, now: float | None = None) -> Intent:
         """The on-screen joystick, buttons and keys as an Intent (press actions are taken).
 
-        ``connected`` is False while no page is open: a controller fed by the page pauses when
-        its last page closes.
+        ``connected`` is False while no page that may control is open: a controller fed by
+        the page pauses when the last such page closes. Pages that have not entered the access
+        token only watch: their joystick, buttons and keys are ignored.
 
         Parameters
         ----------

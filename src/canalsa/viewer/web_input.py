@@ -15,7 +15,9 @@ camera keys then no longer move the camera (the mouse still does).
 
 :class:`WebInput` is the pure bookkeeping (any thread may feed it; :meth:`WebInput.intent`
 turns it into an :class:`~canalsa.control.intent.Intent`); :func:`add_web_controls` builds the
-viser widgets and wires them to it.
+viser widgets and wires them to it. Every event carries the page (viser client id) it came from,
+and :class:`WebInput` ignores the events of pages its :class:`~canalsa.viewer.access.ControlAccess`
+does not allow to control (pages that have not entered the access token).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
 from ..devices.keyboard import ACTION_KEYS, STICK_KEYS
 from ..devices.profile import ACTION_LABELS
 from ..errors import ConfigError
+from .access import ControlAccess
 
 __all__ = [
     "HOLD_RATE",
@@ -109,10 +112,13 @@ _BUTTONS_CLASS = "canalsa-buttons"
 class WebInput:
     """What the browser page's joystick and buttons ask for, as an Intent.
 
-    Viser calls :meth:`hold_direction`, :meth:`hold_action` and :meth:`press` from its threads;
-    the run loop calls :meth:`intent`. A lock keeps them consistent. The page is the device: the
-    Intent is ``connected`` only while at least one page is open (:meth:`page_opened`,
-    :meth:`page_closed`), so closing the last page pauses a moving robot.
+    Viser calls :meth:`hold_direction`, :meth:`hold_action`, :meth:`press` and
+    :meth:`set_strength` from its threads, with the ``client_id`` of the page the event came
+    from; events of a page that ``access`` does not allow are ignored (``client_id`` None, an
+    event made by this program, always counts). The run loop calls :meth:`intent`. A lock keeps
+    them consistent. The page is the device: the Intent is ``connected`` only while at least one
+    page that may control is open (:meth:`page_opened`, :meth:`page_closed`), so closing the last
+    such page pauses a moving robot; pages that only watch do not keep it going.
 
     Parameters
     ----------
@@ -121,28 +127,39 @@ class WebInput:
     clock : callable() -> float
         Time of the hold messages, seconds; the same clock as the ``now`` given to
         :meth:`intent` (default :func:`time.monotonic`).
+    access : ControlAccess, optional
+        Which pages may control; by default every page (no token).
     """
 
-    def __init__(self, release_after: float = RELEASE_AFTER, clock: Callable[[], float] = time.monotonic):
+    def __init__(
+        self,
+        release_after: float = RELEASE_AFTER,
+        clock: Callable[[], float] = time.monotonic,
+        access: ControlAccess | None = None,
+    ):
         if not release_after > 0.0:
             raise ConfigError(f"release_after = {release_after!r} must be positive", "WebInput", "Use e.g. 0.2 s")
         self.release_after = release_after
         self._clock = clock
+        self.access = access or ControlAccess(None)
+        """ControlAccess: which pages may control."""
         self._lock = threading.Lock()
         self._direction_times: dict[str, float] = {}
         self._action_times: dict[str, float] = {}
         self._pressed: list[str] = []
         self._strength = 1.0
-        self._pages = 0
+        self._pages: set[int] = set()
 
     @property
     def strength(self) -> float:
         """Stick magnitude of the pad buttons, in [:data:`MIN_STRENGTH`, 1]."""
         return self._strength
 
-    def set_strength(self, strength: float) -> None:
+    def set_strength(self, strength: float, client_id: int | None = None) -> None:
         """Scale the pad's stick (1 = full deflection); clipped to [:data:`MIN_STRENGTH`, 1],
-        non-numbers ignored."""
+        non-numbers ignored, and so is a page that may not control."""
+        if not self.access.allows(client_id):
+            return
         try:
             value = float(strength)
         except (TypeError, ValueError):
@@ -152,37 +169,48 @@ class WebInput:
 
     @property
     def connected(self) -> bool:
-        """Whether a page is open."""
-        return self._pages > 0
-
-    def page_opened(self) -> None:
-        """A browser page connected."""
+        """Whether a page that may control is open."""
         with self._lock:
-            self._pages += 1
+            pages = tuple(self._pages)
+        return any(self.access.allows(page) for page in pages)
 
-    def page_closed(self) -> None:
-        """A browser page disconnected."""
+    def page_opened(self, client_id: int) -> None:
+        """Browser page ``client_id`` (its viser client id) connected."""
         with self._lock:
-            self._pages = max(self._pages - 1, 0)
+            self._pages.add(client_id)
 
-    def hold_direction(self, direction: str, now: float | None = None) -> None:
-        """A hold message of the pad button ``direction`` (a key of :data:`PAD_DIRECTIONS`)."""
+    def page_closed(self, client_id: int) -> None:
+        """Browser page ``client_id`` disconnected."""
+        with self._lock:
+            self._pages.discard(client_id)
+
+    def hold_direction(self, direction: str, now: float | None = None, client_id: int | None = None) -> None:
+        """A hold message of the pad button ``direction`` (a key of :data:`PAD_DIRECTIONS`) from
+        page ``client_id``."""
         if direction not in PAD_DIRECTIONS:
             raise ConfigError(f"unknown pad direction {direction!r}", "WebInput", f"Use one of {list(PAD_DIRECTIONS)}")
+        if not self.access.allows(client_id):
+            return
         with self._lock:
             self._direction_times[direction] = self._clock() if now is None else now
 
-    def hold_action(self, action: str, now: float | None = None) -> None:
-        """A hold message of a held action's button (``rotate_cw`` or ``rotate_ccw``)."""
+    def hold_action(self, action: str, now: float | None = None, client_id: int | None = None) -> None:
+        """A hold message of a held action's button (``rotate_cw`` or ``rotate_ccw``) from page
+        ``client_id``."""
         if action not in HELD_ACTIONS:
             raise ConfigError(f"{action!r} is not a held action", "WebInput", f"Use one of {list(HELD_ACTIONS)}")
+        if not self.access.allows(client_id):
+            return
         with self._lock:
             self._action_times[action] = self._clock() if now is None else now
 
-    def press(self, action: str) -> None:
-        """A click on a press action's button; it fires once, in the next :meth:`intent`."""
+    def press(self, action: str, client_id: int | None = None) -> None:
+        """A click on a press action's button from page ``client_id``; it fires once, in the
+        next :meth:`intent`."""
         if action not in PRESS_ACTIONS:
             raise ConfigError(f"{action!r} is not a press action", "WebInput", f"Use one of {list(PRESS_ACTIONS)}")
+        if not self.access.allows(client_id):
+            return
         with self._lock:
             if action not in self._pressed:
                 self._pressed.append(action)
@@ -201,13 +229,13 @@ class WebInput:
         :attr:`strength`; its ``stick_age`` is the time since the latest hold message;
         ``connected`` is :attr:`connected`.
         """
+        connected = self.connected
         with self._lock:
             directions = [d for d, t in self._direction_times.items() if now - t <= self.release_after]
             held = frozenset(a for a, t in self._action_times.items() if now - t <= self.release_after)
             pressed = tuple(self._pressed)
             self._pressed.clear()
             latest = max((self._direction_times[d] for d in directions), default=now)
-            connected = self._pages > 0
         jx = sum(PAD_DIRECTIONS[d][0] for d in directions)
         jy = sum(PAD_DIRECTIONS[d][1] for d in directions)
         length = math.hypot(jx, jy)
@@ -245,7 +273,7 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput) -> WebContr
     server : viser.ViserServer
         Widgets go into the current GUI container (use it inside a ``with folder:`` block).
     web_input : WebInput
-        Receives the hold messages and clicks.
+        Receives the hold messages and clicks, with the page each came from.
 
     Returns
     -------
@@ -263,7 +291,7 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput) -> WebContr
                 pad[direction] = gui.add_button(PAD_LABELS[direction], hint=f"stick {direction.replace('_', ' ')}")
                 pad[direction].on_hold(_holder(web_input.hold_direction, direction), callback_hz=HOLD_RATE)
         strength = gui.add_slider("Stick strength", min=MIN_STRENGTH, max=1.0, step=0.05, initial_value=web_input.strength)
-        strength.on_update(lambda _event: web_input.set_strength(strength.value))
+        strength.on_update(_strength_setter(web_input, strength))
     buttons = {}
     with gui.add_folder("Buttons"):
         for action, label in ACTION_BUTTON_LABELS.items():
@@ -276,18 +304,30 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput) -> WebContr
     return WebControls(pad=pad, buttons=buttons, strength=strength)
 
 
-def _holder(hold: Callable[[str], None], name: str) -> Callable[[object], None]:
-    def on_hold(_event: object) -> None:
-        hold(name)
+def _holder(hold: Callable[..., None], name: str) -> Callable[[viser.GuiEvent], None]:
+    def on_hold(event: viser.GuiEvent) -> None:
+        hold(name, client_id=event.client_id)
 
     return on_hold
 
 
-def _clicker(web_input: WebInput, action: str) -> Callable[[object], None]:
-    def on_click(_event: object) -> None:
-        web_input.press(action)
+def _clicker(web_input: WebInput, action: str) -> Callable[[viser.GuiEvent], None]:
+    def on_click(event: viser.GuiEvent) -> None:
+        web_input.press(action, client_id=event.client_id)
 
     return on_click
+
+
+def _strength_setter(web_input: WebInput, slider: viser.GuiSliderHandle) -> Callable[[viser.GuiEvent], None]:
+    """The slider's callback. The slider is shared by all pages: when a page that may not
+    control moves it, it is put back to the strength in use."""
+
+    def on_update(event: viser.GuiEvent) -> None:
+        web_input.set_strength(slider.value, client_id=event.client_id)
+        if slider.value != web_input.strength:
+            slider.value = web_input.strength
+
+    return on_update
 
 
 def _key_bindings() -> dict[str, list[str]]:
