@@ -3,14 +3,14 @@ import math
 import numpy as np
 import pytest
 import scipy.io
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from canalsa import Demonstration
 from canalsa.build import CanalConfig, build_canal, canal_from_directrix
 from canalsa.canal import Canal
 from canalsa.errors import ConfigError
-from canalsa.geometry import WORLD_Z, normalize
+from canalsa.geometry import WORLD_Z, angle_between, normalize
 from canalsa.smoothing import (
     SmoothingConfig,
     classify_end,
@@ -67,6 +67,15 @@ def rise_then_reach(radius: float = 0.1, spacing: float = SPACING) -> np.ndarray
     )
 
 
+def u_turn_end(radius: float = 0.03, leg: float = 0.5, back: float = 0.06, spacing: float = SPACING) -> np.ndarray:
+    """``leg`` metres along +x, a horizontal half turn of ``radius`` towards +y, then ``back``
+    metres along -x; shape (N, 3). The last 20 % of the length turns back by 136 degrees."""
+    s = np.arange(0.0, leg + np.pi * radius + back, spacing)
+    angle = np.clip((s - leg) / radius, 0.0, np.pi)
+    x = np.where(s < leg, s, leg + radius * np.sin(angle)) - np.maximum(s - leg - np.pi * radius, 0.0)
+    return np.c_[0.2 + x, -0.2 + radius * (1.0 - np.cos(angle)), 0.4 + 0.0 * s]
+
+
 def random_smooth_curve(seed: int, n: int, max_curvature: float) -> np.ndarray:
     """A smooth random space curve (n, 3), ``SPACING`` apart, curvature below ``max_curvature``."""
     rng = np.random.default_rng(seed)
@@ -82,11 +91,21 @@ def random_smooth_curve(seed: int, n: int, max_curvature: float) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------ assertions
+def end_parts(canal: Canal, config: SmoothingConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Masks (N,) of the outer ``end_fraction`` of the length at the start and at the end."""
+    return canal.s <= config.end_fraction * canal.length, canal.s >= (1.0 - config.end_fraction) * canal.length
+
+
 def assert_ends_exactly_aligned(result, config: SmoothingConfig | None = None) -> None:
     config = config or SmoothingConfig()
     canal = result.canal
-    start = canal.s <= config.end_fraction * canal.length
-    end = canal.s >= (1.0 - config.end_fraction) * canal.length
+    index = np.arange(canal.n_disks)
+    start, end = index < result.aligned_disks[0], index >= canal.n_disks - result.aligned_disks[1]
+    assert result.canal.provenance["smoothing"]["aligned_disks"] == list(result.aligned_disks)
+    for mask, part in zip((start, end), end_parts(canal, config)):
+        # Never beyond end_fraction, never short of the classified window.
+        assert not (mask & ~part).any()
+        assert np.count_nonzero(mask) >= min(config.end_window, np.count_nonzero(part))
     for mask, kind in zip((start, end), result.end_kinds):
         along_z = canal.tangents[mask] @ WORLD_Z
         x_up, y_up = np.abs(canal.x_axes[mask, 2]), np.abs(canal.y_axes[mask, 2])
@@ -99,6 +118,25 @@ def assert_ends_exactly_aligned(result, config: SmoothingConfig | None = None) -
             # One axis exactly world up (or down), the other horizontal.
             assert np.all(np.abs(np.maximum(x_up, y_up) - 1.0) <= 1e-12)
             assert np.minimum(x_up, y_up).max() <= 1e-12
+
+
+def assert_aligned_parts_follow_the_rule(result, canal: Canal, config: SmoothingConfig | None = None) -> None:
+    """Each aligned part is all of end_fraction, or stops right before the first disk beyond the
+    classification window whose input tangent deviates more than max_end_deviation."""
+    config = config or SmoothingConfig()
+    aligned_tangents = result.canal.provenance["smoothing"]["aligned_tangents"]
+    from_each_end = (np.arange(canal.n_disks), np.arange(canal.n_disks)[::-1])
+    ends = zip(result.aligned_disks, end_parts(canal, config), aligned_tangents, from_each_end)
+    for count, part, aligned, inward in ends:
+        deviation = angle_between(canal.tangents[inward], np.array(aligned))
+        assert (deviation[config.end_window : count] <= config.max_end_deviation).all()
+        if count < np.count_nonzero(part):
+            assert deviation[count] > config.max_end_deviation
+
+
+def largest_step(tangents: np.ndarray) -> float:
+    """Largest angle between neighbouring tangents (N, 3), radians."""
+    return float(angle_between(tangents[1:], tangents[:-1]).max())
 
 
 def assert_axes_valid(canal: Canal, continuity: float = 0.9) -> None:
@@ -251,7 +289,9 @@ def test_end_that_doubles_back_is_classified_by_its_chord():
 @pytest.mark.parametrize(
     "field, value",
     [("end_fraction", 0.0), ("end_fraction", 0.6), ("transition_fraction", 0.4), ("end_window", 0),
-     ("vertical_threshold", 2.0), ("crossing_weight", 0.0), ("crossing_margin", 0.0), ("max_iterations", 0)],
+     ("vertical_threshold", 2.0), ("max_end_deviation", 0.0), ("max_end_deviation", 1.6),
+     ("max_transition_turn", 0.0), ("max_transition_turn", 1.0), ("crossing_weight", 0.0),
+     ("crossing_margin", 0.0), ("max_iterations", 0)],
 )
 def test_bad_smoothing_config_is_rejected(field, value):
     with pytest.raises(ConfigError, match=field):
@@ -316,16 +356,52 @@ def test_a_bend_sharper_than_the_canal_is_wide_is_fanned_out_without_crossings()
     assert_ends_exactly_aligned(result)
     assert_axes_valid(result.canal)
     # The disks near the corner tilt in advance: the turn is spread over about a radius or more.
-    def largest_step(tangents):
-        return np.arccos(np.clip(np.einsum("ij,ij->i", tangents[1:], tangents[:-1]), -1.0, 1.0)).max()
-
     assert largest_step(result.canal.tangents) < 0.15 < largest_step(canal.tangents)
 
 
+def test_an_end_that_turns_back_is_aligned_only_where_it_faces_its_aligned_tangent():
+    # The last 20 % turns back by 136 degrees; the last 11 cm (the straight 6 cm and the last
+    # 60 degrees of the half turn) stay within 60 degrees of the aligned -x.
+    canal = canal_from_directrix(u_turn_end(), 0.01)
+    config = SmoothingConfig()
+    result = smooth_canal(canal)
+    assert result.end_kinds == ("vertical-disk", "vertical-disk")
+    np.testing.assert_allclose(result.canal.tangents[-1], [-1.0, 0.0, 0.0], atol=1e-12)
+    full = np.count_nonzero(end_parts(canal, config)[1])
+    assert result.aligned_disks[0] == np.count_nonzero(end_parts(canal, config)[0])  # the straight start
+    assert result.aligned_disks[1] == 18 < full
+    assert_aligned_parts_follow_the_rule(result, canal)
+    assert_ends_exactly_aligned(result)
+    assert result.intersections_after == 0 and result.radius_reduced == 0
+    assert_axes_valid(result.canal, continuity=0.95)
+    # The transition adds at most max_transition_turn per disk to the directrix's own turn
+    # in its reference; the optimiser's smoothing and separation margins add well under 0.5°.
+    slack = math.radians(0.5)
+    assert largest_step(result.canal.tangents) <= largest_step(canal.tangents) + config.max_transition_turn + slack
+    assert result.canal.provenance["smoothing"]["transition_lengths_m"][1] > config.transition_fraction * canal.length
+
+
+def test_a_transition_never_reaches_past_half_the_free_interior():
+    # At 0.5 degrees per disk the 60 degree turn back at the end would need a band of 180
+    # spacings, far more than the canal has; the straight start needs no turn at all.
+    canal = canal_from_directrix(u_turn_end(), 0.01)
+    config = SmoothingConfig(max_transition_turn=math.radians(0.5))
+    result = smooth_canal(canal, config)
+    bands = result.canal.provenance["smoothing"]["transition_lengths_m"]
+    first_free, last_free = result.aligned_disks[0], canal.n_disks - result.aligned_disks[1] - 1
+    gap = canal.s[last_free + 1] - canal.s[first_free - 1]
+    assert bands[0] == pytest.approx(config.transition_fraction * canal.length)
+    assert bands[1] == pytest.approx(0.5 * gap)
+    assert_ends_exactly_aligned(result, config)
+    assert result.intersections_after == 0 and result.radius_reduced == 0
+    assert_axes_valid(result.canal, continuity=0.95)
+
+
 def test_radius_is_lowered_only_as_a_last_resort_and_is_reported():
-    # The last 20 % holds a right-angle corner: the aligned disks there are coplanar along the
-    # first leg, which no choice of the free tangents can fix.
-    canal = canal_from_directrix(polyline([[0.2, -0.3, 0.4], [0.2, 0.2, 0.4], [0.27, 0.2, 0.4]]), 0.03)
+    # Straight down onto the table, then a 1.5 cm slide along it within the last 10 disks (the
+    # classification window, always aligned): the sliding disks, held horizontal, are coplanar,
+    # which no choice of the free tangents can fix.
+    canal = canal_from_directrix(polyline([[0.2, -0.3, 0.6], [0.2, -0.3, 0.3], [0.215, -0.3, 0.3]]), 0.03)
     kept = smooth_canal(canal, SmoothingConfig(reduce_radius=False))
     assert kept.intersections_after > 0 and kept.radius_reduced == 0
     np.testing.assert_array_equal(kept.canal.radii, canal.radii)
@@ -369,7 +445,7 @@ def test_optimiser_jacobian_matches_finite_differences():
     config = SmoothingConfig()
     window = config.end_window
     ends = tuple(classify_end(canal.tangents[k], canal.centers[k]) for k in (slice(window), slice(-window, None)))
-    reference, fixed = smoothing._reference_tangents(canal.tangents, canal.s, ends, config)
+    reference, fixed, _, _ = smoothing._reference_tangents(canal.tangents, canal.s, canal.spacing, ends, config)
     rng = np.random.default_rng(0)
     start = normalize(reference + 0.2 * rng.normal(size=reference.shape))
     start[fixed] = reference[fixed]
@@ -397,6 +473,7 @@ def test_bundled_task_canals_have_no_crossings_after_smoothing(task):
     assert result.radius_reduced == 0
     assert_finite(result.canal)
     assert_ends_exactly_aligned(result)
+    assert_aligned_parts_follow_the_rule(result, canal)
     assert_axes_valid(result.canal)
 
 
@@ -415,12 +492,17 @@ def test_tlgc_canals_have_no_crossings_after_smoothing(tlgc_dir):
         assert result.radius_reduced == 0, path.name
         assert_finite(result.canal)
         assert_ends_exactly_aligned(result)
+        assert_aligned_parts_follow_the_rule(result, canal)
         assert_axes_valid(result.canal)
     assert crossed >= 2  # the wide TLGC canals do cross before smoothing
 
 
 @settings(max_examples=12, deadline=None)
 @given(st.integers(0, 10_000), st.integers(40, 180), st.floats(1.0, 25.0), st.floats(0.005, 0.05), st.floats(0.0, 0.5))
+# Ends that turn back by 130-150 degrees within their last 20 % (once a 90 degree jump of the
+# tangents at the inner boundary of the aligned end).
+@example(seed=1644, n=166, max_curvature=21.0, radius=0.005859375, variation=0.5)
+@example(seed=1, n=147, max_curvature=25.0, radius=0.0078125, variation=0.0)
 def test_random_canals_end_aligned_without_crossings_or_nan(seed, n, max_curvature, radius, variation):
     points = random_smooth_curve(seed, n, max_curvature)
     u = np.linspace(0.0, 1.0, n)
@@ -430,7 +512,11 @@ def test_random_canals_end_aligned_without_crossings_or_nan(seed, n, max_curvatu
     assert result.intersections_after == 0 == disk_intersections(result.canal)
     assert_finite(result.canal)
     assert_ends_exactly_aligned(result)
+    assert_aligned_parts_follow_the_rule(result, canal)
     assert_axes_valid(result.canal, continuity=-1.0)
+    # Continuous tangents: the directrix turns by up to 7.2 degrees per disk here; the
+    # transitions and the fanning out of crossings add a little, never a jump.
+    assert largest_step(result.canal.tangents) < math.radians(30.0)
     # Continuous axes; only where correction_axes' window rule flips y_s (recorded as a change of
     # handedness, GeoSACS's local alignment) may y_s turn over.
     smoothed = result.canal

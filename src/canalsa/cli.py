@@ -29,13 +29,13 @@ errors = Console(stderr=True)
 def _mount_sub_apps() -> None:
     from .study.cli import study_app
 
+    from .evaluation.cli import eval_command
     from .recording.cli import record_command
 
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
     app.command("record")(record_command)
+    app.command("eval")(eval_command)
 
-
-_mount_sub_apps()
 
 
 def canal_summary(canal, seconds: float | None = None) -> Table:
@@ -221,6 +221,9 @@ def run(
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
             port=port, headless=headless, duration=duration, out=out)  # fmt: skip
+
+
+_mount_sub_apps()
 
 
 def main(argv: list[str] | None = None) -> int:

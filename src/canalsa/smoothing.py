@@ -8,9 +8,13 @@
    board, a drum): ``"vertical-disk"``.
 2. **Align the ends exactly.** Over the outer ``end_fraction`` of the arc length at each end the
    tangent becomes exactly ``±z`` (horizontal disks, the sign of the mean) or exactly the mean
-   tangent's ground-plane direction (vertical disks). Over the next ``transition_fraction``
-   inward, the *reference* tangent turns from the aligned one back to the directrix's own along
-   a smoothstep.
+   tangent's ground-plane direction (vertical disks). The aligned part stops earlier where the
+   directrix turns away from the aligned tangent by more than ``max_end_deviation`` (outside
+   the classification window): disks held there would stand edge-on to the directrix or face
+   backwards, and no transition could join them to the interior without a jump. Inward, the
+   *reference* tangent is the directrix's own, rotated by a smoothstep-faded part of the turn
+   that takes the first free disk's tangent onto the aligned one, over ``transition_fraction``
+   of the length or longer where that turn needs it (at most ``max_transition_turn`` per disk).
 3. **Remove crossings by optimisation.** The tangents of every disk outside the aligned ends are
    optimised (Levenberg-Marquardt on a sparse least-squares problem with an analytic
    Jacobian): stay close to the reference, keep the tangents smooth (second differences), and
@@ -18,8 +22,9 @@
    entirely on its own side of the other's plane. The aligned ends are held fixed, so no pass
    can undo them.
 4. **Last resort.** Where crossings remain (a bend sharper than the canal is wide with no room
-   to spread the turn, typically an end that turns back within its aligned part), the radii
-   of the crossing disks are lowered just enough, with a bounded slope, and the result says so.
+   to spread the turn, or an end whose classification window itself turns, so that disks held
+   at the aligned tangent lie coplanar), the radii of the crossing disks are lowered just
+   enough, with a bounded slope, and the result says so.
 
 The correction axes are then recomputed (:func:`canalsa.axes.correction_axes`) and snapped on the
 aligned ends: on vertical disks one axis is exactly world up and the other horizontal; on
@@ -38,13 +43,14 @@ from typing import Literal
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
+from scipy.spatial.transform import Rotation
 
 from .axes import correction_axes
 from .canal import Canal
 from .config import config_to_dict
 from .errors import ConfigError
 from .frames import initial_normal
-from .geometry import WORLD_Z, normalize, slerp_unit_vectors
+from .geometry import WORLD_Z, normalize
 
 __all__ = [
     "EndKind",
@@ -87,14 +93,24 @@ class SmoothingConfig:
     Attributes
     ----------
     end_fraction : float
-        Fraction of the arc length, at each end, whose tangents are exactly aligned.
+        Fraction of the arc length, at each end, whose tangents are exactly aligned (at most;
+        see ``max_end_deviation``).
     transition_fraction : float
-        Fraction of the arc length, inward of each aligned end, over which the reference tangent
-        turns back from the aligned direction to the directrix's own (smoothstep).
+        Shortest fraction of the arc length, inward of each aligned end, over which the
+        reference tangent turns back from the aligned direction to the directrix's own
+        (smoothstep); longer where ``max_transition_turn`` asks for it.
     end_window : int
-        Number of tangents at each end whose mean classifies the end.
+        Number of tangents at each end whose mean classifies the end; they are always aligned.
     vertical_threshold : float
         Radians. A mean end tangent within this angle of ``±z`` is vertical (horizontal disk).
+    max_end_deviation : float
+        Radians. The aligned part of an end stops before the first disk, counted from the end
+        and beyond the ``end_window`` classified disks, whose directrix tangent is more than
+        this from the aligned tangent.
+    max_transition_turn : float
+        Radians per disk spacing. Largest turn the transition adds to the directrix's own: the
+        transition is lengthened until its smoothstep turns the reference by at most this much
+        per disk, up to half the free interior.
     smoothness_length : float
         Length scale ``l`` of the smoothness term, in median disk radii: the optimiser trades
         ``|n - n_ref|^2`` against ``l^4 |n''|^2``, so bends of the tangents shorter than
@@ -115,6 +131,8 @@ class SmoothingConfig:
     transition_fraction: float = 0.1
     end_window: int = 10
     vertical_threshold: float = math.pi / 4
+    max_end_deviation: float = math.radians(60.0)
+    max_transition_turn: float = math.radians(5.0)
     smoothness_length: float = 0.3
     crossing_weight: float = 30.0
     crossing_margin: float = 0.05
@@ -132,6 +150,8 @@ class SmoothingConfig:
             ),
             (self.end_window >= 1, "end_window", "at least 1 tangent"),
             (0.0 < self.vertical_threshold < math.pi / 2, "vertical_threshold", "an angle in (0, pi/2) rad"),
+            (0.0 < self.max_end_deviation < math.pi / 2, "max_end_deviation", "an angle in (0, pi/2) rad"),
+            (0.0 < self.max_transition_turn <= math.pi / 4, "max_transition_turn", "an angle in (0, pi/4] rad"),
             (0.0 <= self.smoothness_length <= 10.0, "smoothness_length", "0 to 10 median radii"),
             (self.crossing_weight > 0.0, "crossing_weight", "a weight > 0"),
             (0.0 < self.crossing_margin < 0.5, "crossing_margin", "a fraction in (0, 0.5)"),
@@ -174,6 +194,9 @@ class SmoothingResult:
         ``provenance["smoothing"]`` records the rest.
     end_kinds : tuple of 2 str
         Kind of the start and of the end, each ``"horizontal-disk"`` or ``"vertical-disk"``.
+    aligned_disks : tuple of 2 int
+        Number of disks exactly aligned at the start and at the end (the first and the last
+        ones); fewer than ``end_fraction`` covers where the directrix turns away inside it.
     intersections_before, intersections_after : int
         :func:`disk_intersections` of the input and of the output canal.
     radius_reduced : int
@@ -188,6 +211,7 @@ class SmoothingResult:
 
     canal: Canal
     end_kinds: tuple[EndKind, EndKind]
+    aligned_disks: tuple[int, int]
     intersections_before: int
     intersections_after: int
     radius_reduced: int
@@ -342,20 +366,83 @@ def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: 
     return EndAlignment(kind, tuple(aligned.tolist()), tuple(mean.tolist()))
 
 
-def _end_masks(s: np.ndarray, config: SmoothingConfig) -> tuple[np.ndarray, np.ndarray]:
+def _aligned_counts(
+    tangents: np.ndarray, s: np.ndarray, ends: tuple[EndAlignment, EndAlignment], config: SmoothingConfig
+) -> tuple[int, int]:
+    """Number of aligned disks at the start and at the end.
+
+    Each aligned part covers the disks within ``end_fraction`` of the length from its end, and
+    stops before the first disk beyond the classification window whose tangent (N, 3) is more
+    than ``max_end_deviation`` from the aligned one.
+    """
+    length = s[-1]
+    from_each_end = (np.arange(len(s)), np.arange(len(s))[::-1])  # disk indices
+    parts = (s <= config.end_fraction * length, s >= (1.0 - config.end_fraction) * length)
+    counts = []
+    for end, order, part in zip(ends, from_each_end, parts):
+        facing = tangents[order] @ np.array(end.tangent) >= math.cos(config.max_end_deviation)
+        turned = np.flatnonzero(~facing[config.end_window : np.count_nonzero(part)])
+        counts.append(config.end_window + int(turned[0]) if len(turned) else int(np.count_nonzero(part)))
+    return counts[0], counts[1]
+
+
+def _end_masks(n: int, counts: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
     """Boolean masks (N,) of the aligned disks at the start and at the end."""
-    length = s[-1]
-    return s <= config.end_fraction * length, s >= (1.0 - config.end_fraction) * length
+    index = np.arange(n)
+    return index < counts[0], index >= n - counts[1]
 
 
-def _transition_weights(s: np.ndarray, config: SmoothingConfig) -> tuple[np.ndarray, np.ndarray]:
+def _inward_distances(s: np.ndarray, counts: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length (N,) of every disk inward of the innermost aligned disk, per end (m; <= 0 on
+    the aligned part)."""
+    return s - s[counts[0] - 1], s[len(s) - counts[1]] - s
+
+
+def _boundary_turns(
+    tangents: np.ndarray, ends: tuple[EndAlignment, EndAlignment], counts: tuple[int, int]
+) -> np.ndarray:
+    """Rotation vectors (2, 3), radians: per end, the smallest rotation taking the tangent (N, 3)
+    of the first free disk inward of the aligned part onto the aligned tangent (zero if none)."""
+    turns = np.zeros((2, 3))
+    first, last = counts[0], len(tangents) - counts[1] - 1
+    if first > last:
+        return turns
+    for k, (end, disk) in enumerate(zip(ends, (first, last))):
+        aligned = np.array(end.tangent)
+        axis = np.cross(tangents[disk], aligned)
+        sine, cosine = float(np.linalg.norm(axis)), float(tangents[disk] @ aligned)
+        if sine >= _PARALLEL:
+            axis = axis / sine
+        else:  # parallel: no turn; opposite: a half turn about any axis orthogonal to both
+            axis = initial_normal(aligned) if cosine < 0.0 else np.zeros(3)
+        turns[k] = math.atan2(sine, cosine) * axis
+    return turns
+
+
+def _transition_bands(
+    s: np.ndarray, spacing: float, counts: tuple[int, int], turns: np.ndarray, config: SmoothingConfig
+) -> tuple[float, float]:
+    """Length (m) of the transition inward of each aligned part.
+
+    Over a band ``B`` the smoothstep adds at most ``1.5 phi spacing / B`` radians per disk to the
+    directrix's own turn, ``phi = |turn|`` (:func:`_boundary_turns`). The band is the shortest
+    one, of at least ``transition_fraction`` of the length, that keeps this at most
+    ``max_transition_turn``; it never exceeds half the free interior (the blend turns faster
+    there on a canal too short for its turn).
+    """
+    half_gap = 0.5 * max(float(s[len(s) - counts[1]] - s[counts[0] - 1]), 0.0)
+    shortest = config.transition_fraction * s[-1]
+    needed = 1.5 * np.linalg.norm(turns, axis=1) * spacing / config.max_transition_turn
+    bands = np.minimum(np.maximum(shortest, needed), half_gap)
+    return float(bands[0]), float(bands[1])
+
+
+def _transition_weights(
+    s: np.ndarray, counts: tuple[int, int], bands: tuple[float, float]
+) -> tuple[np.ndarray, np.ndarray]:
     """Weight (N,) of the aligned tangent in the reference, per end: 1 aligned, 0 untouched."""
-    length = s[-1]
-    band = config.transition_fraction * length
-    inward_start = s - config.end_fraction * length
-    inward_end = (1.0 - config.end_fraction) * length - s
     weights = []
-    for inward in (inward_start, inward_end):
+    for inward, band in zip(_inward_distances(s, counts), bands):
         if band > 0.0:
             t = np.clip(inward / band, 0.0, 1.0)
         else:
@@ -364,34 +451,35 @@ def _transition_weights(s: np.ndarray, config: SmoothingConfig) -> tuple[np.ndar
     return weights[0], weights[1]
 
 
-def _turn_towards(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Unit vectors (K, 3) a fraction ``1 - w`` of the way from unit ``a`` (3,) to ``b`` (K, 3).
-
-    Slerp; where ``b`` is opposite to ``a`` the great circle is taken through a fixed
-    direction orthogonal to ``a``, so the result is always a unit vector.
-    """
-    out = slerp_unit_vectors(np.broadcast_to(a, b.shape), b, 1.0 - w)
-    opposite = np.einsum("ij,j->i", b, a) < -1.0 + 1e-9
-    if opposite.any():
-        side = initial_normal(a)
-        angle = np.pi * (1.0 - w[opposite])
-        out[opposite] = np.cos(angle)[:, None] * a + np.sin(angle)[:, None] * side
-    return out
-
-
 def _reference_tangents(
-    tangents: np.ndarray, s: np.ndarray, ends: tuple[EndAlignment, EndAlignment], config: SmoothingConfig
-) -> tuple[np.ndarray, np.ndarray]:
-    """Reference tangents (N, 3) and the mask (N,) of the aligned (fixed) disks."""
+    tangents: np.ndarray,
+    s: np.ndarray,
+    spacing: float,
+    ends: tuple[EndAlignment, EndAlignment],
+    config: SmoothingConfig,
+) -> tuple[np.ndarray, np.ndarray, tuple[int, int], tuple[float, float]]:
+    """Reference tangents (N, 3), the mask (N,) of the aligned (fixed) disks, the numbers of
+    aligned disks and the transition bands (m) (:func:`_aligned_counts`,
+    :func:`_transition_bands`).
+
+    The transition rotates the directrix's tangents (N, 3) by a fraction ``w`` (the weight) of
+    the turn that takes the first free disk's tangent onto the aligned one: continuous whatever
+    the directrix does inside the band (a slerp towards a tangent nearly opposite the aligned
+    one would flip), turning into the aligned tangent as ``w`` reaches 1 at the aligned part
+    and into the directrix's own as it reaches 0.
+    """
+    counts = _aligned_counts(tangents, s, ends, config)
+    turns = _boundary_turns(tangents, ends, counts)
+    bands = _transition_bands(s, spacing, counts, turns, config)
     reference = np.array(tangents, dtype=float, copy=True)
     fixed = np.zeros(len(s), dtype=bool)
-    for end, mask, weight in zip(ends, _end_masks(s, config), _transition_weights(s, config)):
-        aligned = np.array(end.tangent)
+    masks = _end_masks(len(s), counts)
+    for end, turn, mask, weight in zip(ends, turns, masks, _transition_weights(s, counts, bands)):
         blend = (weight > 0.0) & ~mask
-        reference[blend] = _turn_towards(aligned, reference[blend], weight[blend])
-        reference[mask] = aligned
+        reference[blend] = Rotation.from_rotvec(weight[blend, None] * turn).apply(reference[blend])
+        reference[mask] = np.array(end.tangent)
         fixed |= mask
-    return reference, fixed
+    return reference, fixed, counts, bands
 
 
 # ------------------------------------------------------------------------------ optimiser
@@ -714,7 +802,11 @@ def _slope_limited(bounds: np.ndarray, s: np.ndarray, slope: float) -> np.ndarra
 
 # --------------------------------------------------------------------------------- axes
 def _snapped_axes(
-    canal: Canal, tangents: np.ndarray, ends: tuple[EndAlignment, EndAlignment], config: SmoothingConfig
+    canal: Canal,
+    tangents: np.ndarray,
+    ends: tuple[EndAlignment, EndAlignment],
+    counts: tuple[int, int],
+    bands: tuple[float, float],
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Correction axes of the new tangents, snapped on the aligned ends, faded in between.
 
@@ -728,8 +820,8 @@ def _snapped_axes(
     x_axes, y_axes, handedness = correction_axes(tangents, window)
     x_axes, y_axes = x_axes.copy(), y_axes.copy()
     handedness = handedness.copy()
-    masks = _end_masks(canal.s, config)
-    weights = _transition_weights(canal.s, config)
+    masks = _end_masks(canal.n_disks, counts)
+    weights = _transition_weights(canal.s, counts, bands)
     for position, (end, mask, weight) in enumerate(zip(ends, masks, weights)):
         indices = np.flatnonzero(mask)
         inner = indices[-1] if position == 0 else indices[0]
@@ -793,13 +885,13 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         classify_end(canal.tangents[:window], canal.centers[:window], config.vertical_threshold),
         classify_end(canal.tangents[-window:], canal.centers[-window:], config.vertical_threshold),
     )
-    reference, fixed = _reference_tangents(canal.tangents, canal.s, ends, config)
+    reference, fixed, aligned, bands = _reference_tangents(canal.tangents, canal.s, canal.spacing, ends, config)
     radii = np.array(canal.radii, dtype=float)
     tangents, evaluations = _optimise_tangents(canal, radii, reference, fixed, config)
     tangents[fixed] = reference[fixed]  # exact, whatever round-off the optimiser had
     if config.reduce_radius:
         radii = _lower_radii(canal, tangents, radii)
-    x_axes, y_axes, handedness = _snapped_axes(canal, tangents, ends, config)
+    x_axes, y_axes, handedness = _snapped_axes(canal, tangents, ends, aligned, bands)
     after = len(_crossing_pairs(canal.s, canal.centers, tangents, radii))
     reduced = int(np.count_nonzero(radii < canal.radii))
     change = float(np.max(np.arccos(np.clip(np.einsum("ij,ij->i", tangents, canal.tangents), -1.0, 1.0))))
@@ -807,6 +899,8 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
     record = {
         "end_kinds": [ends[0].kind, ends[1].kind],
         "aligned_tangents": [list(ends[0].tangent), list(ends[1].tangent)],
+        "aligned_disks": list(aligned),
+        "transition_lengths_m": list(bands),
         "radius_reduced_disks": reduced,
         "smallest_radius_ratio": float(np.min(radii / canal.radii)),
         "max_tangent_change_rad": change,
@@ -826,6 +920,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
     return SmoothingResult(
         canal=smoothed,
         end_kinds=(ends[0].kind, ends[1].kind),
+        aligned_disks=aligned,
         intersections_before=before,
         intersections_after=after,
         radius_reduced=reduced,
