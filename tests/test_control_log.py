@@ -148,7 +148,7 @@ def test_config_loads_from_a_toml_table(tmp_path):
         ({"speed_levels": []}, "not a list"),
         ({"speed_levels": [0.0, 0.1]}, "not a positive speed"),
         ({"initial_speed_level": 5}, "not an index"),
-        ({"end_zone_factor": 0.0}, r"outside \(0, 1\]"),
+        ({"end_zone_factor": 0.0}, r"outside \[0.01, 1\]"),
         ({"overshoot": -0.01}, "negative"),
         ({"shrink_back_disks": 0}, ">= 1"),
         ({"max_speed": 0.05}, "below the fastest"),

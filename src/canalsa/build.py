@@ -235,7 +235,8 @@ def _smoothed_radii(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
     A running maximum followed by a running mean of the same width is an upper envelope: the
     mean at disk i averages maxima over windows that all contain disk i.
     """
-    width = 2 * int(round(0.5 * config.radius_smoothing / config.spacing)) + 1
+    half_width = min(0.5 * config.radius_smoothing / config.spacing, len(radii))  # at most the whole canal
+    width = 2 * int(round(half_width)) + 1
     if width > 1:
         radii = uniform_filter1d(maximum_filter1d(radii, width, mode="nearest"), width, mode="nearest")
     margin = config.radius_margin * 0.5 * (radii.max() + radii.min())

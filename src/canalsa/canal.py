@@ -15,13 +15,13 @@ from __future__ import annotations
 import bisect
 import json
 import math
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .demos import MAX_COORDINATE
 from .errors import CanalFileError
 
 __all__ = ["Canal", "Disk", "CANAL_SCHEMA_VERSION"]
@@ -195,6 +195,19 @@ class Canal:
             raise CanalFileError("arc lengths 's' must start at 0 and increase strictly")
         if (self.radii <= 0).any():
             raise CanalFileError("radii must be positive")
+        lengths = {"s": self.s, "centers": self.centers, "radii": self.radii, "demonstrations": self.demonstrations}
+        far = [name for name, v in lengths.items() if v is not None and not (np.abs(v) <= MAX_COORDINATE).all()]
+        if far:
+            raise CanalFileError(f"fields {far} hold values beyond {MAX_COORDINATE:g} m (or NaN)")
+        if self.gripper is not None and not ((self.gripper >= 0.0) & (self.gripper <= 1.0)).all():
+            raise CanalFileError("field 'gripper' has values outside [0, 1] (or NaN)")
+        with np.errstate(over="ignore", invalid="ignore"):  # huge values just fail the checks
+            frames = (self.tangents, self.x_axes, self.y_axes, self.orientations)
+            unit = all(np.allclose(np.linalg.norm(v, axis=1), 1.0, atol=1e-6) for v in frames)
+            pairs = ((self.tangents, self.x_axes), (self.tangents, self.y_axes), (self.x_axes, self.y_axes))
+            orthogonal = all(np.allclose(np.einsum("ij,ij->i", a, b), 0.0, atol=1e-6) for a, b in pairs)
+        if not (unit and orthogonal):
+            raise CanalFileError("tangents, correction axes or orientations are not orthonormal unit vectors")
 
     def _row_tuples(self) -> list[tuple]:
         return [
@@ -343,7 +356,7 @@ class Canal:
         try:
             with np.load(path, allow_pickle=False) as data:
                 contents = {key: data[key] for key in data.files}
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError) as exc:
+        except Exception as exc:  # any parser failure (zip, zlib, npy header, ...) means an unreadable file
             raise CanalFileError(
                 f"not a readable .npz file ({type(exc).__name__}: {exc})",
                 str(path),
@@ -360,7 +373,8 @@ class Canal:
                 str(path),
                 "Demonstration files are built into canals with 'canalsa build'",
             )
-        version = int(contents.get("schema_version", -1))
+        raw = contents.get("schema_version", np.array(-1))
+        version = int(raw) if raw.shape == () and np.issubdtype(raw.dtype, np.integer) else repr(raw)
         if version != CANAL_SCHEMA_VERSION:
             raise CanalFileError(
                 f"canal schema version {version} is not supported (this canalsa reads {CANAL_SCHEMA_VERSION})",
@@ -370,6 +384,11 @@ class Canal:
         missing = [name for name in _ARRAY_FIELDS + ("meta_json",) if name not in contents]
         if missing:
             raise CanalFileError(f"missing fields {missing}", str(path), "Rebuild the canal with 'canalsa build'")
+        unreal = [name for name in (*_ARRAY_FIELDS, "gripper", "demonstrations") if name in contents
+                  and contents[name].dtype.kind not in "biuf"]  # fmt: skip
+        if unreal or not np.isin(contents["handedness"], (-1, 1)).all():
+            what = f"fields {unreal} do not hold real numbers" if unreal else "handedness is not +1 or -1 everywhere"
+            raise CanalFileError(what, str(path), "Rebuild the canal with 'canalsa build'")
         try:
             meta = json.loads(str(contents["meta_json"]))
             arrays = {name: contents[name] for name in _ARRAY_FIELDS}

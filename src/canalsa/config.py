@@ -7,6 +7,7 @@ names the unknown key or the wrong value.
 
 from __future__ import annotations
 
+import collections.abc
 import dataclasses
 import tomllib
 import types
@@ -37,6 +38,8 @@ def _coerce(value: Any, annotation: Any, where: str) -> Any:
         if not isinstance(value, (list, tuple)) or len(value) != len(args):
             raise ConfigError(f"expected a list of {len(args)} values, got {value!r}", where)
         return tuple(_coerce(v, a, where) for v, a in zip(value, args))
+    if origin is collections.abc.Sequence and args and isinstance(value, (list, tuple)):
+        return tuple(_coerce(v, args[0], where) for v in value)
     if typing.get_origin(annotation) is typing.Literal:
         if value not in args:
             raise ConfigError(f"value {value!r} is not one of {list(args)}", where)
@@ -44,10 +47,15 @@ def _coerce(value: Any, annotation: Any, where: str) -> Any:
     if annotation is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"expected a number, got {value!r}", where)
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:
+            raise ConfigError(f"{value} is too large for a number", where) from None
     if annotation is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ConfigError(f"expected an integer, got {value!r}", where)
+        if not -(2**63) <= value < 2**63:
+            raise ConfigError(f"{value} is outside the 64-bit range of TOML integers", where)
         return value
     if annotation is bool:
         if not isinstance(value, bool):
@@ -81,7 +89,10 @@ def config_from_mapping(cls: type[T], mapping: Mapping[str, Any], where: str = "
             f"Known settings of {cls.__name__}: {sorted(known)}",
         )
     values = {key: _coerce(value, hints[key], f"{where}, setting '{key}'") for key, value in mapping.items()}
-    return cls(**values)
+    try:
+        return cls(**values)
+    except ConfigError as exc:  # a range check of the dataclass: say which file and table too
+        raise ConfigError(exc.what, f"{where} ({exc.where})" if exc.where else where, exc.fix) from None
 
 
 def config_from_toml(cls: type[T], path: str | Path, table: str | None = None) -> T:
@@ -91,6 +102,8 @@ def config_from_toml(cls: type[T], path: str | Path, table: str | None = None) -
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ConfigError("no such file", str(path)) from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"is not UTF-8 text (byte {exc.start})", str(path), "A configuration is a TOML text file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"not valid TOML ({exc})", str(path), "Fix the line it names") from None
     if table is not None:

@@ -30,6 +30,10 @@ IDENTITY_ORIENTATION = np.array([0.0, 0.0, 0.0, 1.0])
 #: Fewest samples a demonstration may have: the step filter and the splines need a handful.
 MIN_SAMPLES = 8
 
+#: Largest coordinate, metres: anything farther from the robot base is not a position in metres
+#: (and squaring it could overflow).
+MAX_COORDINATE = 1e6
+
 #: A demonstration whose positions span less than this (metres) is "not moving".
 MIN_EXTENT = 1e-3
 
@@ -134,6 +138,13 @@ class Demonstration:
                 "Remove or interpolate the broken samples before building a canal",
                 _first_bad_row(positions),
             )
+        far = np.abs(positions).max(axis=1) > MAX_COORDINATE
+        if far.any():
+            raise self._fail(
+                f"position is more than {MAX_COORDINATE:g} m from the robot base",
+                "Positions must be metres in the robot base frame; check the file's units",
+                int(np.flatnonzero(far)[0]),
+            )
         extent = float(np.linalg.norm(np.ptp(positions, axis=0)))
         if extent < MIN_EXTENT:
             raise self._fail(
@@ -160,7 +171,12 @@ class Demonstration:
                 "Remove or interpolate the broken samples",
                 _first_bad_row(quaternions),
             )
-        norms = np.linalg.norm(quaternions, axis=1)
+        with np.errstate(over="ignore"):
+            norms = np.linalg.norm(quaternions, axis=1)
+        if not np.isfinite(norms).all():
+            raise self._fail(
+                "orientation quaternion is too large to normalise", "Store unit quaternions", _first_bad_row(norms)
+            )
         if (norms < 1e-6).any():
             raise self._fail(
                 "orientation quaternion has zero norm",

@@ -228,6 +228,9 @@ class Runner:
     def tick(self, now: float) -> Command:
         """One control period: input, controller, robot, task, viewer."""
         intent = self.inputs.poll(now)
+        if not self.robot_state.ok and intent.connected:
+            # A robot that reports a problem pauses the run, like a disconnected device.
+            intent = dataclasses.replace(intent, connected=False)
         command = self.controller.tick(self.dt, intent)
         observe = getattr(self.inputs, "observe", None)
         if observe is not None:
@@ -299,6 +302,9 @@ class Runner:
         finally:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
+            if self._stop_requested:
+                # A signal ends the run as the stop button would: latched and in the log.
+                self.command = self.controller.tick(self.dt, Intent(stop=True))
             self._hold()
         return RunResult(
             ticks=self.ticks,

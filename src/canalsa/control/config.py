@@ -118,8 +118,8 @@ class ControllerConfig:
         _positive(self, "max_acceleration", allow_inf=True)
         for name in ("end_zone_factor", "wide_zone_factor", "spread_zone_factor"):
             value = _number(self, name)
-            if not 0.0 < value <= 1.0:
-                raise ConfigError(f"{name} = {value!r} is outside (0, 1]", _WHERE, "Use a speed factor like 0.5")
+            if not 0.01 <= value <= 1.0:
+                raise ConfigError(f"{name} = {value!r} is outside [0.01, 1]", _WHERE, "Use a speed factor like 0.5")
         fastest = max(self.speed_levels[-1], math.sqrt(2.0) * self.correction_speed)
         if fastest > self.max_speed:
             raise ConfigError(

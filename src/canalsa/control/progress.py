@@ -49,7 +49,7 @@ def zone_factors(canal: Canal, config: ControllerConfig) -> np.ndarray:
     factors[wide] = np.minimum(factors[wide], config.wide_zone_factor)
     uncertain = canal.orientation_spread > config.spread_threshold
     factors[uncertain] = np.minimum(factors[uncertain], config.spread_zone_factor)
-    half = int(round(config.zone_ramp / (2.0 * canal.spacing)))
+    half = min(int(round(config.zone_ramp / (2.0 * canal.spacing))), canal.n_disks)  # a ramp longer than the canal
     if half > 0:
         padded = np.pad(factors, half, mode="edge")
         factors = np.convolve(padded, np.ones(2 * half + 1), mode="valid") / (2 * half + 1)

@@ -28,6 +28,9 @@ Vector3 = tuple[float, float, float]
 #: Relative slack on the distance limit of :func:`clamp_to_disk` (rounding, not motion).
 _DISTANCE_SLACK = 1e-9
 
+#: Time steps this short (s) integrate nothing in :class:`MotionLimiter`: ``1 / dt`` would overflow.
+_SHORTEST_DT = 1e-300
+
 
 @dataclass(frozen=True)
 class SafetyCounts:
@@ -198,7 +201,7 @@ class MotionLimiter:
 
     def step(self, target: Vector3, dt: float) -> Vector3:
         """Move towards ``target`` over ``dt`` seconds; returns the new commanded position."""
-        if dt <= 0.0:
+        if not dt > _SHORTEST_DT:
             return self.position
         p, q, q0, v = self.position, target, self._target, self.velocity
         self._target = target
@@ -238,7 +241,7 @@ class MotionLimiter:
     def correct(self, position: Vector3, dt: float, previous: Vector3) -> None:
         """Replace the position just computed (after a distance clamp), keeping the velocity consistent."""
         self.position = position
-        if dt > 0.0:
+        if dt > _SHORTEST_DT:
             self.velocity = tuple((a - b) / dt for a, b in zip(position, previous))
 
 

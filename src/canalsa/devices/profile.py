@@ -366,6 +366,8 @@ def load_profile(name_or_path: str | Path) -> Profile:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError("no such profile file", str(path), "Check the path") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"is not UTF-8 text (byte {exc.start})", str(path), "A profile is a TOML text file") from None
     return parse_profile(text, str(path))
 
 
@@ -562,7 +564,9 @@ class _Reader:
         open_low: bool = False,
     ) -> float:
         value = data.get(key, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        # Python ints are always finite (math.isfinite overflows on huge ones); the range check follows.
+        finite = isinstance(value, int) or (isinstance(value, float) and math.isfinite(value))
+        if isinstance(value, bool) or not finite:
             raise self.error(table, key, f"expected a number, got {value!r}")
         if value > high or value < low or (open_low and value == low):
             bracket = "(" if open_low else "["

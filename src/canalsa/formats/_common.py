@@ -108,8 +108,8 @@ def read_npz_arrays(
 
 def _numeric(values: object, name: str, where: str) -> np.ndarray:
     array = np.asarray(values)
-    if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
-        raise FormatError(f"{name} holds {array.dtype} values, not numbers", where, "Store numeric arrays")
+    if array.dtype.kind not in "biuf":  # complex values would lose their imaginary part silently
+        raise FormatError(f"{name} holds {array.dtype} values, not numbers", where, "Store real numeric arrays")
     return array.astype(float)
 
 

@@ -180,9 +180,13 @@ class WebInput:
             self._pages.add(client_id)
 
     def page_closed(self, client_id: int) -> None:
-        """Browser page ``client_id`` disconnected."""
+        """Browser page ``client_id`` disconnected; with no controlling page left, every held
+        button is released (a page reloaded at once must not inherit the old page's push)."""
         with self._lock:
             self._pages.discard(client_id)
+            pages = tuple(self._pages)
+        if not any(self.access.allows(page) for page in pages):
+            self.release_all()
 
     def hold_direction(self, direction: str, now: float | None = None, client_id: int | None = None) -> None:
         """A hold message of the pad button ``direction`` (a key of :data:`PAD_DIRECTIONS`) from
