@@ -1,0 +1,246 @@
+"""The study's files: results CSV, a Table-I-style report, the full comparison, and plots.
+
+:func:`write_report` writes into one folder:
+
+=======================  ===========================================================================
+``results.csv``          one row per participant x condition x task: ``participant``, ``condition``,
+                         ``task``, then every measure (:data:`canalsa.evaluation.measures.MEASURES`,
+                         then :data:`~canalsa.evaluation.measures.RECORDED`); ``canalsa study
+                         compare results.csv`` reads it
+``episodes.csv``         the same rows with the design and the run: order in the session, user
+                         model, layout seed, simulated and wall-clock seconds, real-time factor, how
+                         the corrections ended
+``participants.csv``     every participant's sampled parameters
+``report.md``            Table I: per task, one row per measure, mean ± SD per condition and the
+                         paired comparisons' p-values; the alignment of each mapping along each
+                         task's canal; how fast the simulation ran
+``comparison.md/.csv``   every paired comparison in full (test, statistic, effect size, outliers)
+``boxplots_<task>.png``  a box per condition for each measure, participants joined
+``alignment_<task>.png`` each mapping's direction error along the task's canal
+=======================  ===========================================================================
+
+The statistics are :func:`canalsa.study.compare_conditions` (Shapiro-Wilk on the differences,
+then a paired t-test or Wilcoxon signed-rank), with Holm's correction over the pairs of
+conditions within each task and measure.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from ..mapping import ViewFrame
+from ..study import (
+    StudyRow,
+    alignment_markdown,
+    alignment_report,
+    compare_conditions,
+    comparison_markdown,
+    read_results,
+    write_comparison_csv,
+    write_results,
+)
+from ..study.plots import plot_alignment, plot_boxplots
+from ..study.statistics import StudyComparison
+from ..study.tables import format_mean_sd, format_p
+from .measures import MEASURES, RECORDED
+from .study import EpisodeResult, StudyConfig, task_canal
+
+__all__ = ["MEASURE_LABELS", "SUCCESS_LABELS", "measure_label", "write_results_csv", "table_i", "write_report"]
+
+#: How the report names each measure.
+MEASURE_LABELS = {
+    "completion_time": "completion time (s)",
+    "completed": "plan done within the limit (share)",
+    "correction_time": "correction time (s)",
+    "correction_share": "correction share",
+    "wrong_direction_time": "wrong-direction time (s)",
+    "excursions": "excursions out of the canal",
+    "task_score": "task score",
+    "corrections": "corrections",
+    "notices": "wrong directions noticed",
+    "presses": "button presses",
+    "failed_grasps": "failed grasps",
+}
+
+#: The success measure's name per task.
+SUCCESS_LABELS = {
+    "relocation": "objects placed (of 3)",
+    "laundry": "laundry score (of 10)",
+    "painting": "similarity to the intended drawing (Dice)",
+}
+
+
+def measure_label(measure: str, task: str) -> str:
+    """The report's name of ``measure`` on ``task``."""
+    if measure == "success":
+        return SUCCESS_LABELS.get(task, "success")
+    return MEASURE_LABELS.get(measure, measure)
+
+
+def write_results_csv(results: Sequence[EpisodeResult], path: str | Path) -> Path:
+    """Write ``results.csv``: one row per participant x condition x task, every measure."""
+    rows = [
+        StudyRow(r.spec.participant_id, r.spec.mapping, r.spec.task, r.measures.as_dict())
+        for r in results
+    ]
+    return write_results(rows, path, (*MEASURES, *RECORDED))
+
+
+def _write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[object]]) -> Path:
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        writer.writerows(rows)
+    return path
+
+
+def _write_episodes(results: Sequence[EpisodeResult], path: Path) -> Path:
+    header = ["participant", "condition", "task", "order", "user_model", "layout_seed", "simulated_s", "run_s",
+              "wall_s", "real_time_factor", "reached", "accepted", "arrived"]  # fmt: skip
+    rows = [
+        [r.spec.participant_id, r.spec.mapping, r.spec.task, r.spec.order, r.spec.user_model, r.spec.layout_seed,
+         f"{r.simulated_seconds:.2f}", f"{r.run_seconds:.2f}", f"{r.wall_seconds:.2f}", f"{r.real_time_factor:.2f}",
+         r.reach_outcomes["reached"], r.reach_outcomes["accepted"], r.reach_outcomes["arrived"]]  # fmt: skip
+        for r in results
+    ]
+    return _write_csv(path, header, rows)
+
+
+def _write_participants(results: Sequence[EpisodeResult], path: Path) -> Path:
+    participants = {r.spec.participant_id: r.spec.participant for r in results}
+    names = [name for name in asdict(next(iter(participants.values()))) if name != "number"]
+    rows = [[pid, *(f"{getattr(p, name):.6g}" for name in names)] for pid, p in participants.items()]
+    return _write_csv(path, ["participant", *names], rows)
+
+
+def table_i(comparison: StudyComparison, results: Sequence[EpisodeResult], conditions: Sequence[str]) -> str:
+    """Table I as Markdown: rows = task x measure, columns = mean ± SD per condition and p per pair.
+
+    Each p-value cell is the Holm-adjusted p of the pair's paired test, with ``t`` (paired
+    t-test) or ``W`` (Wilcoxon signed-rank); an en dash where no test is defined (e.g. every
+    difference equal), with the reason in ``comparison.md``.
+    """
+    pairs = list(itertools.combinations(conditions, 2))
+    header = ["task", "measure", *(f"{c} (mean ± SD)" for c in conditions), *(f"p {a} vs {b}" for a, b in pairs)]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    found = {(c.task, c.measure, c.condition_a, c.condition_b): c for c in comparison.comparisons}
+    for task in comparison.tasks:
+        for measure in MEASURES:
+            cells = [task, measure_label(measure, task)]
+            for condition in conditions:
+                values = np.array([getattr(r.measures, measure) for r in results
+                                   if r.spec.task == task and r.spec.mapping == condition], dtype=float)  # fmt: skip
+                sd = float(values.std(ddof=1)) if len(values) > 1 else 0.0
+                cells.append(format_mean_sd(float(values.mean()), sd) if len(values) else "–")
+            for a, b in pairs:
+                c = found.get((task, measure, a, b))
+                if c is None or c.test is None:
+                    cells.append("–")
+                else:
+                    letter = "t" if c.test.df is not None else "W"
+                    cells.append(f"{format_p(c.p_adjusted if c.p_adjusted is not None else c.test.p_value)} ({letter})")
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _speed(results: Sequence[EpisodeResult], wall_seconds: float, jobs: int) -> list[str]:
+    simulated = sum(r.simulated_seconds for r in results)
+    run = sum(r.run_seconds for r in results)
+    return [
+        f"- {len(results)} episodes, {simulated:.0f} s simulated in {wall_seconds:.0f} s of wall-clock time "
+        f"with {jobs} process{'es' if jobs > 1 else ''}: {len(results) / max(wall_seconds, 1e-9):.3f} episodes/s, "
+        f"{simulated / max(wall_seconds, 1e-9):.1f}x real time overall.",
+        f"- Real-time factor of the run loop in one process: {simulated / max(run, 1e-9):.1f}x "
+        f"(episode median {np.median([r.real_time_factor for r in results]):.1f}x); building each episode's "
+        f"robot and scene took {np.median([r.wall_seconds - r.run_seconds for r in results]):.1f} s (median).",
+    ]
+
+
+def write_report(
+    results: Sequence[EpisodeResult],
+    config: StudyConfig,
+    out: str | Path,
+    wall_seconds: float,
+    jobs: int,
+) -> dict[str, Path]:
+    """Write every file of the study into ``out`` (see the module docstring); returns them by name."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = {
+        "results": write_results_csv(results, out / "results.csv"),
+        "episodes": _write_episodes(results, out / "episodes.csv"),
+        "participants": _write_participants(results, out / "participants.csv"),
+    }
+    table = read_results(files["results"], measures=(*MEASURES, *RECORDED))
+    comparison = compare_conditions(table, conditions=config.mappings, correction="holm")
+    files["comparison"] = out / "comparison.md"
+    files["comparison"].write_text(comparison_markdown(comparison, "Simulated study: every paired comparison"))
+    files["comparison_csv"] = write_comparison_csv(comparison, out / "comparison.csv")
+    view = ViewFrame.from_name(config.view)
+    alignment_sections = []
+    for task in config.tasks:
+        files[f"boxplots_{task}"] = plot_boxplots(table, out / f"boxplots_{task}.png", task, MEASURES, config.mappings)
+        report = alignment_report(task_canal(task), view, config.mappings)
+        files[f"alignment_{task}"] = plot_alignment(report, out / f"alignment_{task}.png", f"{task}: mapping alignment")
+        alignment_sections.append(alignment_markdown(report, f"{task}").replace("# ", "### ", 1))
+    files["report"] = out / "report.md"
+    files["report"].write_text(_report_text(results, config, comparison, alignment_sections, wall_seconds, jobs))
+    return files
+
+
+def _report_text(
+    results: Sequence[EpisodeResult],
+    config: StudyConfig,
+    comparison: StudyComparison,
+    alignment_sections: list[str],
+    wall_seconds: float,
+    jobs: int,
+) -> str:
+    orders = sorted({" → ".join(_order_of(results, r.spec.participant_id)) for r in results})
+    lines = [
+        "# Simulated comparative study",
+        "",
+        f"{config.participants} simulated participants ({config.user_model} user model, seed {config.seed}), "
+        f"tasks {', '.join(config.tasks)}, conditions {', '.join(config.mappings)}; within subjects, "
+        f"the mapping order counterbalanced with a Williams design ({len(orders)} orders); "
+        f"limit {config.time_limit:g} s per task; the participants sit at the {config.view} of the robot. "
+        "These are simulated users (see docs/evaluation.md): the numbers describe the mappings as the "
+        "user model experiences them, not people.",
+        "",
+        "## Table I (simulated)",
+        "",
+        table_i(comparison, results, config.mappings),
+        "",
+        "Mean ± SD over the participants. p: paired comparison per task and measure (Shapiro–Wilk on the "
+        "differences, then paired t-test (t) or Wilcoxon signed-rank (W)), Holm-corrected over the "
+        f"{_pairs(len(config.mappings))} of conditions; '–': no test defined "
+        "(see comparison.md). Completion time counts the limit for plans not done in time.",
+        "",
+        "## Mapping alignment along each task's canal",
+        "",
+        *alignment_sections,
+        "",
+        "## Simulation",
+        "",
+        *_speed(results, wall_seconds, jobs),
+        "",
+        "Files: results.csv, episodes.csv, participants.csv, comparison.md, comparison.csv, "
+        "boxplots_<task>.png, alignment_<task>.png.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _pairs(n: int) -> str:
+    count = n * (n - 1) // 2
+    return "1 pair" if count == 1 else f"{count} pairs"
+
+
+def _order_of(results: Sequence[EpisodeResult], participant: str) -> tuple[str, ...]:
+    episodes = sorted((r.spec.order, r.spec.mapping) for r in results if r.spec.participant_id == participant)
+    return tuple(dict.fromkeys(mapping for _, mapping in episodes))

@@ -1,0 +1,380 @@
+"""The simulated comparative study: design, episodes, and running them in parallel processes.
+
+**Design.** Within subjects: every simulated participant does every task with every mapping
+(the *conditions*). The order of the mappings is counterbalanced with a Williams design
+(:func:`condition_orders`: a balanced Latin square, doubled for an odd number of conditions, so
+that every mapping comes first equally often and follows every other equally often); participant
+``k`` gets order ``k mod len(orders)``. Within a mapping the tasks come in the order given.
+Order matters because participants get quicker at deciding with practice
+(:attr:`Participant.practice`). Each task has the paper's time limit (8 minutes).
+
+**Pairing.** A participant meets the same start layout of a task (its seed is drawn from the
+study seed, the participant and the task) and the same stream of motor noise in every
+condition, so that differences between conditions come from the mappings.
+
+**Episodes.** :func:`run_episode` builds everything an episode needs in its own process: the
+task's canal (from the bundled demonstrations), the task episode and its own
+:class:`~canalsa.robots.sim.SimRobot`, the controller with the condition's mapping, and the
+simulated participant; then it runs headless (no rendering) until the participant's plan is done
+or the time limit, and measures it (:mod:`canalsa.evaluation.measures`). :func:`run_study` runs
+the episodes in a :class:`concurrent.futures.ProcessPoolExecutor` (``jobs`` processes, spawned)
+or, with one job, in this process.
+"""
+
+from __future__ import annotations
+
+import functools
+import multiprocessing
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..canal import Canal
+from ..errors import ConfigError
+from ..mapping import MAPPING_NAMES, VIEW_NAMES, ViewFrame, mapping_from_name
+from ..tasks.scenes import TASKS, check_task
+from ..users import MODEL_NAMES, Participant, sample_participants
+from .measures import EpisodeMeasures
+
+__all__ = [
+    "USER_MODELS",
+    "PAPER_TIME_LIMIT",
+    "StudyConfig",
+    "EpisodeSpec",
+    "EpisodeResult",
+    "condition_orders",
+    "study_design",
+    "task_canal",
+    "run_episode",
+    "run_study",
+]
+
+#: Values of :attr:`StudyConfig.user_model`: one internal model for everyone, or "mixed"
+#: (even-numbered participants expect, odd-numbered ones adapt).
+USER_MODELS = (*MODEL_NAMES, "mixed")
+
+#: The paper's limit per task, s.
+PAPER_TIME_LIMIT = 480.0
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """What to simulate.
+
+    Attributes
+    ----------
+    tasks : tuple of str
+        Study tasks (:data:`canalsa.tasks.TASKS`).
+    mappings : tuple of str
+        The conditions: mapping names (:data:`canalsa.mapping.MAPPING_NAMES`), at least two.
+    participants : int
+        Number of simulated participants.
+    seed : int
+        Study seed: participants, layouts and noise follow from it.
+    time_limit : float
+        Limit per task, s.
+    user_model : str
+        "expectation", "adaptive" or "mixed" (:data:`USER_MODELS`).
+    view : str
+        Where the participants sit (:data:`canalsa.mapping.VIEW_NAMES`).
+    control_rate : float
+        Controller and robot command rate, Hz.
+    """
+
+    tasks: tuple[str, ...] = TASKS
+    mappings: tuple[str, ...] = MAPPING_NAMES
+    participants: int = 20
+    seed: int = 0
+    time_limit: float = PAPER_TIME_LIMIT
+    user_model: str = "adaptive"
+    view: str = "front"
+    control_rate: float = 100.0
+
+    def __post_init__(self) -> None:
+        where = "study configuration"
+        object.__setattr__(self, "tasks", tuple(check_task(t) for t in self.tasks))
+        object.__setattr__(self, "mappings", tuple(self.mappings))
+        if not self.tasks:
+            raise ConfigError("no task given", where, f"Use some of {list(TASKS)}")
+        for name in self.mappings:
+            if name not in MAPPING_NAMES:
+                raise ConfigError(f"unknown mapping {name!r}", where, f"Use some of {list(MAPPING_NAMES)}")
+        if len(set(self.mappings)) < 2 or len(set(self.mappings)) != len(self.mappings):
+            raise ConfigError(f"mappings {list(self.mappings)}", where, "Compare at least two different mappings")
+        if len(set(self.tasks)) != len(self.tasks):
+            raise ConfigError(f"tasks {list(self.tasks)} repeat a task", where, "Name each task once")
+        if isinstance(self.participants, bool) or not isinstance(self.participants, int) or self.participants < 1:
+            raise ConfigError(f"participants = {self.participants!r}", where, "Use a positive number, e.g. 20")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError(f"seed = {self.seed!r}", where, "Use a non-negative integer")
+        if not 0.0 < self.time_limit < float("inf"):
+            raise ConfigError(f"time_limit = {self.time_limit!r} s", where, "Use a positive number of seconds, e.g. 480")
+        if self.user_model not in USER_MODELS:
+            raise ConfigError(f"unknown user model {self.user_model!r}", where, f"Use one of {list(USER_MODELS)}")
+        if self.view not in VIEW_NAMES:
+            raise ConfigError(f"unknown view {self.view!r}", where, f"Use one of {list(VIEW_NAMES)}")
+        if not 1.0 <= self.control_rate <= 2000.0:
+            raise ConfigError(f"control_rate = {self.control_rate!r} Hz", where, "Use 1 to 2000 Hz, e.g. 100")
+
+    def model_of(self, participant: Participant) -> str:
+        """The internal model participant ``participant`` uses."""
+        if self.user_model == "mixed":
+            return MODEL_NAMES[participant.number % 2]
+        return self.user_model
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """One participant doing one task in one condition.
+
+    Attributes
+    ----------
+    participant : Participant
+    task : str
+    mapping : str
+        The condition.
+    order : int
+        Position of the episode in the participant's session, 0-based.
+    session_length : int
+        Episodes in the participant's session.
+    user_model : str
+        "expectation" or "adaptive".
+    layout_seed : int
+        Seed of the task's start layout (the same in every condition).
+    time_limit : float
+        s.
+    view : str
+    control_rate : float
+        Hz.
+    """
+
+    participant: Participant
+    task: str
+    mapping: str
+    order: int
+    session_length: int
+    user_model: str
+    layout_seed: int
+    time_limit: float
+    view: str
+    control_rate: float
+
+    @property
+    def progress(self) -> float:
+        """Share of the session done before this episode, in [0, 1]."""
+        return self.order / max(1, self.session_length - 1)
+
+    @property
+    def participant_id(self) -> str:
+        """``"P01"``, ``"P02"``, ...: the participant's label in the results."""
+        return f"P{self.participant.number + 1:02d}"
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """What one episode gave.
+
+    Attributes
+    ----------
+    spec : EpisodeSpec
+    measures : EpisodeMeasures
+    simulated_seconds : float
+        Controller time of the run, s.
+    run_seconds : float
+        Wall-clock time of the run loop, s.
+    wall_seconds : float
+        Wall-clock time of the whole episode (building the robot and the canal included), s.
+    reach_outcomes : dict of str to int
+        How the participant's corrections ended: ``"reached"``, ``"accepted"``, ``"arrived"``.
+    """
+
+    spec: EpisodeSpec
+    measures: EpisodeMeasures
+    simulated_seconds: float
+    run_seconds: float
+    wall_seconds: float
+    reach_outcomes: dict[str, int]
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second of the run loop."""
+        return self.simulated_seconds / max(self.run_seconds, 1e-9)
+
+
+def condition_orders(conditions: Sequence[str]) -> list[tuple[str, ...]]:
+    """A Williams design: orders of the conditions balanced for position and carry-over.
+
+    The first order is ``0, 1, n-1, 2, n-2, ...``; the others add 1, 2, ... modulo ``n``. For
+    an odd ``n`` the reversed orders are added, which balances first-order carry-over.
+
+    Parameters
+    ----------
+    conditions : sequence of str
+
+    Returns
+    -------
+    list of tuple of str
+        ``n`` orders for even ``n``, ``2 n`` for odd ``n``.
+    """
+    n = len(conditions)
+    first, low, high = [0], 1, n - 1
+    while len(first) < n:
+        first.append(low)
+        low += 1
+        if len(first) < n:
+            first.append(high)
+            high -= 1
+    rows = [[(k + shift) % n for k in first] for shift in range(n)]
+    if n % 2:
+        rows += [row[::-1] for row in rows]
+    return [tuple(conditions[k] for k in row) for row in rows]
+
+
+def study_design(config: StudyConfig) -> list[EpisodeSpec]:
+    """Every episode of the study, participant by participant, in session order."""
+    orders = condition_orders(config.mappings)
+    specs = []
+    length = len(config.mappings) * len(config.tasks)
+    for participant in sample_participants(config.participants, config.seed):
+        order = orders[participant.number % len(orders)]
+        position = 0
+        for mapping in order:
+            for task in config.tasks:
+                layout = np.random.default_rng([config.seed, participant.number, TASKS.index(task), 7])
+                specs.append(
+                    EpisodeSpec(
+                        participant=participant,
+                        task=task,
+                        mapping=mapping,
+                        order=position,
+                        session_length=length,
+                        user_model=config.model_of(participant),
+                        layout_seed=int(layout.integers(2**31)),
+                        time_limit=config.time_limit,
+                        view=config.view,
+                        control_rate=config.control_rate,
+                    )
+                )
+                position += 1
+    return specs
+
+
+@functools.lru_cache(maxsize=None)
+def task_canal(task: str) -> Canal:
+    """The canal of a study task, built from its bundled demonstrations (once per process)."""
+    from ..build import build_canal
+    from ..tasks import bundled_demonstrations
+
+    return build_canal(bundled_demonstrations(task))
+
+
+class _EpisodeScene:
+    """The task episode's objects as the participant sees them (a :class:`~canalsa.users.SceneView`)."""
+
+    def __init__(self, episode) -> None:
+        self._episode = episode
+        self._names = [movable.name for movable in episode.rules.movables]
+
+    def object_positions(self) -> np.ndarray:
+        return self._episode.body_poses()[0]
+
+    def held_object(self) -> int | None:
+        name = self._episode.held
+        return None if name is None else self._names.index(name)
+
+
+def run_episode(spec: EpisodeSpec) -> EpisodeResult:
+    """Run one episode headless and measure it (see the module docstring).
+
+    Every object is built here, so episodes can run in separate processes.
+    """
+    from ..robots.sim import SimRobot  # first: chooses the OpenGL backend before mujoco loads
+    from ..control import SharedController
+    from ..runner import RunConfig, Runner
+    from ..tasks.episode import make_episode
+    from ..users import Perception, SimulatedUser, make_model, task_plan
+    from ..users.goals import intended_labels
+    from .measures import WrongDirectionMeter, dice_similarity, episode_measures
+
+    started = time.perf_counter()
+    canal = task_canal(spec.task)
+    episode = make_episode(spec.task, seed=spec.layout_seed)
+    robot = SimRobot(scene=episode.add_to_spec)
+    try:
+        episode.attach(robot)
+        view = ViewFrame.from_name(spec.view)
+        controller = SharedController(canal, mapping_from_name(spec.mapping), view)
+        participant = spec.participant
+        plan = task_plan(spec.task, canal, episode.body_poses()[0], participant)
+        perception = Perception(canal, view, participant.reaction_time, _EpisodeScene(episode))
+        model = make_model(spec.user_model, participant)
+        user = SimulatedUser(participant, model, perception, plan, progress=spec.progress)
+        config = RunConfig(control_rate=spec.control_rate, realtime=False)
+        meter = WrongDirectionMeter(user, 1.0 / config.control_rate)
+        runner = Runner(controller, robot, meter, episode=episode, config=config)
+        runner.robot_state = episode.approach_start(canal)
+        result = runner.run(duration=spec.time_limit, until=lambda: user.finished)
+        score = episode.score()
+        success = dice_similarity(episode.canvas.labels, intended_labels(plan.drawing)) if plan.drawing else score.value
+    finally:
+        robot.close()
+    measures = episode_measures(controller.log.summary(), user, meter, success, score.value, spec.time_limit)
+    outcomes = {how: sum(r.how == how for r in user.reaches) for how in ("reached", "accepted", "arrived")}
+    return EpisodeResult(
+        spec=spec,
+        measures=measures,
+        simulated_seconds=result.simulated_seconds,
+        run_seconds=result.wall_seconds,
+        wall_seconds=time.perf_counter() - started,
+        reach_outcomes=outcomes,
+    )
+
+
+def run_study(
+    specs: Sequence[EpisodeSpec],
+    jobs: int = 1,
+    on_result: Callable[[EpisodeResult], None] | None = None,
+) -> list[EpisodeResult]:
+    """Run episodes, in ``jobs`` spawned processes (in this process for one job).
+
+    Parameters
+    ----------
+    specs : sequence of EpisodeSpec
+    jobs : int
+        Number of worker processes, >= 1.
+    on_result : callable, optional
+        Called in this process with each result as it arrives (e.g. to advance a progress bar).
+
+    Returns
+    -------
+    list of EpisodeResult
+        In the order of ``specs`` (the results do not depend on ``jobs``).
+
+    Raises
+    ------
+    ConfigError
+        If ``jobs`` is not a positive integer.
+    """
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ConfigError(f"jobs = {jobs!r}", "run_study", "Use a positive number of processes, e.g. 2")
+    notify = on_result or (lambda result: None)
+    if jobs == 1:
+        results = []
+        for spec in specs:
+            results.append(run_episode(spec))
+            notify(results[-1])
+        return results
+    slots: list[EpisodeResult | None] = [None] * len(specs)
+    context = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context)
+    try:
+        futures = {pool.submit(run_episode, spec): index for index, spec in enumerate(specs)}
+        for future in as_completed(futures):
+            slots[futures[future]] = result = future.result()
+            notify(result)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    return [result for result in slots if result is not None]

@@ -1,0 +1,187 @@
+"""Simulated participants: the human limits of one person, sampled reproducibly from a seed.
+
+A :class:`Participant` is a frozen value: how late they react, how long they take to decide on a
+button, the deadzone of their stick, how far they can push it, how noisy their pushes are, how
+precise they want to be, how they notice that the robot goes the wrong way, and how long they
+remember what worked. :func:`sample_participants` draws them: participant ``k`` of seed ``s`` is
+always the same person, whatever the number of participants drawn (its generator is
+``numpy.random.default_rng([s, k])``).
+
+The ranges are those of a healthy adult using a gamepad thumbstick (visual-motor reaction about
+0.25 s, choice decisions under a second or two); ``docs/evaluation.md`` lists them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["Participant", "PARAMETER_RANGES", "sample_participant", "sample_participants"]
+
+#: Range ``(low, high)`` of the uniform distribution each sampled parameter is drawn from.
+PARAMETER_RANGES: dict[str, tuple[float, float]] = {
+    "reaction_time": (0.18, 0.35),
+    "decision_time": (0.5, 1.5),
+    "deadzone": (0.08, 0.22),
+    "max_deflection": (0.65, 1.0),
+    "direction_noise": (math.radians(3.0), math.radians(12.0)),
+    "magnitude_noise": (0.04, 0.15),
+    "noise_time": (0.3, 0.8),
+    "tolerance": (0.003, 0.006),
+    "approach_radius": (0.010, 0.020),
+    "notice_angle": (math.radians(55.0), math.radians(75.0)),
+    "stall_time": (1.5, 3.0),
+    "grasp_wait": (0.6, 1.0),
+    "prepare_distance": (0.03, 0.07),
+    "memory_time": (20.0, 90.0),
+    "forgetting": (0.90, 0.97),
+    "practice": (0.1, 0.3),
+}
+
+
+@dataclass(frozen=True)
+class Participant:
+    """The human limits and habits of one simulated participant.
+
+    Attributes
+    ----------
+    number : int
+        Index of the participant in the study (0-based).
+    seed : int
+        Seed of the participant's own random stream (noise, trial order).
+    reaction_time : float
+        Delay between what happens and what the participant reacts to, s.
+    decision_time : float
+        Time to decide on and press a button (start, gripper, reverse), s.
+    deadzone : float
+        Radial deadzone of the participant's stick, fraction of full deflection: smaller pushes
+        give nothing, larger ones are rescaled (:func:`canalsa.devices.profile.shape_stick`).
+    max_deflection : float
+        Largest deflection the participant's thumb gives, in (0, 1].
+    direction_noise : float
+        Standard deviation of the direction of a push, rad.
+    magnitude_noise : float
+        Relative standard deviation of the size of a push.
+    noise_time : float
+        Correlation time of the push noise (an Ornstein-Uhlenbeck process), s.
+    tolerance : float
+        Distance from a goal at which the participant is satisfied, m.
+    approach_radius : float
+        Distance from a goal below which pushes get gentler (proportional), m.
+    notice_angle : float
+        The participant notices a wrong direction when the robot moves more than this angle
+        away from where they wanted, rad.
+    stall_time : float
+        Time without getting closer after which the participant accepts the position (the
+        goal is out of reach), s.
+    grasp_wait : float
+        Time the participant watches the fingers close or open, s.
+    prepare_distance : float
+        Distance before the end of the canal at which the participant starts lining the tool
+        up with the next goal, m.
+    memory_time : float
+        How long the expectation user remembers a stick direction that worked, s.
+    forgetting : float
+        Forgetting factor of the adaptive user's recursive least squares, per sample, in (0, 1].
+    practice : float
+        Fraction by which decisions get faster from the first to the last episode of a session.
+    guess_sign : float
+        +1 or -1: the participant's guess for a stick axis their expectation does not cover.
+    """
+
+    number: int
+    seed: int
+    reaction_time: float = 0.25
+    decision_time: float = 0.9
+    deadzone: float = 0.15
+    max_deflection: float = 0.9
+    direction_noise: float = math.radians(6.0)
+    magnitude_noise: float = 0.08
+    noise_time: float = 0.5
+    tolerance: float = 0.004
+    approach_radius: float = 0.015
+    notice_angle: float = math.radians(65.0)
+    stall_time: float = 2.0
+    grasp_wait: float = 0.8
+    prepare_distance: float = 0.05
+    memory_time: float = 60.0
+    forgetting: float = 0.94
+    practice: float = 0.2
+    guess_sign: float = 1.0
+
+    def __post_init__(self) -> None:
+        where = f"Participant {self.number}"
+        for spec in fields(self):
+            value = getattr(self, spec.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ConfigError(f"{spec.name} = {value!r} is not a finite number", where)
+        positive = ("reaction_time", "decision_time", "noise_time", "tolerance", "approach_radius",
+                    "stall_time", "grasp_wait", "prepare_distance", "memory_time")  # fmt: skip
+        for name in positive:
+            if getattr(self, name) <= 0.0:
+                raise ConfigError(f"{name} = {getattr(self, name)!r} must be positive", where)
+        checks = [
+            (0.0 <= self.deadzone < 1.0, "deadzone", "in [0, 1)"),
+            (self.deadzone < self.max_deflection <= 1.0, "max_deflection", "in (deadzone, 1]"),
+            (self.direction_noise >= 0.0, "direction_noise", ">= 0"),
+            (self.magnitude_noise >= 0.0, "magnitude_noise", ">= 0"),
+            (0.0 < self.notice_angle < math.pi, "notice_angle", "in (0, pi)"),
+            (0.0 < self.forgetting <= 1.0, "forgetting", "in (0, 1]"),
+            (0.0 <= self.practice < 1.0, "practice", "in [0, 1)"),
+            (self.guess_sign in (1.0, -1.0), "guess_sign", "+1 or -1"),
+        ]
+        for ok, name, allowed in checks:
+            if not ok:
+                raise ConfigError(f"{name} = {getattr(self, name)!r} is out of range", where, f"Use a value {allowed}")
+
+    def decision_time_at(self, progress: float) -> float:
+        """Decision time after a share ``progress`` in [0, 1] of the session: practice speeds it up, s."""
+        return self.decision_time * (1.0 - self.practice * min(max(progress, 0.0), 1.0))
+
+    def rng(self, *stream: int) -> np.random.Generator:
+        """A generator of this participant's own random stream (extra integers select sub-streams)."""
+        return np.random.default_rng([self.seed, self.number, *stream])
+
+
+def sample_participant(number: int, seed: int = 0) -> Participant:
+    """Draw participant ``number`` of study seed ``seed``.
+
+    Every parameter of :data:`PARAMETER_RANGES` is uniform in its range and ``guess_sign`` is
+    +1 or -1 with equal chances, from ``numpy.random.default_rng([seed, number])``.
+
+    Parameters
+    ----------
+    number : int
+        Index of the participant, >= 0.
+    seed : int
+        Seed of the study, >= 0.
+
+    Raises
+    ------
+    ConfigError
+        If ``number`` or ``seed`` is not a non-negative integer.
+    """
+    for name, value in (("number", number), ("seed", seed)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise ConfigError(f"{name} = {value!r} is not a non-negative integer", "sample_participant")
+    rng = np.random.default_rng([int(seed), int(number)])
+    values = {name: float(rng.uniform(low, high)) for name, (low, high) in PARAMETER_RANGES.items()}
+    values["guess_sign"] = 1.0 if rng.random() < 0.5 else -1.0
+    return Participant(number=int(number), seed=int(seed), **values)
+
+
+def sample_participants(count: int, seed: int = 0) -> tuple[Participant, ...]:
+    """Draw participants ``0 .. count - 1`` of study seed ``seed`` (see :func:`sample_participant`).
+
+    Raises
+    ------
+    ConfigError
+        If ``count`` is not a positive integer.
+    """
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise ConfigError(f"count = {count!r} is not a positive integer", "sample_participants", "Use e.g. 20")
+    return tuple(sample_participant(k, seed) for k in range(int(count)))
