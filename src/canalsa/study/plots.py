@@ -54,7 +54,7 @@ def plot_alignment(report: AlignmentReport, path: str | Path, title: str | None 
             ax.plot(s, np.degrees(getattr(result, f"{axis}_error")), label=result.name, lw=1.5)
         degenerate = getattr(report, f"{axis}_degenerate")
         if degenerate.any():
-            ax.plot(s[degenerate], np.full(degenerate.sum(), 178.0), "|", color="0.4", label="expectation ⟂ disk")
+            ax.plot(s[degenerate], np.full(degenerate.sum(), 178.0), "|", color="0.4", label="expectation normal to disk")
         ax.axhline(math.degrees(WITHIN_ANGLE), ls=":", color="0.3")
         ax.set_ylim(0.0, 182.0)
         ax.set_yticks([0, 45, 90, 135, 180])
