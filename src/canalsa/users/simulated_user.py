@@ -285,7 +285,6 @@ class SimulatedUser:
         return goal
 
     def _grasp(self, step: Grasp) -> Behaviour:
-        p = self.participant
         for attempt in range(step.attempts):
             yield from self._set_gripper(closed=False)
             goal = yield from self._reach(step.reach, tolerance_scale=0.6**attempt)

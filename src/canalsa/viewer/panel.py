@@ -158,8 +158,8 @@ class StatusPanel:
     def __init__(self, server: viser.ViserServer, canal_length: float, profile: Profile | None = None):
         gui = server.gui
         self._canal_length = canal_length
-        placeholder = ["**State:** waiting for the controller"] + ["&nbsp;"] * (STATUS_LINES - 1)
-        self.status = gui.add_markdown("  \n".join(placeholder))
+        waiting = ["**State:** waiting for the controller"] + ["&nbsp;"] * (STATUS_LINES - 1)
+        self.status = gui.add_markdown("  \n".join(waiting))
         self._status_text = ""
         left = gui.add_panel()
         with left.add_tab("Camera & help"):
