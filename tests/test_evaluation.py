@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import itertools
 from collections import Counter
-from dataclasses import replace
 
 import numpy as np
 import pytest
