@@ -559,3 +559,26 @@ def test_joy_through_rosbridge_and_its_disconnection(server, robot):
     intent = source.poll(0.0)
     assert not intent.connected and intent.stick == (0.0, 0.0)
     server.accept()
+
+
+def test_canalsa_run_drives_a_rosbridge_robot_like_the_simulator(server, tmp_path, arch_canal):
+    """The same ``canalsa run`` as with the simulator, headless with a script, over rosbridge."""
+    import json
+
+    from canalsa.cli import main
+    from rosbridge_server import PoseFeeder
+
+    canal_path = arch_canal.save(tmp_path / "arch.npz")
+    script = tmp_path / "script.jsonl"
+    steps = ({"t": 0.0, "press": ["start"]}, {"t": 0.5, "stick": [0.5, 0.0]}, {"t": 1.0, "stick": [0.0, 0.0]}, {"t": 1.5})
+    script.write_text("".join(json.dumps(step) + "\n" for step in steps))
+    first = tuple(arch_canal.centers[0])
+    with PoseFeeder(server, POSE_TOPIC, position=lambda k: first):
+        status = main(["run", str(canal_path), "--robot", "rosbridge", "--url", server.url, "--headless",
+                       "--input", f"script:{script}", "--out", str(tmp_path / "out")])  # fmt: skip
+    assert status == 0
+    poses = server.published("/commanded_pose")
+    assert len(poses) > 20
+    assert all(p.msg["header"]["frame_id"] == RosbridgeConfig().frame_id for p in poses)
+    events = [json.loads(line)["event"] for line in (tmp_path / "out" / "session.jsonl").read_text().splitlines()]
+    assert "start" in events and any(e.startswith("correction") for e in events)

@@ -95,3 +95,27 @@ def test_cli_run_with_a_scripted_correction_gripper_and_reverse(tmp_path, painti
 def test_headless_run_needs_a_way_to_end(tmp_path, painting_canal):
     canal_path = painting_canal.save(tmp_path / "painting.npz")
     assert main(["run", str(canal_path), "--headless", "--input", "gamepad", "--out", str(tmp_path)]) == 1
+
+
+@pytest.mark.parametrize("task", ["relocation", "painting", "laundry"])
+def test_demo_runs_each_task_headless_with_a_script(tmp_path, task):
+    script = tmp_path / "script.jsonl"
+    steps = (
+        {"t": 0.0, "press": ["gripper_toggle"]},
+        {"t": 1.0, "press": ["start"]},
+        {"t": 3.0, "stick": [0.4, 0.4]},
+        {"t": 3.5, "stick": [0.0, 0.0]},
+        {"t": 5.0, "press": ["reverse"]},
+        {"t": 6.0},
+    )
+    script.write_text("".join(json.dumps(step) + "\n" for step in steps))
+    out = tmp_path / "out"
+    assert main(["demo", "--task", task, "--headless", "--input", f"script:{script}", "--out", str(out)]) == 0
+    events = [r["event"] for r in SessionLog.read_jsonl(out / "session.jsonl").to_records()]
+    for expected in ("gripper", "start", "correction", "reverse"):
+        assert any(e.startswith(expected) for e in events), (expected, events)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["max_tracking_error_m"] < 0.02
+    assert summary["score"]["maximum"] == {"relocation": 3, "painting": 3, "laundry": 10}[task]
+    if task == "painting":
+        assert (out / "painting.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
