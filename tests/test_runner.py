@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 pytest.importorskip("mujoco")
@@ -119,3 +120,15 @@ def test_demo_runs_each_task_headless_with_a_script(tmp_path, task):
     assert summary["score"]["maximum"] == {"relocation": 3, "painting": 3, "laundry": 10}[task]
     if task == "painting":
         assert (out / "painting.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_stop_requested_during_the_approach_ends_the_run_stopped(robot, painting_canal):
+    controller = SharedController(painting_canal, mapping_from_name("dynamic"), ViewFrame.front())
+    runner = Runner(controller, robot, AutoPilot(), config=RunConfig(realtime=False))
+    start = runner.robot_state.position.copy()
+    runner.request_stop()  # as SIGINT/SIGTERM would, before the approach moved anything
+    state = runner.approach()
+    result = runner.run(duration=10.0)
+    np.testing.assert_allclose(state.position, start, atol=0.01)
+    assert result.ticks == 0 and result.last_command.state == "stopped"
+    assert "stop" in [r["event"] for r in controller.log.to_records()]

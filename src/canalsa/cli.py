@@ -239,6 +239,9 @@ def main(argv: list[str] | None = None) -> int:
     except CanalsaError as exc:
         errors.print(f"[bold red]error:[/bold red] {exc}", highlight=False, soft_wrap=True)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C before the run loop took over the signal
+        errors.print("interrupted")
+        return 130
     return 0
 
 

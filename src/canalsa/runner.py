@@ -7,9 +7,11 @@ the command to the robot and lets the task, the viewer and the log see the resul
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import signal
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -262,12 +264,28 @@ class Runner:
         steps = max(1, int(round(seconds / self.dt)))
         rotations = Slerp([0.0, 1.0], Rotation.from_quat([start.orientation, target.orientation]))
         p0, p1 = np.asarray(start.position, dtype=float), np.asarray(target.position, dtype=float)
-        for k in range(1, steps + int(round(settle / self.dt)) + 1):
-            u = min(k / steps, 1.0)
-            u = u**3 * (10 - 15 * u + 6 * u**2)
-            position = p0 + u * (p1 - p0)
-            self.robot_state = self.robot.command(position, rotations(u).as_quat(), target.gripper, self.dt)
+        with self._stop_signals():
+            for k in range(1, steps + int(round(settle / self.dt)) + 1):
+                if self._stop_requested:  # SIGINT/SIGTERM: stop where the robot is; run() logs it
+                    break
+                u = min(k / steps, 1.0)
+                u = u**3 * (10 - 15 * u + 6 * u**2)
+                position = p0 + u * (p1 - p0)
+                self.robot_state = self.robot.command(position, rotations(u).as_quat(), target.gripper, self.dt)
         return self.robot_state
+
+    @contextlib.contextmanager
+    def _stop_signals(self):
+        """SIGINT and SIGTERM request a clean stop while inside (main thread only)."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+        previous = {sig: signal.signal(sig, self.request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
 
     def _show(self, command: Command, now: float) -> None:
         render = getattr(self.robot, "render", None)
@@ -281,27 +299,11 @@ class Runner:
 
         SIGINT and SIGTERM end the loop cleanly: the robot is told to hold where it is.
         """
-        previous = {sig: signal.signal(sig, self.request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
         started = self._clock()
-        next_tick = started
         try:
-            while not self._stop_requested:
-                if duration is not None and self.controller.time >= duration - 1e-9:
-                    break
-                if until is not None and until():
-                    break
-                now = self._clock() if self.config.realtime else started + self.ticks * self.dt
-                self.tick(now)
-                if self.config.realtime:
-                    next_tick += self.dt
-                    delay = next_tick - self._clock()
-                    if delay > 0:
-                        time.sleep(delay)
-                    else:
-                        next_tick = self._clock()
+            with self._stop_signals():
+                self._loop(duration, until, started)
         finally:
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
             if self._stop_requested:
                 # A signal ends the run as the stop button would: latched and in the log.
                 self.command = self.controller.tick(self.dt, Intent(stop=True))
@@ -315,6 +317,24 @@ class Runner:
             score=self.episode.score() if self.episode is not None else None,
             max_tracking_error=self.max_tracking_error,
         )
+
+    def _loop(self, duration: float | None, until: Callable[[], bool] | None, started: float) -> None:
+        """Tick at the control rate (paced to the wall clock when real time) until told to end."""
+        next_tick = started
+        while not self._stop_requested:
+            if duration is not None and self.controller.time >= duration - 1e-9:
+                break
+            if until is not None and until():
+                break
+            now = self._clock() if self.config.realtime else started + self.ticks * self.dt
+            self.tick(now)
+            if self.config.realtime:
+                next_tick += self.dt
+                delay = next_tick - self._clock()
+                if delay > 0:
+                    time.sleep(delay)
+                else:
+                    next_tick = self._clock()
 
     def _hold(self) -> None:
         """Command the robot to stay where it is (after the loop ends, however it ends)."""
