@@ -19,7 +19,7 @@ from typing import Any, Callable, Protocol, Sequence
 
 import numpy as np
 
-from .control import Command, ControllerState, Intent, SharedController
+from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Intent, SharedController
 from .errors import ConfigError
 from .robots import Robot, RobotState
 
@@ -112,13 +112,7 @@ class MergedInput:
     def poll(self, now: float) -> Intent:
         intents = [source.poll(now) for source in self.sources]
         pushed = next((i for i in intents if i.stick != (0.0, 0.0)), intents[0])
-        flags = {
-            name: any(getattr(i, name) for i in intents)
-            for name in (
-                "start", "stop", "pause_toggle", "reverse", "gripper_toggle",
-                "speed_up", "speed_down", "home", "rotate_cw", "rotate_ccw",
-            )
-        }  # fmt: skip
+        flags = {name: any(getattr(i, name) for i in intents) for name in PRESS_ACTIONS + HELD_ACTIONS}
         connected = all(i.connected for i in intents)
         return Intent(stick=pushed.stick, stick_age=pushed.stick_age, connected=connected, **flags)
 
