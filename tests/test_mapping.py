@@ -16,6 +16,7 @@ from canalsa.mapping import (
     DynamicMapping,
     DynamicMappingConfig,
     FixedAxesMapping,
+    GeoSACSAxesMapping,
     MappedAxes,
     ViewAlignedMapping,
     ViewFrame,
@@ -291,6 +292,39 @@ def test_fixed_mapping_follows_the_disk_axes_whatever_the_view():
         assert mapped.case == "fixed" and mapped.d_x == mapped.d_y == 1.0
         np.testing.assert_allclose(mapped.right_direction, Y)
         np.testing.assert_allclose(mapped.forward_direction, Z)
+
+
+@pytest.mark.parametrize(
+    ("tangent", "x_axis", "right", "forward"),
+    [
+        (Z, X, -Y, -X),  # flat disk, x_s = +x, y_s = z x x = +y
+        (X, Y, -Z, -Y),  # standing disk facing x, x_s = +y, y_s = +z
+        (-Y, Z, X, -Z),  # standing disk facing -y, x_s = +z, y_s = (-y) x z = -x
+        (unit((1, 0, 1)), Y, unit((1, 0, -1)), -Y),  # tilted disk
+    ],
+)
+def test_geosacs_axes_map_right_to_minus_y_and_forward_to_minus_x_on_hand_made_disks(tangent, x_axis, right, forward):
+    t, x, y = disk_with_tangent(tangent, x_axis)
+    for view in [*VIEWS.values(), None]:
+        mapped = GeoSACSAxesMapping().map((0.4, 0.1, 0.2), t, x, y, view)
+        assert mapped.case == "fixed" and mapped.d_x == mapped.d_y == -1.0
+        np.testing.assert_allclose(mapped.right_direction, -y, atol=1e-12)
+        np.testing.assert_allclose(mapped.forward_direction, -x, atol=1e-12)
+        np.testing.assert_allclose(mapped.right_direction, right, atol=1e-12)
+        np.testing.assert_allclose(mapped.forward_direction, forward, atol=1e-12)
+        np.testing.assert_allclose(mapped.displacement(0.5, -1.0), -0.5 * y + x, atol=1e-12)
+    # differs from the naive fixed assignment on the same disk
+    naive = FixedAxesMapping().map((0.4, 0.1, 0.2), t, x, y)
+    assert naive.right_direction @ mapped.right_direction == pytest.approx(0.0, abs=1e-12)
+
+
+def test_geosacs_axes_reject_a_broken_disk_and_are_built_by_name():
+    assert isinstance(mapping_from_name("geosacs-axes"), GeoSACSAxesMapping)
+    assert isinstance(mapping_from_name("GeoSACS_Axes"), GeoSACSAxesMapping)
+    with pytest.raises(ConfigError, match="GeoSACSAxesMapping"):
+        GeoSACSAxesMapping().map((0, 0, 0), Z, X, X)
+    with pytest.raises(ConfigError, match="takes none"):
+        mapping_from_name("geosacs-axes", hysteresis=0.1)
 
 
 @pytest.mark.parametrize(

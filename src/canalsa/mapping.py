@@ -6,7 +6,9 @@ correction axes ``x_s``, ``y_s`` orthogonal to ``e_T`` and to each other. A mapp
 and the user's :class:`ViewFrame` into :class:`MappedAxes`: the world direction of "stick right"
 (``jx``) and of "stick forward" (``jy``).
 
-* :class:`FixedAxesMapping`: the GeoSACS baseline, stick x along ``x_s`` and stick y along ``y_s``.
+* :class:`FixedAxesMapping`: stick x along ``x_s`` and stick y along ``y_s``.
+* :class:`GeoSACSAxesMapping`: the GeoSACS authors' baseline, stick right along ``-y_s`` and stick
+  forward along ``-x_s`` (their teleoperation node's assignment).
 * :class:`DynamicMapping`: Algorithm 1 (*Dynamic Input Mapping*) of the paper, with the
   near-vertical labelling taken from the paper's text, the two stick axes always given two distinct
   correction axes, and hysteresis so that neighbouring disks do not flip the mapping.
@@ -44,6 +46,7 @@ __all__ = [
     "MappedAxes",
     "InputMapping",
     "FixedAxesMapping",
+    "GeoSACSAxesMapping",
     "DynamicMappingConfig",
     "DynamicMapping",
     "ViewAlignedMapping",
@@ -52,7 +55,7 @@ __all__ = [
 ]
 
 #: Names accepted by :func:`mapping_from_name`.
-MAPPING_NAMES = ("fixed", "dynamic", "view-aligned")
+MAPPING_NAMES = ("fixed", "geosacs-axes", "dynamic", "view-aligned")
 
 #: Values of :attr:`MappedAxes.case`: which rule produced the mapping.
 MAPPING_CASES = ("fixed", "horizontal", "vertical-facing", "vertical-sideways", "view-aligned")
@@ -475,9 +478,10 @@ class InputMapping(Protocol):
 
 
 class FixedAxesMapping:
-    """The GeoSACS baseline: stick right along ``x_s``, stick forward along ``y_s``.
+    """Fixed axes: stick right along ``x_s``, stick forward along ``y_s``.
 
-    It ignores the view frame, so the on-screen or physical direction of a stick push depends
+    The naive fixed assignment (:class:`GeoSACSAxesMapping` is the one the GeoSACS authors used
+    in their study). It ignores the view frame, so the on-screen or physical direction of a stick push depends
     on how the canal's axes happen to turn. Stateless.
     """
 
@@ -521,6 +525,58 @@ class FixedAxesMapping:
 
     def reset(self) -> None:
         """Nothing to forget: the fixed mapping has no state."""
+
+
+class GeoSACSAxesMapping:
+    """The GeoSACS authors' baseline: stick right along ``-y_s``, stick forward along ``-x_s``.
+
+    Their teleoperation node assigns, "for user convenience", the joystick's ``axes[0]``
+    (positive to the left, ROS convention) to ``y_s`` with sign +1 and ``axes[1]`` (positive
+    forward) to ``x_s`` with sign -1. In canalsa's stick convention (``jx`` positive right,
+    ``jy`` positive forward) that is ``a_x = y_s, d_x = -1`` and ``a_y = x_s, d_y = -1``. Like
+    :class:`FixedAxesMapping` it ignores the view frame and is stateless.
+    """
+
+    name: ClassVar[str] = "geosacs-axes"
+
+    def map(
+        self,
+        center: ArrayLike,
+        tangent: ArrayLike,
+        x_axis: ArrayLike,
+        y_axis: ArrayLike,
+        view: ViewFrame | None = None,
+    ) -> MappedAxes:
+        """Map stick right onto ``-y_s`` and stick forward onto ``-x_s``.
+
+        Parameters
+        ----------
+        center : array_like, shape (3,)
+            Disk centre, metres (checked, unused).
+        tangent, x_axis, y_axis : array_like, shape (3,)
+            Unit tangent and unit correction axes, mutually orthogonal.
+        view : ViewFrame, optional
+            Ignored; accepted so that every mapping has the same call.
+
+        Returns
+        -------
+        MappedAxes
+            With ``case == "fixed"``, ``a_x = y_s``, ``d_x = -1``, ``a_y = x_s``, ``d_y = -1``.
+
+        Raises
+        ------
+        ConfigError
+            If the disk vectors are not finite, unit and orthogonal.
+        """
+        where = "GeoSACSAxesMapping.map"
+        _components(center, "center", where)
+        _, x, y = _read_disk_axes(tangent, x_axis, y_axis, where)
+        if view is not None:
+            _check_view(view, where)
+        return MappedAxes(y, -1.0, x, -1.0, "fixed")
+
+    def reset(self) -> None:
+        """Nothing to forget: the mapping has no state."""
 
 
 def _band_margin(previously_inside: bool | None, margin: float) -> float:
@@ -949,7 +1005,7 @@ def mapping_from_name(name: str, **config: object) -> InputMapping:
 
     Parameters
     ----------
-    name : {"fixed", "dynamic", "view-aligned"}
+    name : {"fixed", "geosacs-axes", "dynamic", "view-aligned"}
         Case-insensitive; underscores are accepted for hyphens.
     **config
         Settings of :class:`DynamicMappingConfig` for "dynamic" (lists are accepted for the
@@ -973,4 +1029,5 @@ def mapping_from_name(name: str, **config: object) -> InputMapping:
             where,
             "Only the 'dynamic' mapping has settings",
         )
-    return FixedAxesMapping() if key == "fixed" else ViewAlignedMapping()
+    simple = {"fixed": FixedAxesMapping, "geosacs-axes": GeoSACSAxesMapping, "view-aligned": ViewAlignedMapping}
+    return simple[key]()
