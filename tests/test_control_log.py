@@ -61,7 +61,9 @@ def test_session_log_records_every_event_with_controller_time():
 def test_summary_gives_the_papers_measures():
     controller, arrived = scripted_session()
     summary = controller.log.summary()
-    assert summary.completed and summary.completion_time == pytest.approx(arrived - 0.01)
+    # never stopped: the task time runs to the end of the log, and the task is not completed
+    assert not summary.completed and summary.completion_time == pytest.approx(controller.time - 0.01)
+    assert summary.first_arrival_s == pytest.approx(arrived - 0.01)
     assert summary.total_time == pytest.approx(controller.time - 0.01)
     assert summary.correction_time == pytest.approx(1.5)
     assert summary.correction_share == pytest.approx(1.5 / summary.total_time)
@@ -74,14 +76,48 @@ def test_summary_of_a_session_that_never_started_or_finished():
     controller = make()
     run(controller, 1.0, 100)
     summary = controller.log.summary()
-    assert not summary.completed and summary.completion_time is None
+    assert not summary.completed and summary.completion_time is None and summary.first_arrival_s is None
     assert summary.total_time == 0.0 and summary.correction_share == 0.0
     controller.tick(0.01, Intent(start=True))
     run(controller, 1.0, 100, Intent(stick=(0.0, 0.5)))
     controller.tick(0.01, Intent(stop=True))
     summary = controller.log.summary()
-    assert summary.stops == 1 and summary.corrections == 1 and summary.completion_time is None
+    assert summary.stops == 1 and summary.corrections == 1 and summary.first_arrival_s is None
+    assert summary.completed and summary.completion_time == pytest.approx(2.02 - 1.01)
     assert summary.correction_time == pytest.approx(1.0)  # ticks 1.02 .. 2.01, ended by stop at 2.02
+
+
+def _ride_to(controller, state):
+    for _ in range(20000):
+        if controller.tick(0.01).state == state:
+            return controller.time
+    raise AssertionError(f"never reached {state}")
+
+
+def test_completion_time_is_the_task_time_over_several_trips():
+    """Three trips there and back, then stop: completion is start -> stop, not the first arrival."""
+    controller = make(speed_levels=(0.1,), initial_speed_level=0, **PLAIN)
+    controller.tick(0.01, Intent(start=True))
+    started = controller.log.of_kind("start")[0]["t"]
+    arrivals = []
+    for trip in range(3):
+        arrivals.append(_ride_to(controller, "at_end"))
+        controller.tick(0.01, Intent(reverse=True))
+        _ride_to(controller, "at_end")
+        controller.tick(0.01, Intent(reverse=True))
+    run(controller, 0.5, 100)
+    controller.tick(0.01, Intent(stop=True))
+    stopped = controller.log.of_kind("stop")[0]["t"]
+    run(controller, 2.0, 100)  # idle after the stop: not task time
+    summary = controller.log.summary()
+    assert len([e for e in controller.log.of_kind("at_end") if e.get("end") == "far"]) == 3
+    assert summary.completed and summary.completion_time == pytest.approx(stopped - started)
+    assert summary.first_arrival_s == pytest.approx(arrivals[0] - started, abs=0.011)
+    assert summary.completion_time > 4 * summary.first_arrival_s
+    assert summary.total_time == pytest.approx(controller.time - started)
+    capped = controller.log.summary(time_limit=summary.first_arrival_s)
+    assert not capped.completed and capped.completion_time == pytest.approx(summary.first_arrival_s)
+    assert controller.log.summary(time_limit=1e4).completed
 
 
 def test_jsonl_round_trip(tmp_path):

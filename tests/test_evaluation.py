@@ -42,18 +42,19 @@ def test_williams_orders_balance_positions_and_successions(n):
 
 
 def test_design_is_within_subjects_paired_and_counterbalanced():
-    config = StudyConfig(tasks=("relocation", "laundry"), mappings=("fixed", "dynamic", "view-aligned"), participants=6)
+    config = StudyConfig(tasks=("relocation", "laundry"), conditions=("geosacs", "ours", "view-aligned"), participants=6)
     specs = study_design(config)
     assert len(specs) == 6 * 3 * 2
     by_participant = {}
     for spec in specs:
         by_participant.setdefault(spec.participant_id, []).append(spec)
-    first_mappings = Counter(episodes[0].mapping for episodes in by_participant.values())
-    assert first_mappings == Counter({"fixed": 2, "dynamic": 2, "view-aligned": 2})
+    first_conditions = Counter(episodes[0].condition for episodes in by_participant.values())
+    assert first_conditions == Counter({"geosacs": 2, "ours": 2, "view-aligned": 2})
     for episodes in by_participant.values():
         assert [e.order for e in episodes] == list(range(6))
         assert episodes[0].progress == 0.0 and episodes[-1].progress == 1.0
-        assert {(e.mapping, e.task) for e in episodes} == set(itertools.product(config.mappings, config.tasks))
+        assert {(e.condition, e.task) for e in episodes} == set(itertools.product(config.conditions, config.tasks))
+        assert {e.task: e.view for e in episodes} == {"relocation": "front", "laundry": "left"}  # the paper's seats
         for task in config.tasks:
             assert len({e.layout_seed for e in episodes if e.task == task}) == 1  # same layout in every condition
     assert len({s.layout_seed for s in specs if s.task == "relocation"}) == 6
@@ -61,8 +62,7 @@ def test_design_is_within_subjects_paired_and_counterbalanced():
 
 
 def test_mixed_population_alternates_user_models():
-    specs = study_design(StudyConfig(tasks=("relocation",), mappings=("fixed", "dynamic"), participants=4,
-                                     user_model="mixed"))  # fmt: skip
+    specs = study_design(StudyConfig(tasks=("relocation",), participants=4, user_model="mixed"))
     models = {s.participant_id: s.user_model for s in specs}
     assert models == {"P01": "expectation", "P02": "adaptive", "P03": "expectation", "P04": "adaptive"}
 
@@ -71,8 +71,12 @@ def test_mixed_population_alternates_user_models():
     "changes, match",
     [
         ({"tasks": ("cooking",)}, "cooking"),
-        ({"mappings": ("dynamic",)}, "at least two"),
-        ({"mappings": ("fixed", "magic")}, "magic"),
+        ({"conditions": ("ours",)}, "at least two"),
+        ({"conditions": ("geosacs", "magic")}, "magic"),
+        ({"conditions": ("ours", "ours")}, "at least two"),
+        ({"seats": {"painting": "above"}}, "above"),
+        ({"seats": {"cooking": "front"}}, "cooking"),
+        ({"population": "robots"}, "robots"),
         ({"participants": 0}, "participants"),
         ({"time_limit": -1.0}, "time_limit"),
         ({"user_model": "oracle"}, "oracle"),
@@ -148,7 +152,7 @@ def test_wrong_direction_meter_counts_pushes_more_than_90_degrees_off(stick, sta
 
 # --- episodes in processes, and the command -------------------------------------------------
 def test_parallel_episodes_give_the_same_results_as_one_process():
-    config = StudyConfig(tasks=("relocation", "painting"), mappings=("fixed", "dynamic"), participants=1, time_limit=8.0)
+    config = StudyConfig(tasks=("relocation", "painting"), participants=1, time_limit=8.0)
     specs = study_design(config)[:2]
     alone = run_study(specs, jobs=1)
     seen = []
@@ -175,17 +179,16 @@ def test_eval_command_writes_results_report_and_plots(tmp_path):
     app.command("eval")(eval_command)
     app.callback()(lambda: None)
     out = tmp_path / "eval"
-    arguments = ["eval", "--participants", "2", "--tasks", "relocation", "--mappings", "fixed,dynamic",
-                 "--time-limit", "20", "--out", str(out)]  # fmt: skip
+    arguments = ["eval", "--participants", "2", "--tasks", "relocation", "--time-limit", "20", "--out", str(out)]
     result = CliRunner().invoke(app, arguments)
     assert result.exit_code == 0, result.output
     assert "real time" in result.output
     rows = _read_csv(out / "results.csv")
     assert [(r["participant"], r["condition"], r["task"]) for r in rows] == [
-        ("P01", "fixed", "relocation"),
-        ("P01", "dynamic", "relocation"),
-        ("P02", "dynamic", "relocation"),
-        ("P02", "fixed", "relocation"),
+        ("P01", "geosacs", "relocation"),
+        ("P01", "ours", "relocation"),
+        ("P02", "ours", "relocation"),
+        ("P02", "geosacs", "relocation"),
     ]
     assert list(rows[0]) == ["participant", "condition", "task", *MEASURES, *RECORDED]
     for row in rows:
@@ -198,7 +201,9 @@ def test_eval_command_writes_results_report_and_plots(tmp_path):
     for label in ("completion time (s)", "correction share", "objects placed (of 3)", "wrong-direction time (s)",
                   "excursions out of the canal"):  # fmt: skip
         assert f"| relocation | {label} |" in report
-    assert "| fixed | " in report and "real time" in report
+    assert "| geosacs | " in report and "real time" in report
+    assert "## The paper's Table I beside the simulation" in report
+    assert "| relocation | completion time (s) | 259.02 ± 71.05 |" in report
     for name in ("episodes.csv", "participants.csv", "comparison.md", "comparison.csv", "boxplots_relocation.png",
                  "alignment_relocation.png"):  # fmt: skip
         assert (out / name).stat().st_size > 0

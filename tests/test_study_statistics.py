@@ -379,6 +379,8 @@ def controller_log(mapping: str, push: float) -> SessionLog:
             break
     for _ in range(10):
         controller.tick(0.01)
+    controller.tick(0.01, Intent(stop=True))
+    controller.tick(0.01)
     return controller.log
 
 
@@ -401,6 +403,8 @@ def test_import_log_reads_participant_condition_task_from_the_folders(tmp_path):
         summary = expected[row.participant, row.condition]
         assert summary.completed and row.values["completed"] == 1.0
         assert row.values["completion_time"] == pytest.approx(summary.completion_time)
+        assert row.values["first_arrival_s"] == pytest.approx(summary.first_arrival_s)
+        assert summary.completion_time == pytest.approx(summary.total_time - 0.01)  # start -> stop
         assert row.values["correction_time"] == pytest.approx(summary.correction_time)
         assert row.values["corrections"] == 1.0
     assert table.rows[2].values["correction_time"] == pytest.approx(1.0, abs=0.011)
@@ -430,7 +434,8 @@ def test_import_log_metadata_run_folders_scores_and_time_limit(tmp_path):
     assert by_participant["P07"].condition == "view-aligned" and by_participant["P07"].task == "laundry"
     assert by_participant["P07"].values["score"] == 8.0 and by_participant["P07"].values["score_maximum"] == 10.0
     assert by_participant["P08"].values["score"] is None
-    assert by_participant["P08"].values["completed"] == 0.0 and by_participant["P08"].values["completion_time"] is None
+    assert by_participant["P08"].values["completed"] == 0.0 and by_participant["P08"].values["completion_time"] == 500.0
+    assert by_participant["P08"].values["first_arrival_s"] is None
     limited = {r.participant: r for r in import_logs(logs, time_limit=480.0).table.rows}
     assert limited["P08"].values["completion_time"] == 480.0 and limited["P08"].values["completed"] == 0.0
     assert limited["P07"].values["completion_time"] == by_participant["P07"].values["completion_time"]

@@ -283,3 +283,23 @@ def test_a_rotated_mapping_slows_the_expectation_user_and_the_adaptive_user_reco
     assert times["rotated", "expectation"] > 1.3 * times["expected", "expectation"]
     assert times["rotated", "adaptive"] < times["rotated", "expectation"]
     assert times["rotated", "adaptive"] < 1.5 * times["expected", "adaptive"]
+
+
+def test_populations_stretch_the_same_people():
+    from canalsa.users import POPULATIONS, Population, sample_participant, sample_participants
+
+    base = sample_participants(3, seed=5)
+    assert base == tuple(sample_participant(k, 5) for k in range(3))  # "default" changes nothing
+    slow = Population("slow", reaction=2.0, noise=0.5, trial_and_error=3.0, learning=2.0)
+    stretched = sample_participants(3, seed=5, population=slow)
+    for p, q in zip(base, stretched):
+        assert q.number == p.number and q.guess_sign == p.guess_sign
+        assert q.reaction_time == pytest.approx(2 * p.reaction_time) and q.decision_time == pytest.approx(2 * p.decision_time)
+        assert q.direction_noise == pytest.approx(0.5 * p.direction_noise)
+        assert q.stall_time == pytest.approx(3 * p.stall_time) and q.hesitation == pytest.approx(1.5)
+        assert 1 - q.forgetting == pytest.approx(2 * (1 - p.forgetting)) and q.memory_time == pytest.approx(p.memory_time / 2)
+    assert "default" in POPULATIONS
+    with pytest.raises(ConfigError, match="reaction"):
+        Population("bad", reaction=0.0)
+    with pytest.raises(ConfigError, match="unknown population"):
+        sample_participants(1, population="martians")

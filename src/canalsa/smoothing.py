@@ -63,6 +63,7 @@ __all__ = [
     "crossing_pairs",
     "disk_intersections",
     "smooth_canal",
+    "align_ends",
 ]
 
 EndKind = Literal["horizontal-disk", "vertical-disk"]
@@ -807,8 +808,11 @@ def _snapped_axes(
     ends: tuple[EndAlignment, EndAlignment],
     counts: tuple[int, int],
     bands: tuple[float, float],
+    snapped: tuple[int, ...] = (0, 1),
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Correction axes of the new tangents, snapped on the aligned ends, faded in between.
+
+    ``snapped`` selects the ends (0: start, 1: far end) whose axes are snapped.
 
     Each aligned end gets one frame, chosen next to the computed axes of its innermost disk:
     on a vertical disk the axis nearer to world z becomes exactly ``±z`` and the other the
@@ -823,6 +827,8 @@ def _snapped_axes(
     masks = _end_masks(canal.n_disks, counts)
     weights = _transition_weights(canal.s, counts, bands)
     for position, (end, mask, weight) in enumerate(zip(ends, masks, weights)):
+        if position not in snapped:
+            continue
         indices = np.flatnonzero(mask)
         inner = indices[-1] if position == 0 else indices[0]
         tangent = np.array(end.tangent)
@@ -927,4 +933,62 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         max_tangent_change=change,
         evaluations=evaluations,
         seconds=seconds,
+    )
+
+
+def align_ends(canal: Canal, ends: tuple[str, ...] = ("start", "far"), config: SmoothingConfig | None = None) -> Canal:
+    """Align only the chosen ends of a canal, as one would by hand: no crossing removal.
+
+    Steps 1 and 2 of :func:`smooth_canal` (classify, align exactly, blend over the transition)
+    on the ends named in ``ends``; the other end and the interior keep the canal's own
+    tangents, radii are unchanged, and the correction axes are recomputed and snapped on the
+    aligned ends. This reproduces a canal that GeoSACS built and whose end was then made
+    vertical (or horizontal) by hand, as the paper did for the painting board.
+
+    Parameters
+    ----------
+    canal : Canal
+        The canal; not modified.
+    ends : tuple of {"start", "far"}
+        The ends to align, at least one.
+    config : SmoothingConfig, optional
+        Only the end settings (``end_fraction``, ``transition_fraction``, ``end_window``,
+        ``vertical_threshold``, ``max_end_deviation``, ``max_transition_turn``) are used.
+
+    Returns
+    -------
+    Canal
+        Its provenance holds ``"hand_aligned_ends"``: the aligned ends and their kinds.
+
+    Raises
+    ------
+    ConfigError
+        For an empty or unknown end name.
+    """
+    config = config or SmoothingConfig()
+    names = ("start", "far")
+    if not ends or any(end not in names for end in ends):
+        raise ConfigError(f"ends = {ends!r}", "align_ends", f"Name one or both of {list(names)}")
+    chosen = tuple(sorted({names.index(end) for end in ends}))
+    window = min(config.end_window, canal.n_disks)
+    kinds = (
+        classify_end(canal.tangents[:window], canal.centers[:window], config.vertical_threshold),
+        classify_end(canal.tangents[-window:], canal.centers[-window:], config.vertical_threshold),
+    )
+    reference, _, aligned, bands = _reference_tangents(canal.tangents, canal.s, canal.spacing, kinds, config)
+    tangents = np.array(canal.tangents, dtype=float, copy=True)
+    masks = _end_masks(canal.n_disks, aligned)
+    for position, (mask, weight) in enumerate(zip(masks, _transition_weights(canal.s, aligned, bands))):
+        if position in chosen:
+            touched = mask | (weight > 0.0)
+            tangents[touched] = reference[touched]
+    x_axes, y_axes, handedness = _snapped_axes(canal, tangents, kinds, aligned, bands, chosen)
+    record = {names[k]: kinds[k].kind for k in chosen}
+    return dataclasses.replace(
+        canal,
+        tangents=tangents,
+        x_axes=x_axes,
+        y_axes=y_axes,
+        handedness=handedness,
+        provenance=dict(canal.provenance, hand_aligned_ends=record),
     )

@@ -9,7 +9,8 @@ until :meth:`SessionLog.write_jsonl`. A written log has one JSON object per line
 * last ``{"event": "end", "t": ...}``: the controller time when the log was written.
 
 ``docs/controller.md`` lists the events and their fields. :meth:`SessionLog.summary` computes the
-paper's measures: completion time, correction time and share, correction distance, excursions.
+paper's measures: completion time (the task time, start to stop), correction time and share,
+correction distance, excursions.
 """
 
 from __future__ import annotations
@@ -37,9 +38,15 @@ class SessionSummary:
     Attributes
     ----------
     completed : bool
-        Whether the robot reached the far end of the canal.
+        Whether the task was ended with ``stop`` (within the time limit, when one is given).
     completion_time : float or None
-        Time from the first ``start`` to the first arrival at the far end, s (None if never).
+        The task time, as the paper (and the GeoSACS authors' "Total task time") measure it:
+        from the first ``start`` to the first ``stop`` after it, or to the end of the log when
+        the run was never stopped; capped at the time limit when one is given. None if never
+        started.
+    first_arrival_s : float or None
+        Time from the first ``start`` to the first arrival at the far end of the canal, s
+        (None if never): the first trip only, not the task.
     total_time : float
         Time from the first ``start`` to the end of the log, s (0 if never started).
     correction_time : float
@@ -60,6 +67,7 @@ class SessionSummary:
 
     completed: bool
     completion_time: float | None
+    first_arrival_s: float | None
     total_time: float
     correction_time: float
     correction_share: float
@@ -164,18 +172,32 @@ class SessionLog:
         log.end_time = float(records[-1]["t"])
         return log
 
-    def summary(self) -> SessionSummary:
-        """The session's measures (see :class:`SessionSummary`)."""
+    def summary(self, time_limit: float | None = None) -> SessionSummary:
+        """The session's measures (see :class:`SessionSummary`).
+
+        Parameters
+        ----------
+        time_limit : float, optional
+            Limit of the task, s (the paper: 480): a longer task time counts as the limit and
+            the task as not completed.
+        """
         starts = self.of_kind("start")
         started = starts[0]["t"] if starts else None
-        arrivals = [e["t"] for e in self.of_kind("at_end") if e.get("end") == "far"]
-        completion = arrivals[0] - started if started is not None and arrivals else None
+        arrivals = [e["t"] for e in self.of_kind("at_end") if e.get("end") == "far" and started is not None
+                    and e["t"] >= started]  # fmt: skip
+        first_arrival = arrivals[0] - started if arrivals else None
         total = self.end_time - started if started is not None else 0.0
+        stops = [e["t"] for e in self.of_kind("stop") if started is not None and e["t"] >= started]
+        completion = (stops[0] - started if stops else total) if started is not None else None
+        completed = bool(stops)
+        if completion is not None and time_limit is not None and completion > time_limit:
+            completion, completed = float(time_limit), False
         corrections = self.of_kind("correction")
         correction_time = math.fsum(e["duration"] for e in corrections)
         return SessionSummary(
-            completed=completion is not None,
+            completed=completed,
             completion_time=completion,
+            first_arrival_s=first_arrival,
             total_time=total,
             correction_time=correction_time,
             correction_share=min(correction_time / total, 1.0) if total > 0.0 else 0.0,

@@ -1,5 +1,7 @@
 """The simulated comparative study of input mappings (``canalsa eval``).
 
+* :mod:`~canalsa.evaluation.conditions` -- the conditions as data (``geosacs``, ``ours``, ...);
+* :mod:`~canalsa.evaluation.paper` -- the paper's Table I, held against the simulation;
 * :mod:`~canalsa.evaluation.study` -- design (within subjects, Williams-counterbalanced mapping
   order), episodes on the simulated robot, parallel processes;
 * :mod:`~canalsa.evaluation.measures` -- completion time, correction time and share, success,
@@ -10,8 +12,10 @@
 ``docs/evaluation.md`` explains the design and how to read the report.
 """
 
+from .conditions import CONDITION_NAMES, CONDITIONS, PAPER_CONDITIONS, StudyCondition, condition_named
 from .measures import MEASURES, RECORDED, EpisodeMeasures, WrongDirectionMeter, dice_similarity, episode_measures
 from .study import (
+    PAPER_SEATS,
     PAPER_TIME_LIMIT,
     USER_MODELS,
     EpisodeResult,
@@ -25,6 +29,12 @@ from .study import (
 )
 
 __all__ = [
+    "CONDITIONS",
+    "CONDITION_NAMES",
+    "PAPER_CONDITIONS",
+    "PAPER_SEATS",
+    "StudyCondition",
+    "condition_named",
     "MEASURES",
     "PAPER_TIME_LIMIT",
     "RECORDED",

@@ -14,9 +14,10 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from ..mapping import MAPPING_NAMES
+from ..errors import ConfigError
 from ..tasks.scenes import TASKS
-from .study import PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
+from .conditions import CONDITION_NAMES, PAPER_CONDITIONS
+from .study import PAPER_SEATS, PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
 
 __all__ = ["eval_command"]
 
@@ -25,29 +26,51 @@ def _names(text: str) -> tuple[str, ...]:
     return tuple(part.strip() for part in text.split(",") if part.strip())
 
 
+def _seats(text: str) -> dict[str, str]:
+    """``"painting=front,laundry=rear"`` -> ``{"painting": "front", "laundry": "rear"}``."""
+    seats = {}
+    for part in _names(text):
+        task, equals, seat = part.partition("=")
+        if not equals:
+            raise ConfigError(f"seat {part!r} is not task=side", "--seats", "Write e.g. painting=front,laundry=rear")
+        seats[task.strip()] = seat.strip()
+    return seats
+
+
+_PAPER_SEATS_TEXT = ",".join(f"{task}={seat}" for task, seat in PAPER_SEATS.items())
+
+
 def eval_command(
     tasks: str = typer.Option(",".join(TASKS), help="Comma-separated tasks: relocation, painting, laundry."),
-    mappings: str = typer.Option(",".join(MAPPING_NAMES), help="Comma-separated mappings (the conditions)."),
+    conditions: str = typer.Option(
+        ",".join(PAPER_CONDITIONS), help=f"Comma-separated conditions: {', '.join(CONDITION_NAMES)}."
+    ),
     participants: int = typer.Option(20, help="Number of simulated participants."),
     seed: int = typer.Option(0, help="Study seed: participants, layouts and noise follow from it."),
     time_limit: float = typer.Option(PAPER_TIME_LIMIT, help="Limit per task, seconds (the paper: 480)."),
     jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
     out: Path = typer.Option(Path("out/eval"), help="Folder for results.csv, report.md and the plots."),
     user_model: str = typer.Option("adaptive", help=f"Participants' internal model: {', '.join(USER_MODELS)}."),
-    view: str = typer.Option("front", help="Where the participants sit: front, left, right or rear."),
+    seats: str = typer.Option(
+        _PAPER_SEATS_TEXT, help="Where the participants sit per task (task=front|left|right|rear); the paper's by default."
+    ),
+    view: str = typer.Option("", help="One seat for every task (front, left, right or rear), overriding --seats."),
+    population: str = typer.Option("default", help="Participants' parameter preset (e.g. paper-geosacs-fit)."),
 ) -> None:
-    """Run the simulated within-subjects study of the input mappings and write its report."""
+    """Run the simulated within-subjects study (by default the paper's: geosacs vs ours) and write its report."""
     from .report import write_report
 
     console = Console()
     config = StudyConfig(
         tasks=_names(tasks),
-        mappings=_names(mappings),
+        conditions=_names(conditions),
         participants=participants,
         seed=seed,
         time_limit=time_limit,
         user_model=user_model,
-        view=view,
+        seats=_seats(seats),
+        view=view or None,
+        population=population,
     )
     specs = study_design(config)
     started = time.perf_counter()
@@ -58,9 +81,9 @@ def eval_command(
 
         def advance(result) -> None:
             spec = result.spec
-            progress.update(bar, advance=1, description=f"{spec.participant_id} {spec.task} {spec.mapping}")
+            progress.update(bar, advance=1, description=f"{spec.participant_id} {spec.task} {spec.condition}")
             if not console.is_terminal:  # a log file: one line per episode instead of a live bar
-                console.print(f"{spec.participant_id} {spec.task} {spec.mapping}: {result.simulated_seconds:.0f} s "
+                console.print(f"{spec.participant_id} {spec.task} {spec.condition}: {result.simulated_seconds:.0f} s "
                               f"simulated in {result.wall_seconds:.0f} s")  # fmt: skip
 
         results = run_study(specs, jobs=jobs, on_result=advance)

@@ -3,9 +3,11 @@
 =========================  ====================================================================
 measure                    definition
 =========================  ====================================================================
-``completion_time``        first button press to the end of the participant's plan, s; the time
-                           limit when the plan was not done in time
-``completed``              1 when the plan was done within the time limit, else 0
+``completion_time``        the task time, as the paper measured it: ``start`` to ``stop`` (the
+                           participant presses stop when their plan is done), capped at the time
+                           limit (:meth:`canalsa.control.SessionLog.summary`); the limit when the
+                           task was not stopped in time, s
+``completed``              1 when the task was stopped within the time limit, else 0
 ``correction_time``        total time the stick was held (the session log's corrections), s
 ``correction_share``       ``correction_time`` over the time from ``start`` to the end, in [0, 1]
 ``success``                relocation: cubes on target zones (0-3); laundry: the task's score
@@ -17,7 +19,8 @@ measure                    definition
 ``excursions``             times a correction took the tool out of the canal
 =========================  ====================================================================
 
-Also recorded: ``task_score`` (the task's own score; painting: colours on the sheet),
+Also recorded: ``first_arrival_s`` (``start`` to the first arrival at the far end of the canal,
+the time limit if never), ``task_score`` (the task's own score; painting: colours on the sheet),
 ``corrections``, ``notices`` (times the participant noticed a wrong direction), ``presses``,
 ``failed_grasps``.
 """
@@ -52,7 +55,7 @@ MEASURES = (
 )
 
 #: Further per-episode counts written to the results.
-RECORDED = ("task_score", "corrections", "notices", "presses", "failed_grasps")
+RECORDED = ("first_arrival_s", "task_score", "corrections", "notices", "presses", "failed_grasps")
 
 
 @dataclass(frozen=True)
@@ -66,6 +69,7 @@ class EpisodeMeasures:
     success: float
     wrong_direction_time: float
     excursions: int
+    first_arrival_s: float
     task_score: float
     corrections: int
     notices: int
@@ -157,7 +161,7 @@ def episode_measures(
     Parameters
     ----------
     summary : SessionSummary
-        The controller's session log summary.
+        The controller's session log summary, with the time limit.
     user : SimulatedUser
         The participant (plan done? when?).
     meter : WrongDirectionMeter
@@ -168,16 +172,17 @@ def episode_measures(
     time_limit : float
         The episode's limit, s.
     """
-    done = user.finished and user.finish_time is not None and user.start_time is not None
-    completion = user.finish_time - user.start_time if done else time_limit
+    completion = summary.completion_time if summary.completed and summary.completion_time is not None else time_limit
+    arrival = time_limit if summary.first_arrival_s is None else summary.first_arrival_s
     return EpisodeMeasures(
         completion_time=float(min(completion, time_limit)),
-        completed=int(done),
+        completed=int(summary.completed),
         correction_time=float(summary.correction_time),
         correction_share=float(summary.correction_share),
         success=float(success),
         wrong_direction_time=float(meter.wrong_time),
         excursions=int(summary.excursions),
+        first_arrival_s=float(min(arrival, time_limit)),
         task_score=float(task_score),
         corrections=int(summary.corrections),
         notices=int(user.notices),

@@ -12,8 +12,9 @@
                          the corrections ended
 ``participants.csv``     every participant's sampled parameters
 ``report.md``            Table I: per task, one row per measure, mean ± SD per condition and the
-                         paired comparisons' p-values; the alignment of each mapping along each
-                         task's canal; how fast the simulation ran
+                         paired comparisons' p-values; the paper's Table I beside it; the
+                         alignment of each condition's mapping along each task's canal; how fast
+                         the simulation ran
 ``comparison.md/.csv``   every paired comparison in full (test, statistic, effect size, outliers)
 ``boxplots_<task>.png``  a box per condition for each measure, participants joined
 ``alignment_<task>.png`` each mapping's direction error along the task's canal
@@ -27,6 +28,7 @@ conditions within each task and measure.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import itertools
 from collections.abc import Sequence
 from dataclasses import asdict
@@ -48,8 +50,10 @@ from ..study import (
 from ..study.plots import plot_alignment, plot_boxplots
 from ..study.statistics import StudyComparison
 from ..study.tables import format_mean_sd, format_p
+from .conditions import condition_named
 from .measures import MEASURES, RECORDED
-from .study import EpisodeResult, StudyConfig, task_canal
+from .paper import paper_table
+from .study import EpisodeResult, StudyConfig
 
 __all__ = ["MEASURE_LABELS", "SUCCESS_LABELS", "measure_label", "write_results_csv", "table_i", "write_report"]
 
@@ -86,7 +90,7 @@ def measure_label(measure: str, task: str) -> str:
 def write_results_csv(results: Sequence[EpisodeResult], path: str | Path) -> Path:
     """Write ``results.csv``: one row per participant x condition x task, every measure."""
     rows = [
-        StudyRow(r.spec.participant_id, r.spec.mapping, r.spec.task, r.measures.as_dict())
+        StudyRow(r.spec.participant_id, r.spec.condition, r.spec.task, r.measures.as_dict())
         for r in results
     ]
     return write_results(rows, path, (*MEASURES, *RECORDED))
@@ -101,10 +105,11 @@ def _write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[object
 
 
 def _write_episodes(results: Sequence[EpisodeResult], path: Path) -> Path:
-    header = ["participant", "condition", "task", "order", "user_model", "layout_seed", "simulated_s", "run_s",
+    header = ["participant", "condition", "task", "order", "seat", "user_model", "layout_seed", "simulated_s", "run_s",
               "wall_s", "real_time_factor", "reached", "accepted", "arrived"]  # fmt: skip
     rows = [
-        [r.spec.participant_id, r.spec.mapping, r.spec.task, r.spec.order, r.spec.user_model, r.spec.layout_seed,
+        [r.spec.participant_id, r.spec.condition, r.spec.task, r.spec.order, r.spec.view, r.spec.user_model,
+         r.spec.layout_seed,
          f"{r.simulated_seconds:.2f}", f"{r.run_seconds:.2f}", f"{r.wall_seconds:.2f}", f"{r.real_time_factor:.2f}",
          r.reach_outcomes["reached"], r.reach_outcomes["accepted"], r.reach_outcomes["arrived"]]  # fmt: skip
         for r in results
@@ -135,7 +140,7 @@ def table_i(comparison: StudyComparison, results: Sequence[EpisodeResult], condi
             cells = [task, measure_label(measure, task)]
             for condition in conditions:
                 values = np.array([getattr(r.measures, measure) for r in results
-                                   if r.spec.task == task and r.spec.mapping == condition], dtype=float)  # fmt: skip
+                                   if r.spec.task == task and r.spec.condition == condition], dtype=float)  # fmt: skip
                 sd = float(values.std(ddof=1)) if len(values) > 1 else 0.0
                 cells.append(format_mean_sd(float(values.mean()), sd) if len(values) else "–")
             for a, b in pairs:
@@ -178,15 +183,14 @@ def write_report(
         "participants": _write_participants(results, out / "participants.csv"),
     }
     table = read_results(files["results"], measures=(*MEASURES, *RECORDED))
-    comparison = compare_conditions(table, conditions=config.mappings, correction="holm")
+    comparison = compare_conditions(table, conditions=config.conditions, correction="holm")
     files["comparison"] = out / "comparison.md"
     files["comparison"].write_text(comparison_markdown(comparison, "Simulated study: every paired comparison"))
     files["comparison_csv"] = write_comparison_csv(comparison, out / "comparison.csv")
-    view = ViewFrame.from_name(config.view)
     alignment_sections = []
     for task in config.tasks:
-        files[f"boxplots_{task}"] = plot_boxplots(table, out / f"boxplots_{task}.png", task, MEASURES, config.mappings)
-        report = alignment_report(task_canal(task), view, config.mappings)
+        files[f"boxplots_{task}"] = plot_boxplots(table, out / f"boxplots_{task}.png", task, MEASURES, config.conditions)
+        report = condition_alignment(task, ViewFrame.from_name(config.seat_of(task)), config.conditions)
         files[f"alignment_{task}"] = plot_alignment(report, out / f"alignment_{task}.png", f"{task}: mapping alignment")
         alignment_sections.append(alignment_markdown(report, f"{task}").replace("# ", "### ", 1))
     files["report"] = out / "report.md"
@@ -203,25 +207,32 @@ def _report_text(
     jobs: int,
 ) -> str:
     orders = sorted({" → ".join(_order_of(results, r.spec.participant_id)) for r in results})
+    seats = ", ".join(f"{task}: {config.seat_of(task)}" for task in config.tasks)
+    paper = paper_table(results, config.conditions)
     lines = [
         "# Simulated comparative study",
         "",
-        f"{config.participants} simulated participants ({config.user_model} user model, seed {config.seed}), "
-        f"tasks {', '.join(config.tasks)}, conditions {', '.join(config.mappings)}; within subjects, "
-        f"the mapping order counterbalanced with a Williams design ({len(orders)} orders); "
-        f"limit {config.time_limit:g} s per task; the participants sit at the {config.view} of the robot. "
-        "These are simulated users (see docs/evaluation.md): the numbers describe the mappings as the "
+        f"{config.participants} simulated participants ({config.user_model} user model, population "
+        f"{config.population}, seed {config.seed}), tasks {', '.join(config.tasks)}, conditions "
+        f"{', '.join(config.conditions)}; within subjects, the condition order counterbalanced with a Williams "
+        f"design ({len(orders)} orders); limit {config.time_limit:g} s per task; seats ({seats}). "
+        "These are simulated users (see docs/evaluation.md): the numbers describe the conditions as the "
         "user model experiences them, not people.",
+        "",
+        "Conditions:",
+        "",
+        *(f"- `{name}`: {condition_named(name).description}." for name in config.conditions),
         "",
         "## Table I (simulated)",
         "",
-        table_i(comparison, results, config.mappings),
+        table_i(comparison, results, config.conditions),
         "",
         "Mean ± SD over the participants. p: paired comparison per task and measure (Shapiro–Wilk on the "
         "differences, then paired t-test (t) or Wilcoxon signed-rank (W)), Holm-corrected over the "
-        f"{_pairs(len(config.mappings))} of conditions; '–': no test defined "
-        "(see comparison.md). Completion time counts the limit for plans not done in time.",
+        f"{_pairs(len(config.conditions))} of conditions; '–': no test defined "
+        "(see comparison.md). Completion time is the task time, start to stop, capped at the limit.",
         "",
+        *([ "## The paper's Table I beside the simulation", "", paper, ""] if paper else []),
         "## Mapping alignment along each task's canal",
         "",
         *alignment_sections,
@@ -242,5 +253,17 @@ def _pairs(n: int) -> str:
 
 
 def _order_of(results: Sequence[EpisodeResult], participant: str) -> tuple[str, ...]:
-    episodes = sorted((r.spec.order, r.spec.mapping) for r in results if r.spec.participant_id == participant)
-    return tuple(dict.fromkeys(mapping for _, mapping in episodes))
+    episodes = sorted((r.spec.order, r.spec.condition) for r in results if r.spec.participant_id == participant)
+    return tuple(dict.fromkeys(condition for _, condition in episodes))
+
+
+def condition_alignment(task: str, view: ViewFrame, conditions: Sequence[str]):
+    """Alignment of each condition's mapping along the task's canal as that condition builds it.
+
+    The conditions' canals share their disk centres (smoothing turns the disks, it does not move
+    them), so the per-condition results are gathered in one report on the first condition's
+    canal, each named after its condition.
+    """
+    reports = [alignment_report(condition_named(c).canal(task), view, [condition_named(c).mapping]) for c in conditions]
+    renamed = tuple(dataclasses.replace(r.mappings[0], name=c) for r, c in zip(reports, conditions))
+    return dataclasses.replace(reports[0], mappings=renamed)

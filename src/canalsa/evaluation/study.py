@@ -1,21 +1,24 @@
 """The simulated comparative study: design, episodes, and running them in parallel processes.
 
-**Design.** Within subjects: every simulated participant does every task with every mapping
-(the *conditions*). The order of the mappings is counterbalanced with a Williams design
+**Design.** Within subjects: every simulated participant does every task in every condition
+(:mod:`canalsa.evaluation.conditions`: by default the paper's two, ``geosacs`` and ``ours``).
+The order of the conditions is counterbalanced with a Williams design
 (:func:`condition_orders`: a balanced Latin square, doubled for an odd number of conditions, so
-that every mapping comes first equally often and follows every other equally often); participant
-``k`` gets order ``k mod len(orders)``. Within a mapping the tasks come in the order given.
-Order matters because participants get quicker at deciding with practice
-(:attr:`Participant.practice`). Each task has the paper's time limit (8 minutes).
+that every condition comes first equally often and follows every other equally often);
+participant ``k`` gets order ``k mod len(orders)``. Within a condition the tasks come in the order
+given. Order matters because participants get quicker at deciding with practice
+(:attr:`Participant.practice`). Each task has the paper's time limit (8 minutes), and the
+participant sits where the paper's did (:data:`PAPER_SEATS`: in front of the robot for
+relocation, behind it for painting, on its left for laundry) unless told otherwise.
 
 **Pairing.** A participant meets the same start layout of a task (its seed is drawn from the
 study seed, the participant and the task) and the same stream of motor noise in every
-condition, so that differences between conditions come from the mappings.
+condition, so that differences between conditions come from the conditions.
 
 **Episodes.** :func:`run_episode` builds everything an episode needs in its own process: the
-task's canal (from the bundled demonstrations), the task episode and its own
-:class:`~canalsa.robots.sim.SimRobot`, the controller with the condition's mapping, and the
-simulated participant; then it runs headless (no rendering) until the participant's plan is done
+task's canal as the condition builds it (from the bundled demonstrations), the task episode and
+its own :class:`~canalsa.robots.sim.SimRobot`, the controller with the condition's mapping and
+settings, and the simulated participant; then it runs headless (no rendering) until the participant's plan is done
 or the time limit, and measures it (:mod:`canalsa.evaluation.measures`). :func:`run_study` runs
 the episodes in a :class:`concurrent.futures.ProcessPoolExecutor` (``jobs`` processes, spawned)
 or, with one job, in this process.
@@ -34,14 +37,16 @@ import numpy as np
 
 from ..canal import Canal
 from ..errors import ConfigError
-from ..mapping import MAPPING_NAMES, VIEW_NAMES, ViewFrame, mapping_from_name
+from ..mapping import VIEW_NAMES, ViewFrame, mapping_from_name
 from ..tasks.scenes import TASKS, check_task
 from ..users import MODEL_NAMES, Participant, sample_participants
+from .conditions import CONDITION_NAMES, PAPER_CONDITIONS, condition_named
 from .measures import EpisodeMeasures
 
 __all__ = [
     "USER_MODELS",
     "PAPER_TIME_LIMIT",
+    "PAPER_SEATS",
     "StudyConfig",
     "EpisodeSpec",
     "EpisodeResult",
@@ -59,6 +64,9 @@ USER_MODELS = (*MODEL_NAMES, "mixed")
 #: The paper's limit per task, s.
 PAPER_TIME_LIMIT = 480.0
 
+#: Where the paper's participants sat, per task (:data:`canalsa.mapping.VIEW_NAMES`).
+PAPER_SEATS: dict[str, str] = {"relocation": "front", "painting": "rear", "laundry": "left"}
+
 
 @dataclass(frozen=True)
 class StudyConfig:
@@ -68,8 +76,8 @@ class StudyConfig:
     ----------
     tasks : tuple of str
         Study tasks (:data:`canalsa.tasks.TASKS`).
-    mappings : tuple of str
-        The conditions: mapping names (:data:`canalsa.mapping.MAPPING_NAMES`), at least two.
+    conditions : tuple of str
+        Condition names (:data:`canalsa.evaluation.conditions.CONDITION_NAMES`), at least two.
     participants : int
         Number of simulated participants.
     seed : int
@@ -78,32 +86,40 @@ class StudyConfig:
         Limit per task, s.
     user_model : str
         "expectation", "adaptive" or "mixed" (:data:`USER_MODELS`).
-    view : str
-        Where the participants sit (:data:`canalsa.mapping.VIEW_NAMES`).
+    seats : dict of str to str, optional
+        Where the participants sit per task (:data:`canalsa.mapping.VIEW_NAMES`); tasks not
+        named sit as in the paper (:data:`PAPER_SEATS`).
+    view : str, optional
+        One seat for every task, overriding ``seats``.
     control_rate : float
         Controller and robot command rate, Hz.
+    population : str
+        Preset of the participants' parameter ranges
+        (:data:`canalsa.users.POPULATIONS`).
     """
 
     tasks: tuple[str, ...] = TASKS
-    mappings: tuple[str, ...] = MAPPING_NAMES
+    conditions: tuple[str, ...] = PAPER_CONDITIONS
     participants: int = 20
     seed: int = 0
     time_limit: float = PAPER_TIME_LIMIT
     user_model: str = "adaptive"
-    view: str = "front"
+    seats: dict[str, str] | None = None
+    view: str | None = None
     control_rate: float = 100.0
+    population: str = "default"
 
     def __post_init__(self) -> None:
         where = "study configuration"
         object.__setattr__(self, "tasks", tuple(check_task(t) for t in self.tasks))
-        object.__setattr__(self, "mappings", tuple(self.mappings))
+        object.__setattr__(self, "conditions", tuple(self.conditions))
         if not self.tasks:
             raise ConfigError("no task given", where, f"Use some of {list(TASKS)}")
-        for name in self.mappings:
-            if name not in MAPPING_NAMES:
-                raise ConfigError(f"unknown mapping {name!r}", where, f"Use some of {list(MAPPING_NAMES)}")
-        if len(set(self.mappings)) < 2 or len(set(self.mappings)) != len(self.mappings):
-            raise ConfigError(f"mappings {list(self.mappings)}", where, "Compare at least two different mappings")
+        for name in self.conditions:
+            if name not in CONDITION_NAMES:
+                raise ConfigError(f"unknown condition {name!r}", where, f"Use some of {list(CONDITION_NAMES)}")
+        if len(set(self.conditions)) < 2 or len(set(self.conditions)) != len(self.conditions):
+            raise ConfigError(f"conditions {list(self.conditions)}", where, "Compare at least two different conditions")
         if len(set(self.tasks)) != len(self.tasks):
             raise ConfigError(f"tasks {list(self.tasks)} repeat a task", where, "Name each task once")
         if isinstance(self.participants, bool) or not isinstance(self.participants, int) or self.participants < 1:
@@ -114,10 +130,25 @@ class StudyConfig:
             raise ConfigError(f"time_limit = {self.time_limit!r} s", where, "Use a positive number of seconds, e.g. 480")
         if self.user_model not in USER_MODELS:
             raise ConfigError(f"unknown user model {self.user_model!r}", where, f"Use one of {list(USER_MODELS)}")
-        if self.view not in VIEW_NAMES:
+        seats = dict(self.seats or {})
+        for task, seat in seats.items():
+            if task not in TASKS:
+                raise ConfigError(f"seat given for unknown task {task!r}", where, f"Use some of {list(TASKS)}")
+            if seat not in VIEW_NAMES:
+                raise ConfigError(f"unknown seat {seat!r} for {task}", where, f"Use one of {list(VIEW_NAMES)}")
+        if self.view is not None and self.view not in VIEW_NAMES:
             raise ConfigError(f"unknown view {self.view!r}", where, f"Use one of {list(VIEW_NAMES)}")
+        object.__setattr__(self, "seats", {task: self.view or seats.get(task, PAPER_SEATS[task]) for task in self.tasks})
+        from ..users import POPULATIONS
+
+        if self.population not in POPULATIONS:
+            raise ConfigError(f"unknown population {self.population!r}", where, f"Use one of {list(POPULATIONS)}")
         if not 1.0 <= self.control_rate <= 2000.0:
             raise ConfigError(f"control_rate = {self.control_rate!r} Hz", where, "Use 1 to 2000 Hz, e.g. 100")
+
+    def seat_of(self, task: str) -> str:
+        """Where the participants sit for ``task``."""
+        return self.seats[task]
 
     def model_of(self, participant: Participant) -> str:
         """The internal model participant ``participant`` uses."""
@@ -134,8 +165,8 @@ class EpisodeSpec:
     ----------
     participant : Participant
     task : str
-    mapping : str
-        The condition.
+    condition : str
+        The condition's name (:data:`canalsa.evaluation.conditions.CONDITIONS`).
     order : int
         Position of the episode in the participant's session, 0-based.
     session_length : int
@@ -147,13 +178,14 @@ class EpisodeSpec:
     time_limit : float
         s.
     view : str
+        Where the participant sits.
     control_rate : float
         Hz.
     """
 
     participant: Participant
     task: str
-    mapping: str
+    condition: str
     order: int
     session_length: int
     user_model: str
@@ -235,26 +267,26 @@ def condition_orders(conditions: Sequence[str]) -> list[tuple[str, ...]]:
 
 def study_design(config: StudyConfig) -> list[EpisodeSpec]:
     """Every episode of the study, participant by participant, in session order."""
-    orders = condition_orders(config.mappings)
+    orders = condition_orders(config.conditions)
     specs = []
-    length = len(config.mappings) * len(config.tasks)
-    for participant in sample_participants(config.participants, config.seed):
+    length = len(config.conditions) * len(config.tasks)
+    for participant in sample_participants(config.participants, config.seed, config.population):
         order = orders[participant.number % len(orders)]
         position = 0
-        for mapping in order:
+        for condition in order:
             for task in config.tasks:
                 layout = np.random.default_rng([config.seed, participant.number, TASKS.index(task), 7])
                 specs.append(
                     EpisodeSpec(
                         participant=participant,
                         task=task,
-                        mapping=mapping,
+                        condition=condition,
                         order=position,
                         session_length=length,
                         user_model=config.model_of(participant),
                         layout_seed=int(layout.integers(2**31)),
                         time_limit=config.time_limit,
-                        view=config.view,
+                        view=config.seat_of(task),
                         control_rate=config.control_rate,
                     )
                 )
@@ -300,13 +332,15 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
     from .measures import WrongDirectionMeter, dice_similarity, episode_measures
 
     started = time.perf_counter()
-    canal = task_canal(spec.task)
+    condition = condition_named(spec.condition)
+    canal = condition.canal(spec.task)
     episode = make_episode(spec.task, seed=spec.layout_seed)
     robot = SimRobot(scene=episode.add_to_spec)
     try:
         episode.attach(robot)
         view = ViewFrame.from_name(spec.view)
-        controller = SharedController(canal, mapping_from_name(spec.mapping), view)
+        mapping = mapping_from_name(condition.mapping)
+        controller = SharedController(canal, mapping, view, config=condition.controller_config())
         participant = spec.participant
         plan = task_plan(spec.task, canal, episode.body_poses()[0], participant)
         perception = Perception(canal, view, participant.reaction_time, _EpisodeScene(episode))
@@ -321,7 +355,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
         success = dice_similarity(episode.canvas.labels, intended_labels(plan.drawing)) if plan.drawing else score.value
     finally:
         robot.close()
-    measures = episode_measures(controller.log.summary(), user, meter, success, score.value, spec.time_limit)
+    measures = episode_measures(controller.log.summary(spec.time_limit), user, meter, success, score.value, spec.time_limit)
     outcomes = {how: sum(r.how == how for r in user.reaches) for how in ("reached", "accepted", "arrived")}
     return EpisodeResult(
         spec=spec,

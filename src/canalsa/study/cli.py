@@ -157,13 +157,15 @@ def use(
 def import_log(
     directory: Path = typer.Argument(..., help="Folder of session logs: DIR/<participant>/<condition>/<task>.jsonl."),
     output: Path = typer.Option(Path("results.csv"), "-o", "--output", help="Results CSV to write."),
-    time_limit: Optional[float] = typer.Option(None, help="Time limit per task, s: unfinished runs get this completion time."),
+    time_limit: float = typer.Option(
+        480.0, help="Time limit per task, s (the paper: 480): longer task times count as the limit; 0 for none."
+    ),
 ) -> None:
     """Turn canalsa session logs into a results CSV for 'canalsa study compare'."""
     from .logs import import_logs
     from .results import write_results
 
-    imported = import_logs(directory, time_limit)
+    imported = import_logs(directory, time_limit if time_limit > 0 else None)
     table = imported.table
     extra = {"mapping": imported.mappings, "source": [str(p.relative_to(directory)) for p in imported.files]}
     path = write_results(table.rows, output, table.measures, extra)

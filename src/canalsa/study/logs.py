@@ -35,6 +35,7 @@ __all__ = ["LOG_MEASURES", "SCORE_MEASURES", "LogImport", "identify_log", "impor
 LOG_MEASURES = (
     "completed",
     "completion_time",
+    "first_arrival_s",
     "total_time",
     "correction_time",
     "correction_share",
@@ -122,9 +123,11 @@ def import_logs(directory: str | Path, time_limit: float | None = None) -> LogIm
     ----------
     directory : str or Path
     time_limit : float, optional
-        The study's time limit per task, s. When given, a run that did not reach the far end
-        within it gets ``completion_time = time_limit`` and ``completed = 0``; without it,
-        ``completion_time`` stays empty for runs that never completed.
+        The study's time limit per task, s. ``completion_time`` is the task time (first
+        ``start`` to the first ``stop``, or to the end of the log when never stopped;
+        :meth:`~canalsa.control.SessionLog.summary`); ``first_arrival_s`` the time of the first
+        arrival at the far end. When given, a longer task time (or a run never started)
+        counts as ``time_limit`` with ``completed = 0``.
 
     Returns
     -------
@@ -172,14 +175,14 @@ def import_logs(directory: str | Path, time_limit: float | None = None) -> LogIm
 
 
 def _log_values(log: SessionLog, time_limit: float | None) -> dict[str, float | None]:
-    summary = log.summary()
+    summary = log.summary(time_limit)
     completion = summary.completion_time
-    completed = summary.completed
-    if time_limit is not None and (completion is None or completion > time_limit):
-        completion, completed = float(time_limit), False
+    if time_limit is not None and completion is None:  # never started: it took all the time
+        completion = float(time_limit)
     return {
-        "completed": 1.0 if completed else 0.0,
+        "completed": 1.0 if summary.completed else 0.0,
         "completion_time": completion,
+        "first_arrival_s": summary.first_arrival_s,
         "total_time": summary.total_time,
         "correction_time": summary.correction_time,
         "correction_share": summary.correction_share,

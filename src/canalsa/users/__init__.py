@@ -17,7 +17,7 @@ from .expectation import STICK_HYPOTHESES, ExpectationModel, belief_axes
 from .goals import Goal, Grasp, Press, Reach, Release, Stroke, TaskPlan, Travel, Wait, reach_plan, task_plan
 from .models import MODEL_NAMES, make_model
 from .motor import Hand
-from .participant import PARAMETER_RANGES, Participant, sample_participant, sample_participants
+from .participant import PARAMETER_RANGES, POPULATIONS, Participant, Population, sample_participant, sample_participants
 from .perception import Percept, Perception, SceneView, disk_context
 from .simulated_user import SimulatedUser, StickModel
 
@@ -48,6 +48,8 @@ __all__ = [
     "disk_context",
     "make_model",
     "reach_plan",
+    "POPULATIONS",
+    "Population",
     "sample_participant",
     "sample_participants",
     "task_plan",

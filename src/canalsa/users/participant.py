@@ -7,12 +7,18 @@ remember what worked. :func:`sample_participants` draws them: participant ``k`` 
 always the same person, whatever the number of participants drawn (its generator is
 ``numpy.random.default_rng([s, k])``).
 
+A :class:`Population` scales the ranges the parameters are drawn from with four knobs (how slow,
+how noisy, how much trial and error, how fast they learn); :data:`POPULATIONS` holds the named
+presets, among them the one calibrated on the paper's GeoSACS column (``docs/evaluation.md``).
+The same seed gives the same people in every population: only the ranges stretch.
+
 The ranges are those of a healthy adult using a gamepad thumbstick (visual-motor reaction about
 0.25 s, choice decisions under a second or two); ``docs/evaluation.md`` lists them.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, fields
 
@@ -20,7 +26,14 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["Participant", "PARAMETER_RANGES", "sample_participant", "sample_participants"]
+__all__ = [
+    "Participant",
+    "PARAMETER_RANGES",
+    "Population",
+    "POPULATIONS",
+    "sample_participant",
+    "sample_participants",
+]
 
 #: Range ``(low, high)`` of the uniform distribution each sampled parameter is drawn from.
 PARAMETER_RANGES: dict[str, tuple[float, float]] = {
@@ -91,6 +104,8 @@ class Participant:
         Fraction by which decisions get faster from the first to the last episode of a session.
     guess_sign : float
         +1 or -1: the participant's guess for a stick axis their expectation does not cover.
+    hesitation : float
+        Pause after noticing a wrong direction, as a fraction of the decision time.
     """
 
     number: int
@@ -112,6 +127,7 @@ class Participant:
     forgetting: float = 0.94
     practice: float = 0.2
     guess_sign: float = 1.0
+    hesitation: float = 0.5
 
     def __post_init__(self) -> None:
         where = f"Participant {self.number}"
@@ -133,6 +149,7 @@ class Participant:
             (0.0 < self.forgetting <= 1.0, "forgetting", "in (0, 1]"),
             (0.0 <= self.practice < 1.0, "practice", "in [0, 1)"),
             (self.guess_sign in (1.0, -1.0), "guess_sign", "+1 or -1"),
+            (self.hesitation >= 0.0, "hesitation", ">= 0"),
         ]
         for ok, name, allowed in checks:
             if not ok:
@@ -145,6 +162,75 @@ class Participant:
     def rng(self, *stream: int) -> np.random.Generator:
         """A generator of this participant's own random stream (extra integers select sub-streams)."""
         return np.random.default_rng([self.seed, self.number, *stream])
+
+
+@dataclass(frozen=True)
+class Population:
+    """How the participants' parameter ranges are stretched: four knobs, 1 = the default ranges.
+
+    Attributes
+    ----------
+    name : str
+    reaction : float
+        Multiplies the ranges of ``reaction_time``, ``decision_time`` and ``grasp_wait``: how
+        slow the participants are to see, decide and press.
+    noise : float
+        Multiplies the ranges of ``direction_noise`` and ``magnitude_noise`` (the latter
+        capped at 0.5).
+    trial_and_error : float
+        Multiplies ``stall_time`` (how long they keep trying for a goal) and ``hesitation``
+        (how long they pause after noticing a wrong direction, default 0.5 decision times).
+    learning : float
+        Learning rate: multiplies ``1 - forgetting`` (the adaptive user's forgetting,
+        capped at 0.5) and ``practice`` (capped at 0.6), and divides ``memory_time``.
+    description : str
+    """
+
+    name: str
+    reaction: float = 1.0
+    noise: float = 1.0
+    trial_and_error: float = 1.0
+    learning: float = 1.0
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        for knob in ("reaction", "noise", "trial_and_error", "learning"):
+            value = getattr(self, knob)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.05 <= value <= 20.0:
+                raise ConfigError(f"{knob} = {value!r}", f"population {self.name!r}", "Use a scale in [0.05, 20]")
+            object.__setattr__(self, knob, float(value))
+
+    def knobs(self) -> dict[str, float]:
+        """The four knobs by name."""
+        return {k: getattr(self, k) for k in ("reaction", "noise", "trial_and_error", "learning")}
+
+    def apply(self, participant: Participant) -> Participant:
+        """The participant as this population stretches them (same draws, scaled values)."""
+        p = participant
+        return dataclasses.replace(
+            p,
+            reaction_time=p.reaction_time * self.reaction,
+            decision_time=p.decision_time * self.reaction,
+            grasp_wait=p.grasp_wait * self.reaction,
+            direction_noise=p.direction_noise * self.noise,
+            magnitude_noise=min(p.magnitude_noise * self.noise, 0.5),
+            stall_time=p.stall_time * self.trial_and_error,
+            hesitation=p.hesitation * self.trial_and_error,
+            forgetting=1.0 - min((1.0 - p.forgetting) * self.learning, 0.5),
+            practice=min(p.practice * self.learning, 0.6),
+            memory_time=p.memory_time / self.learning,
+        )
+
+
+#: Named populations. ``"paper-geosacs-fit"`` is fitted so that the ``geosacs`` condition of
+#: ``canalsa eval`` reproduces the paper's GeoSACS column (``docs/evaluation.md``,
+#: :mod:`canalsa.evaluation.calibration`).
+POPULATIONS: dict[str, Population] = {
+    p.name: p
+    for p in (
+        Population("default", description="healthy adults with a gamepad thumbstick (the ranges above)"),
+    )
+}
 
 
 def sample_participant(number: int, seed: int = 0) -> Participant:
@@ -174,14 +260,24 @@ def sample_participant(number: int, seed: int = 0) -> Participant:
     return Participant(number=int(number), seed=int(seed), **values)
 
 
-def sample_participants(count: int, seed: int = 0) -> tuple[Participant, ...]:
+def sample_participants(count: int, seed: int = 0, population: str | Population = "default") -> tuple[Participant, ...]:
     """Draw participants ``0 .. count - 1`` of study seed ``seed`` (see :func:`sample_participant`).
+
+    Parameters
+    ----------
+    count, seed : int
+    population : str or Population
+        A name from :data:`POPULATIONS` or a :class:`Population`: scales the drawn values.
 
     Raises
     ------
     ConfigError
-        If ``count`` is not a positive integer.
+        If ``count`` is not a positive integer or the population is unknown.
     """
+    if isinstance(population, str):
+        if population not in POPULATIONS:
+            raise ConfigError(f"unknown population {population!r}", "sample_participants", f"Use one of {list(POPULATIONS)}")
+        population = POPULATIONS[population]
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise ConfigError(f"count = {count!r} is not a positive integer", "sample_participants", "Use e.g. 20")
-    return tuple(sample_participant(k, seed) for k in range(int(count)))
+    return tuple(population.apply(sample_participant(k, seed)) for k in range(int(count)))

@@ -2,8 +2,8 @@
 
 :class:`SimulatedUser` has the interface of every input device (``poll(now) -> Intent``) plus
 ``observe(command)``, which the run loop calls after each controller tick: the participant sees
-what the robot does. It carries out a :class:`~canalsa.users.goals.TaskPlan` step by step,
-with human limits:
+what the robot does. It carries out a :class:`~canalsa.users.goals.TaskPlan` step by step, then
+presses stop (the end of the task time), with human limits:
 
 * it reacts to what it saw one **reaction time** ago (:class:`~canalsa.users.perception.Perception`);
 * it takes its **decision time** before each button press (shorter later in a session: practice);
@@ -13,9 +13,9 @@ with human limits:
 * it is satisfied within its **tolerance** of a goal, and accepts a position it cannot improve
   for ``stall_time`` (the goal is out of reach);
 * it compares the motion it sees with the motion it wanted: when the robot keeps moving more
-  than its ``notice_angle`` away (for :data:`NOTICE_TIME`), it **notices**, stops for half a
-  decision time, and tells its internal model (:class:`~canalsa.users.ExpectationModel` tries
-  another stick hypothesis, :class:`~canalsa.users.AdaptiveModel` stops trusting its fit). Every
+  than its ``notice_angle`` away (for :data:`NOTICE_TIME`), it **notices**, stops for its
+  ``hesitation`` (half a decision time by default), and tells its internal model
+  (:class:`~canalsa.users.ExpectationModel` tries another stick hypothesis, :class:`~canalsa.users.AdaptiveModel` stops trusting its fit). Every
   push it sees the result of is also a learning sample for the model.
 
 For the study's measures it exposes :attr:`SimulatedUser.wanted` (the world direction in which
@@ -206,6 +206,7 @@ class SimulatedUser:
                 done = yield from self._do(step, cycle[index + 1 :])
                 if not done:
                     break
+        yield from self._press(("stop",))  # the task is over: start -> stop is the task time
         self.finished = True
         self.finish_time = self.now
 
@@ -367,7 +368,7 @@ class SimulatedUser:
                     self._close_segment(now)
                     self._epoch += 1
                     stick = (0.0, 0.0)
-                    yield from self._idle(0.5 * self.decision_time)
+                    yield from self._idle(p.hesitation * self.decision_time)
                     best_time = next_update = last_update = self.now
                     continue
                 direction = self.model.stick_direction(percept.context, error / distance, percept.normal, now)
