@@ -73,6 +73,41 @@ def test_non_normal_differences_choose_wilcoxon_checked_by_hand_and_against_scip
     assert result.effect_size_name == "rank-biserial r"
 
 
+def test_the_test_can_be_forced_either_way():
+    normal_a, normal_b = [10.0, 12.0, 9.0, 11.0, 13.0], [12.0, 13.0, 12.0, 12.0, 16.0]
+    forced = paired_test(normal_a, normal_b, test="wilcoxon")
+    assert forced.test == WILCOXON and forced.normality_p > 0.05  # Shapiro-Wilk says t, still reported
+    assert forced.p_value == pytest.approx(stats.wilcoxon(np.subtract(normal_b, normal_a)).pvalue)
+    skewed = np.array([-1.0, 2, 3, 4, 5, 6, 7, 8, 9, 100])
+    as_t = paired_test(np.zeros(10), skewed, test="t")
+    assert as_t.test == T_TEST and as_t.normality_p < 0.05 and as_t.df == 9
+    assert as_t.p_value == pytest.approx(stats.ttest_rel(skewed, np.zeros(10)).pvalue)
+    assert paired_test(np.zeros(10), skewed, test="auto").test == WILCOXON
+    with pytest.raises(ConfigError, match="unknown test 'z'"):
+        paired_test(normal_a, normal_b, test="z")
+
+
+def test_compare_forces_the_test_per_measure_as_the_paper_did(tmp_path):
+    table = read_results(write_csv(tmp_path / "r.csv", HEADER, study_rows(np.random.default_rng(3))))
+    auto = compare_conditions(table)
+    forced = compare_conditions(table, tests={"completion_time": "wilcoxon", "objects": "t"})
+    assert forced.forced_tests == (("completion_time", "wilcoxon"), ("objects", "t")) and auto.forced_tests == ()
+    for c in forced.comparisons:
+        assert c.test.test == (WILCOXON if c.measure == "completion_time" else T_TEST)
+    everything = compare_conditions(table, tests="wilcoxon")
+    assert {c.test.test for c in everything.comparisons} == {WILCOXON}
+    with pytest.raises(ConfigError, match="not compared"):
+        compare_conditions(table, measures=["objects"], tests={"completion_time": "t"})
+    with pytest.raises(ConfigError, match="unknown test"):
+        compare_conditions(table, tests={"objects": "anova"})
+    out = tmp_path / "out"
+    result = invoke("compare", tmp_path / "r.csv", "--test", "objects=t", "--test", "completion_time=wilcoxon", "--out", out)
+    assert result.exit_code == 0, result.output
+    assert "Test forced (not chosen by Shapiro–Wilk) for completion_time: Wilcoxon signed-rank; objects: paired t-test" in (
+        out / "comparison.md"
+    ).read_text()
+
+
 def test_rank_biserial_drops_zero_differences_and_averages_tied_ranks():
     # Non-zero |d| = 1, 1, 2 -> ranks 1.5, 1.5, 3; signs -, +, +.
     assert rank_biserial([0.0, -1.0, 1.0, 2.0]) == pytest.approx((4.5 - 1.5) / 6.0)
@@ -460,3 +495,21 @@ def test_import_log_refuses_unidentifiable_duplicated_or_missing_logs(tmp_path):
         import_logs(tmp_path / "d")
     with pytest.raises(ConfigError, match="time_limit"):
         import_logs(tmp_path / "b", time_limit=-1.0)
+
+
+def test_tlx_and_use_commands_take_the_papers_tests(tmp_path):
+    rng = np.random.default_rng(5)
+    tlx_rows, use_rows = [], []
+    for p in range(8):
+        for k, condition in enumerate(("geosacs", "ours")):
+            tlx_rows.append([f"P{p}", condition, *(int(5 * rng.integers(4, 16)) - 10 * k for _ in range(6))])
+            use_rows.append([f"P{p}", condition, *(int(rng.integers(3, 7)) + k for _ in range(3))])
+    tlx = write_csv(tmp_path / "tlx.csv", TLX_HEADER, tlx_rows)
+    use = write_csv(tmp_path / "use.csv", ["participant", "condition", "use_1", "use_2", "use_3"], use_rows)
+    assert invoke("tlx", tlx, "--test", "wilcoxon", "--out", tmp_path / "t").exit_code == 0
+    assert invoke("use", use, "--test", "t", "--out", tmp_path / "u").exit_code == 0
+    tlx_md, use_md = (tmp_path / "t" / "tlx.md").read_text(), (tmp_path / "u" / "use.md").read_text()
+    assert "tlx_raw: Wilcoxon signed-rank" in tlx_md and "paired t-test |" not in tlx_md
+    assert "paired t-test" in use_md and "Wilcoxon signed-rank |" not in use_md
+    bad = invoke("use", use, "--test", "anova", "--out", tmp_path / "u")
+    assert bad.exit_code != 0 and "unknown test 'anova'" in str(bad.exception) + bad.output

@@ -29,6 +29,7 @@ console = Console()
 errors = Console(stderr=True)
 
 _CONDITIONS_HELP = "Conditions to compare, comma-separated, in order (default: all, in file order)."
+_TEST_HELP = "Test: auto (Shapiro-Wilk chooses), t (paired t-test) or wilcoxon (signed-rank)."
 _OUT_HELP = "Folder for the tables and plots."
 
 
@@ -90,6 +91,7 @@ def compare(
     task_col: Optional[str] = typer.Option(None, help="Column naming the task (default: 'task' if present)."),
     conditions: Optional[str] = typer.Option(None, help=_CONDITIONS_HELP),
     holm: bool = typer.Option(False, "--holm", help="Holm-correct the pairwise p-values (more than two conditions)."),
+    test: Optional[list[str]] = typer.Option(None, "--test", help=_TEST_HELP + " Or MEASURE=TEST (repeat)."),
     out: Path = typer.Option(Path("out/study"), help=_OUT_HELP),
 ) -> None:
     """Compare conditions per task and measure (Shapiro-Wilk, then paired t-test or Wilcoxon)."""
@@ -97,11 +99,28 @@ def compare(
     from .statistics import compare_conditions
 
     table = read_results(results, measure or None, participant_col, condition_col, task_col)
-    study = compare_conditions(table, measure or None, _split(conditions), "holm" if holm else None)
+    study = compare_conditions(table, measure or None, _split(conditions), "holm" if holm else None, _tests(test))
     _report(study, table, out, "comparison", f"Paired comparison of {results.name}")
 
 
-def _questionnaire_report(scores, out: Path, stem: str, title: str, conditions: str | None, holm: bool) -> None:
+def _tests(values: list[str] | None) -> dict[str, str] | str:
+    """``--test`` values: one TEST for every measure, or MEASURE=TEST pairs."""
+    if not values:
+        return "auto"
+    if len(values) == 1 and "=" not in values[0]:
+        return values[0].strip().lower()
+    tests = {}
+    for value in values:
+        measure, equals, test = value.partition("=")
+        if not equals:
+            raise ConfigError(f"--test {value!r}", "canalsa study compare", "Give one TEST, or MEASURE=TEST for each")
+        tests[measure.strip()] = test.strip().lower()
+    return tests
+
+
+def _questionnaire_report(
+    scores, out: Path, stem: str, title: str, conditions: str | None, holm: bool, test: str = "auto"
+) -> None:
     from .results import write_results
     from .statistics import compare_conditions
 
@@ -110,7 +129,7 @@ def _questionnaire_report(scores, out: Path, stem: str, title: str, conditions: 
     console.print(f"scored {len(table.rows)} answer rows; wrote [bold]{path}[/bold]")
     for measure, columns in scores.columns.items():
         console.print(f"  {measure}: mean of {', '.join(columns)}", highlight=False)
-    study = compare_conditions(table, None, _split(conditions), "holm" if holm else None)
+    study = compare_conditions(table, None, _split(conditions), "holm" if holm else None, test.strip().lower())
     _report(study, table, out, stem, title)
 
 
@@ -125,13 +144,14 @@ def tlx(
     task_col: Optional[str] = typer.Option(None, help="Column naming the task (default: 'task' if present)."),
     conditions: Optional[str] = typer.Option(None, help=_CONDITIONS_HELP),
     holm: bool = typer.Option(False, "--holm", help="Holm-correct the pairwise p-values."),
+    test: str = typer.Option("auto", help=_TEST_HELP + " The paper: wilcoxon."),
     out: Path = typer.Option(Path("out/study"), help=_OUT_HELP),
 ) -> None:
     """Score raw NASA-TLX (six subscales and their mean, 0-100) and compare the conditions."""
     from .questionnaires import score_tlx
 
     scores = score_tlx(answers, scale, performance_reversed, prefix, participant_col, condition_col, task_col)
-    _questionnaire_report(scores, out, "tlx", f"NASA-TLX (raw) of {answers.name}", conditions, holm)
+    _questionnaire_report(scores, out, "tlx", f"NASA-TLX (raw) of {answers.name}", conditions, holm, test)
 
 
 @study_app.command()
@@ -144,13 +164,14 @@ def use(
     task_col: Optional[str] = typer.Option(None, help="Column naming the task (default: 'task' if present)."),
     conditions: Optional[str] = typer.Option(None, help=_CONDITIONS_HELP),
     holm: bool = typer.Option(False, "--holm", help="Holm-correct the pairwise p-values."),
+    test: str = typer.Option("auto", help=_TEST_HELP + " The paper: t."),
     out: Path = typer.Option(Path("out/study"), help=_OUT_HELP),
 ) -> None:
     """Score the USE questionnaire (mean per subscale) and compare the conditions."""
     from .questionnaires import score_use
 
     scores = score_use(answers, points, prefix, participant_col, condition_col, task_col)
-    _questionnaire_report(scores, out, "use", f"USE questionnaire of {answers.name}", conditions, holm)
+    _questionnaire_report(scores, out, "use", f"USE questionnaire of {answers.name}", conditions, holm, test)
 
 
 @study_app.command("import-log")

@@ -11,6 +11,10 @@ the test is chosen on the differences ``d = b - a``:
    correlation** ``r = (R+ - R-) / (R+ + R-)`` over the ranks of the non-zero ``|d|``, in
    [-1, 1].
 
+The choice can be forced per measure (``tests``: ``"t"`` or ``"wilcoxon"``; ``"auto"`` is the
+Shapiro-Wilk choice above, the default), as the paper did: a paired t-test for the USE
+questionnaire and Wilcoxon for NASA-TLX. Shapiro-Wilk is still run and reported.
+
 Both effect sizes are positive when condition ``b`` has the larger values. Outliers are flagged
 per condition with Tukey's fences (outside ``[Q1 - 1.5 IQR, Q3 + 1.5 IQR]``, quartiles by linear
 interpolation); they are reported, not removed. With more than two conditions every pair is
@@ -22,7 +26,7 @@ from __future__ import annotations
 
 import itertools
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -38,6 +42,7 @@ __all__ = [
     "MIN_PAIRS",
     "T_TEST",
     "WILCOXON",
+    "TEST_CHOICES",
     "TukeyFences",
     "ConditionSummary",
     "PairedTest",
@@ -62,6 +67,15 @@ MIN_PAIRS = 3
 #: Names of the two tests, as reported.
 T_TEST = "paired t-test"
 WILCOXON = "Wilcoxon signed-rank"
+
+#: Values of the ``test`` choice: Shapiro-Wilk decides, or the test is forced.
+TEST_CHOICES = ("auto", "t", "wilcoxon")
+
+
+def _check_test(choice: object, where: str) -> str:
+    if choice not in TEST_CHOICES:
+        raise ConfigError(f"unknown test {choice!r}", where, f"Use one of {list(TEST_CHOICES)}")
+    return str(choice)
 
 
 @dataclass(frozen=True)
@@ -197,7 +211,9 @@ def rank_biserial(differences: Sequence[float]) -> float:
     return float((positive - negative) / (positive + negative))
 
 
-def paired_test(a: Sequence[float], b: Sequence[float], alpha: float = NORMALITY_ALPHA) -> PairedTest:
+def paired_test(
+    a: Sequence[float], b: Sequence[float], alpha: float = NORMALITY_ALPHA, test: str = "auto"
+) -> PairedTest:
     """Compare paired samples: Shapiro-Wilk on ``b - a``, then a paired t-test or Wilcoxon.
 
     Parameters
@@ -206,6 +222,9 @@ def paired_test(a: Sequence[float], b: Sequence[float], alpha: float = NORMALITY
         Values of the same N participants in conditions a and b.
     alpha : float
         Shapiro-Wilk p-values above ``alpha`` choose the t-test.
+    test : {"auto", "t", "wilcoxon"}
+        ``"auto"``: Shapiro-Wilk chooses; otherwise the test is forced (Shapiro-Wilk is still
+        reported).
 
     Returns
     -------
@@ -215,10 +234,12 @@ def paired_test(a: Sequence[float], b: Sequence[float], alpha: float = NORMALITY
     ------
     ConfigError
         If the samples differ in length or are not finite, there are fewer than
-        :data:`MIN_PAIRS` pairs, or every difference is the same (no test is defined).
+        :data:`MIN_PAIRS` pairs, every difference is the same (no test is defined), or the
+        test is unknown.
     """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     where = "paired_test"
+    test = _check_test(test, where)
     if a.shape != b.shape or a.ndim != 1 or not (np.isfinite(a).all() and np.isfinite(b).all()):
         raise ConfigError("the samples must be finite and of equal length", where, "Pass one value per participant")
     if len(a) < MIN_PAIRS:
@@ -229,7 +250,7 @@ def paired_test(a: Sequence[float], b: Sequence[float], alpha: float = NORMALITY
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # scipy warns about small samples
         normality = stats.shapiro(d)
-    if normality.pvalue > alpha:
+    if test == "t" or (test == "auto" and normality.pvalue > alpha):
         result = stats.ttest_rel(b, a)
         return PairedTest(
             test=T_TEST,
@@ -335,6 +356,8 @@ class StudyComparison:
         Where the table came from.
     ignored_columns : tuple of str
         Non-numeric columns of the table, not analysed.
+    forced_tests : tuple of (str, str)
+        ``(measure, test)`` for the measures whose test was forced ("t" or "wilcoxon").
     """
 
     comparisons: tuple[PairedComparison, ...]
@@ -342,6 +365,7 @@ class StudyComparison:
     correction: Literal["holm"] | None
     source: str = ""
     ignored_columns: tuple[str, ...] = ()
+    forced_tests: tuple[tuple[str, str], ...] = ()
 
     @property
     def pairwise(self) -> bool:
@@ -371,6 +395,7 @@ def compare_conditions(
     measures: Sequence[str] | None = None,
     conditions: Sequence[str] | None = None,
     correction: Literal["holm"] | None = None,
+    tests: Mapping[str, str] | str = "auto",
 ) -> StudyComparison:
     """Paired comparison of conditions per task and measure.
 
@@ -384,6 +409,9 @@ def compare_conditions(
         every condition in order of first appearance. With more than two, every pair.
     correction : {"holm"} or None
         Holm's correction over the pairs of conditions within each task x measure.
+    tests : str or mapping of str to str
+        The test (:data:`TEST_CHOICES`) for every measure, or per measure name (measures not
+        named: ``"auto"``).
 
     Returns
     -------
@@ -392,7 +420,8 @@ def compare_conditions(
     Raises
     ------
     ConfigError
-        For an unknown measure or condition, fewer than two conditions, or an unknown correction.
+        For an unknown measure or condition, fewer than two conditions, an unknown correction,
+        or an unknown test or a test given for a measure not compared.
     """
     where = "compare_conditions"
     measures = tuple(table.measures if measures is None else dict.fromkeys(measures))
@@ -410,12 +439,15 @@ def compare_conditions(
         raise ConfigError(f"unknown correction {correction!r}", where, "Use 'holm' or None")
     if not measures:
         raise ConfigError("the table has no numeric measure", table.source or where, "Add measure columns of numbers")
+    chosen = _tests_per_measure(tests, measures, where)
     comparisons = []
     for task in table.tasks:
         for measure in measures:
-            family = [_compare_pair(table, task, measure, a, b) for a, b in itertools.combinations(conditions, 2)]
+            pairs = itertools.combinations(conditions, 2)
+            family = [_compare_pair(table, task, measure, a, b, chosen[measure]) for a, b in pairs]
             comparisons.extend(_holm(family) if correction == "holm" else family)
-    return StudyComparison(tuple(comparisons), conditions, correction, table.source, table.ignored_columns)
+    forced = tuple((m, test) for m, test in chosen.items() if test != "auto")
+    return StudyComparison(tuple(comparisons), conditions, correction, table.source, table.ignored_columns, forced)
 
 
 def _values(table: StudyTable, task: str, measure: str, condition: str) -> dict[str, float]:
@@ -426,7 +458,16 @@ def _values(table: StudyTable, task: str, measure: str, condition: str) -> dict[
     }
 
 
-def _compare_pair(table: StudyTable, task: str, measure: str, a: str, b: str) -> PairedComparison:
+def _tests_per_measure(tests: Mapping[str, str] | str, measures: Sequence[str], where: str) -> dict[str, str]:
+    if isinstance(tests, str):
+        return {m: _check_test(tests, where) for m in measures}
+    unknown = [m for m in tests if m not in measures]
+    if unknown:
+        raise ConfigError(f"test given for {unknown}, not compared", where, f"Measures compared: {list(measures)}")
+    return {m: _check_test(tests.get(m, "auto"), f"{where}: test of {m}") for m in measures}
+
+
+def _compare_pair(table: StudyTable, task: str, measure: str, a: str, b: str, test: str = "auto") -> PairedComparison:
     values_a, values_b = _values(table, task, measure, a), _values(table, task, measure, b)
     in_task = dict.fromkeys(r.participant for r in table.rows if r.task == task)
     paired = tuple(p for p in in_task if p in values_a and p in values_b)
@@ -445,10 +486,10 @@ def _compare_pair(table: StudyTable, task: str, measure: str, a: str, b: str) ->
         sd_difference=float(d.std(ddof=1)) if len(d) > 1 else None,
     )
     try:
-        test = paired_test(xa, xb)
+        result = paired_test(xa, xb, test=test)
     except ConfigError as exc:
         return PairedComparison(**base, **described, test=None, note=exc.what)
-    return PairedComparison(**base, **described, test=test)
+    return PairedComparison(**base, **described, test=result)
 
 
 def _holm(family: list[PairedComparison]) -> list[PairedComparison]:

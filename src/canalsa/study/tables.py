@@ -127,6 +127,10 @@ def _method_notes(study: StudyComparison) -> list[str]:
         f"condition is larger). Mean ± SD over the paired participants. Outliers: outside Tukey's fences "
         f"({TUKEY_K:g} IQR) per condition, flagged, not removed.",
     ]
+    if study.forced_tests:
+        names = {"t": "paired t-test", "wilcoxon": "Wilcoxon signed-rank"}
+        forced = "; ".join(f"{m}: {names[test]}" for m, test in study.forced_tests)
+        notes += ["", f"Test forced (not chosen by Shapiro–Wilk) for {forced}."]
     if study.pairwise:
         pairs = len(study.conditions) * (len(study.conditions) - 1) // 2
         corrected = "Holm-corrected" if study.correction == "holm" else "not corrected for multiple comparisons"
