@@ -1,7 +1,7 @@
 """Simulated study episodes headless: episodes per second and the real-time factor.
 
-One simulated participant (the adaptive user model) does each study task once with the dynamic
-mapping, with the paper's 8-minute limit, in this process: the full episode (canal, robot and
+One simulated participant (the adaptive user model) does each study task once in the ``ours``
+condition, with the paper's 8-minute limit, in this process: the full episode (canal, robot and
 scene, approach, run until the plan is done, measures). Run ``python benchmarks/bench_eval.py``;
 prints one JSON object. ``canalsa eval --jobs N`` runs N such episodes at a time.
 """
@@ -11,16 +11,16 @@ from __future__ import annotations
 import json
 import time
 
-from canalsa.evaluation import StudyConfig, run_episode, study_design, task_canal
+from canalsa.evaluation import StudyConfig, condition_named, run_episode, study_design
 from canalsa.tasks import TASKS
 
 
 def run() -> dict:
     """Run one episode per task; returns a JSON-ready dictionary."""
-    config = StudyConfig(tasks=TASKS, mappings=("dynamic", "fixed"), participants=1)
-    specs = [spec for spec in study_design(config) if spec.mapping == "dynamic"]
+    config = StudyConfig(tasks=TASKS, participants=1)
+    specs = [spec for spec in study_design(config) if spec.condition == "ours"]
     for task in TASKS:
-        task_canal(task)  # build the canals (and compile numba) before timing
+        condition_named("ours").canal(task)  # build the canals (and compile numba) before timing
     per_task = {}
     started = time.perf_counter()
     for spec in specs:

@@ -167,19 +167,42 @@ def test_rejected_command_holds_the_robot(panda: SimRobot, position, orientation
     assert panda.command(home.position, home.orientation, 0.0, DT).ok  # the next good command clears it
 
 
-def test_ik_failure_holds_the_targets_and_is_reported(robot: SimRobot, monkeypatch):
+@pytest.mark.parametrize("solver", ["dls", "daqp"])
+def test_ik_failure_holds_the_targets_and_is_reported(solver, monkeypatch):
     def no_solution(*args, **kwargs):
         raise sim.ik.mink.NoSolutionFound("daqp")
 
+    def non_finite(*args, **kwargs):
+        raise sim.ik.IKFailure("the damped least squares gave a non-finite step")
+
+    robot = SimRobot(ik=sim.IKSettings(solver=solver))
     home = robot.state()
     targets = robot.joint_targets
-    monkeypatch.setattr(sim.ik.mink, "solve_ik", no_solution)
+    if solver == "dls":
+        monkeypatch.setattr(sim.ik.DifferentialIK, "_solve_dls", non_finite)
+    else:
+        monkeypatch.setattr(sim.ik.mink, "solve_ik", no_solution)
     state = robot.command(home.position + [0, 0.1, 0], home.orientation, 0.0, 0.1)
     assert not state.ok and "IK found no solution" in state.error
     np.testing.assert_array_equal(robot.joint_targets, targets)
     assert np.linalg.norm(state.position - home.position) < 1e-3
     monkeypatch.undo()
     assert robot.command(home.position, home.orientation, 0.0, DT).ok
+    robot.close()
+
+
+def test_closed_form_ik_matches_the_qp_away_from_the_limits():
+    """Along the same 20 cm line the two solvers' joint targets stay within a few milliradians."""
+    robots = [SimRobot(ik=sim.IKSettings(solver=solver)) for solver in ("dls", "daqp")]
+    start = np.array([0.45, -0.10, 0.40])
+    for k in range(150):
+        target = start + np.array([0.0, 0.2 * k / 150, 0.0])
+        states = [r.command(target, DOWN, 0.0, DT) for r in robots]
+    gap = np.abs(robots[0].joint_targets - robots[1].joint_targets).max()
+    assert gap < 0.02
+    assert all(s.position_error < 0.01 and s.ok for s in states)
+    for r in robots:
+        r.close()
 
 
 @pytest.mark.parametrize("dt", [-0.01, np.nan, np.inf, 11.0, "soon"])

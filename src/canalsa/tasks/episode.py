@@ -41,6 +41,9 @@ from .scenes import TASKS  # noqa: E402
 from .score import TaskScore  # noqa: E402
 from .sim_scenes import GRASP_WELD_PREFIX, add_task_scene  # noqa: E402
 
+#: Column order taking MuJoCo's scalar-first quaternions to scalar-last.
+_XYZW = [1, 2, 3, 0]
+
 __all__ = ["TaskEpisode", "PaintingEpisode", "make_episode", "GRIPPER_CLOSED", "APPROACH_SPEED"]
 
 #: A commanded or measured gripper closure at or above this counts as closed (0 open, 1 closed).
@@ -284,7 +287,7 @@ class TaskEpisode:
             Scalar-last quaternions.
         """
         data = self._robot().data
-        return data.xpos[self._bodies].copy(), quaternions_wxyz_to_xyzw(data.xquat[self._bodies])
+        return data.xpos[self._bodies], data.xquat[self._bodies][:, _XYZW]  # fancy indexing: copies
 
     # --- internals --------------------------------------------------------------------------
 

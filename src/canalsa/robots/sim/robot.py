@@ -3,7 +3,8 @@
 :class:`SimRobot` implements :class:`canalsa.robots.Robot`. Each :meth:`SimRobot.command` sets the
 target pose and gripper, then advances the simulation by ``dt`` of simulated time: physics steps
 at ``1 / timestep`` (default 500 Hz) and, at the IK rate (default 100 Hz), one differential-IK
-solve (:mod:`canalsa.robots.sim.ik`) that moves the joint targets of the position actuators.
+solve (:mod:`canalsa.robots.sim.ik`; closed-form damped least squares by default, mink's QP on
+request) that moves the joint targets of the position actuators.
 The simulation never reads a clock; its time is ``state().time``.
 
 A rejected command (non-finite or malformed values) never raises: the robot holds its last good
@@ -15,17 +16,17 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import math
+
 import mink
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ...errors import ConfigError
-from ...geometry import quaternions_wxyz_to_xyzw
 from .. import RobotState
 from ..commands import MAX_COMMAND_DT, checked_pose, dt_problem
 from .cameras import FRONT_VIEW, CameraView, Cameras
-from .ik import DifferentialIK, IKSettings
+from .ik import DifferentialIK, IKFailure, IKSettings
 from .model import PANDA, RobotDescription, SceneHook, build_spec, compile_model
 
 __all__ = ["SimRobot", "MAX_COMMAND_DT"]
@@ -159,7 +160,8 @@ class SimRobot:
     def state(self) -> RobotState:
         """The measured state now (no time passes)."""
         position, orientation = self._measured_pose()
-        relative = Rotation.from_quat(self._target_orientation).inv() * Rotation.from_quat(orientation)
+        # angle of the rotation between two unit quaternions: 2 acos |<q_target, q>|
+        cosine = min(abs(float(self._target_orientation @ orientation)), 1.0)
         return RobotState(
             position=position,
             orientation=orientation,
@@ -167,7 +169,7 @@ class SimRobot:
             joint_positions=self.data.qpos[self._arm_qpos],
             time=self.data.time,
             position_error=float(np.linalg.norm(self._target_position - position)),
-            orientation_error=float(relative.magnitude()),
+            orientation_error=2.0 * math.acos(cosine),
             ok=not self._error,
             error=self._error,
         )
@@ -232,7 +234,7 @@ class SimRobot:
     def _control_tick(self) -> None:
         try:
             positions, velocities = self._ik.solve(self.data.qpos[self._arm_qpos])
-        except mink.NoSolutionFound as exc:
+        except (mink.NoSolutionFound, IKFailure) as exc:
             self._error = f"IK found no solution ({exc}); holding the previous joint targets"
         else:
             # Velocity feed-forward: kp (ctrl - q) - kv dq = kp (q* - q) + kv (v* - dq).
@@ -243,9 +245,14 @@ class SimRobot:
             self.data.ctrl[self._gripper_actuator] = open_ + self._gripper_target * (closed - open_)
 
     def _measured_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        w, x, y, z = self._quaternion_of_site()
+        return self.data.site_xpos[self._site].copy(), np.array((x, y, z, w))
+
+    def _quaternion_of_site(self) -> np.ndarray:
+        """The end-effector site's orientation, scalar-first (MuJoCo's order), shape (4,)."""
         quaternion = np.empty(4)
         mujoco.mju_mat2Quat(quaternion, self.data.site_xmat[self._site])
-        return self.data.site_xpos[self._site].copy(), quaternions_wxyz_to_xyzw(quaternion)
+        return quaternion
 
     def _measured_closure(self) -> float:
         if not self.description.finger_joints:
