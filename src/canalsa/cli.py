@@ -29,12 +29,13 @@ errors = Console(stderr=True)
 def _mount_sub_apps() -> None:
     from .study.cli import study_app
 
-    from .evaluation.cli import eval_command
+    from .evaluation.cli import calibrate_command, eval_command
     from .recording.cli import record_command
 
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
     app.command("record")(record_command)
     app.command("eval")(eval_command)
+    app.command("calibrate")(calibrate_command)
 
 
 

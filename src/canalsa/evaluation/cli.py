@@ -19,7 +19,7 @@ from ..tasks.scenes import TASKS
 from .conditions import CONDITION_NAMES, PAPER_CONDITIONS
 from .study import PAPER_SEATS, PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
 
-__all__ = ["eval_command"]
+__all__ = ["eval_command", "calibrate_command"]
 
 
 def _names(text: str) -> tuple[str, ...]:
@@ -95,3 +95,30 @@ def eval_command(
         f"{simulated / max(wall, 1e-9):.1f}x real time with {jobs} process{'es' if jobs > 1 else ''}"
     )
     console.print(f"wrote [bold]{files['report']}[/bold] and [bold]{files['results']}[/bold] (and plots in {out})")
+
+
+def calibrate_command(
+    participants: int = typer.Option(2, help="Simulated participants per loss evaluation (keep it small)."),
+    tasks: str = typer.Option("relocation,laundry", help="Tasks of the fit (the paper's table has relocation, laundry)."),
+    evaluations: int = typer.Option(8, help="Budget of loss evaluations (Nelder-Mead)."),
+    seed: int = typer.Option(0, help="Study seed: participants, layouts and noise follow from it."),
+    jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
+    user_model: str = typer.Option("adaptive", help=f"Participants' internal model: {', '.join(USER_MODELS)}."),
+    out: Path = typer.Option(Path("out/calibration"), help="Folder for calibration.md and the results CSVs."),
+) -> None:
+    """Fit the simulated participants on the paper's GeoSACS column, then predict its 'ours' column."""
+    from .calibration import calibrate, predict
+    from .calibration_report import write_calibration
+
+    console = Console()
+    config = StudyConfig(tasks=_names(tasks), participants=participants, seed=seed, user_model=user_model)
+    started = time.perf_counter()
+
+    def show(evaluation) -> None:
+        knobs = ", ".join(f"{k} {v:.3g}" for k, v in evaluation.population.knobs().items())
+        console.print(f"loss {evaluation.loss:8.3f}  ({knobs})  after {time.perf_counter() - started:.0f} s")
+
+    fit = calibrate(config, evaluations=evaluations, jobs=jobs, name="calibrated", on_evaluation=show)
+    prediction = predict(config, fit.population, jobs=jobs)
+    path = write_calibration(fit, prediction, out, time.perf_counter() - started)
+    console.print(f"wrote [bold]{path}[/bold]")

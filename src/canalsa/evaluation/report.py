@@ -209,11 +209,12 @@ def _report_text(
     orders = sorted({" → ".join(_order_of(results, r.spec.participant_id)) for r in results})
     seats = ", ".join(f"{task}: {config.seat_of(task)}" for task in config.tasks)
     paper = paper_table(results, config.conditions)
+    population = getattr(config.population, "name", config.population)
     lines = [
         "# Simulated comparative study",
         "",
         f"{config.participants} simulated participants ({config.user_model} user model, population "
-        f"{config.population}, seed {config.seed}), tasks {', '.join(config.tasks)}, conditions "
+        f"{population}, seed {config.seed}), tasks {', '.join(config.tasks)}, conditions "
         f"{', '.join(config.conditions)}; within subjects, the condition order counterbalanced with a Williams "
         f"design ({len(orders)} orders); limit {config.time_limit:g} s per task; seats ({seats}). "
         "These are simulated users (see docs/evaluation.md): the numbers describe the conditions as the "

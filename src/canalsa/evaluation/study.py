@@ -39,7 +39,7 @@ from ..canal import Canal
 from ..errors import ConfigError
 from ..mapping import VIEW_NAMES, ViewFrame, mapping_from_name
 from ..tasks.scenes import TASKS, check_task
-from ..users import MODEL_NAMES, Participant, sample_participants
+from ..users import MODEL_NAMES, Participant, Population, sample_participants
 from .conditions import CONDITION_NAMES, PAPER_CONDITIONS, condition_named
 from .measures import EpisodeMeasures
 
@@ -93,9 +93,9 @@ class StudyConfig:
         One seat for every task, overriding ``seats``.
     control_rate : float
         Controller and robot command rate, Hz.
-    population : str
-        Preset of the participants' parameter ranges
-        (:data:`canalsa.users.POPULATIONS`).
+    population : str or Population
+        Preset of the participants' parameter ranges (a name from
+        :data:`canalsa.users.POPULATIONS`, or a :class:`~canalsa.users.Population`).
     """
 
     tasks: tuple[str, ...] = TASKS
@@ -107,7 +107,7 @@ class StudyConfig:
     seats: dict[str, str] | None = None
     view: str | None = None
     control_rate: float = 100.0
-    population: str = "default"
+    population: str | Population = "default"
 
     def __post_init__(self) -> None:
         where = "study configuration"
@@ -139,9 +139,9 @@ class StudyConfig:
         if self.view is not None and self.view not in VIEW_NAMES:
             raise ConfigError(f"unknown view {self.view!r}", where, f"Use one of {list(VIEW_NAMES)}")
         object.__setattr__(self, "seats", {task: self.view or seats.get(task, PAPER_SEATS[task]) for task in self.tasks})
-        from ..users import POPULATIONS
+        from ..users import POPULATIONS, Population
 
-        if self.population not in POPULATIONS:
+        if not isinstance(self.population, Population) and self.population not in POPULATIONS:
             raise ConfigError(f"unknown population {self.population!r}", where, f"Use one of {list(POPULATIONS)}")
         if not 1.0 <= self.control_rate <= 2000.0:
             raise ConfigError(f"control_rate = {self.control_rate!r} Hz", where, "Use 1 to 2000 Hz, e.g. 100")

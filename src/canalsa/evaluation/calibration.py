@@ -1,0 +1,223 @@
+"""Calibrate, then predict: fit the simulated participants on the paper's GeoSACS column.
+
+The honest test of the simulation is to fit it on one column of the paper's Table I and judge it
+on the other. :func:`calibrate` searches the four knobs of a :class:`~canalsa.users.Population`
+(reaction, noise, trial and error, learning) so that the ``geosacs`` condition of a small study
+matches the paper's GeoSACS column (:data:`~canalsa.evaluation.paper.PAPER_TABLE_I`): means and
+SDs of completion and correction time, objects placed and laundry score. :func:`predict` then
+runs ``ours`` with the same participants (same seed, same population) and compares it with the
+paper's "ours" column, which the fit never saw.
+
+**Loss.** For every ``(task, measure)`` of the paper's table, with ``m, s`` the paper's mean and
+SD and ``m', s'`` the simulation's,
+
+    ((m' - m) / s)^2 + SD_WEIGHT ((s' - s) / s)^2,
+
+summed: errors in units of the paper's spread (a measure with SD 0 uses 5 % of its mean, at
+least 0.1).
+
+**Search.** Nelder-Mead (:func:`scipy.optimize.minimize`) over the logarithms of the knobs,
+starting from 1 (the default ranges), with a budget of loss evaluations; every evaluation runs
+the ``geosacs`` episodes of a small study (few participants, the tasks of the paper's table) in
+``jobs`` processes. The simulation is deterministic for a seed, so the loss is too, but it is
+not smooth (a participant finishing a plan or not moves the means in steps): keep the budget
+small and read the result as a coarse fit. ``docs/evaluation.md`` reports the fitted preset.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..users import Population
+from .paper import PAPER_MEASURES, PAPER_TABLE_I, PaperValue, simulated_value
+from .study import EpisodeResult, StudyConfig, run_study, study_design
+
+__all__ = ["SD_WEIGHT", "KNOBS", "Evaluation", "Calibration", "calibration_loss", "calibrate", "predict",
+           "prediction_errors"]  # fmt: skip
+
+#: Weight of the SD errors in the loss, relative to the mean errors.
+SD_WEIGHT = 0.5
+
+#: The knobs fitted, in order.
+KNOBS = ("reaction", "noise", "trial_and_error", "learning")
+
+#: Largest factor a knob may reach in the search (either way from 1).
+_KNOB_RANGE = 8.0
+
+
+def _scale(paper: PaperValue) -> float:
+    return paper.sd if paper.sd > 0.0 else max(0.05 * abs(paper.mean), 0.1)
+
+
+def calibration_loss(results: Sequence[EpisodeResult], condition: str = "geosacs") -> float:
+    """The loss of ``condition``'s results against the paper's column (module docstring).
+
+    Raises
+    ------
+    ConfigError
+        If no task of the paper's table was simulated in ``condition``.
+    """
+    total, terms = 0.0, 0
+    for task, measure in PAPER_MEASURES:
+        simulated = simulated_value(results, task, measure, condition)
+        if simulated is None:
+            continue
+        paper = PAPER_TABLE_I[task, measure][condition]
+        scale = _scale(paper)
+        total += ((simulated.mean - paper.mean) / scale) ** 2 + SD_WEIGHT * ((simulated.sd - paper.sd) / scale) ** 2
+        terms += 1
+    if not terms:
+        raise ConfigError(f"no result of {condition!r} on relocation or laundry", "calibration_loss",
+                          "Simulate the paper's tasks (relocation, laundry) in that condition")  # fmt: skip
+    return total
+
+
+def prediction_errors(results: Sequence[EpisodeResult], condition: str) -> dict[tuple[str, str], dict[str, float]]:
+    """Per ``(task, measure)`` of the paper: simulated and paper mean and SD, and the errors.
+
+    Returns
+    -------
+    dict
+        ``{(task, measure): {"paper_mean", "paper_sd", "mean", "sd", "error", "relative_error",
+        "z"}}``: ``error = mean - paper_mean``, ``relative_error = error / paper_mean``, ``z =
+        error / paper_sd`` (the loss's scale when the SD is 0).
+    """
+    rows = {}
+    for task, measure in PAPER_MEASURES:
+        simulated = simulated_value(results, task, measure, condition)
+        if simulated is None:
+            continue
+        paper = PAPER_TABLE_I[task, measure][condition]
+        error = simulated.mean - paper.mean
+        rows[task, measure] = {
+            "paper_mean": paper.mean, "paper_sd": paper.sd, "mean": simulated.mean, "sd": simulated.sd,
+            "error": error, "relative_error": error / paper.mean if paper.mean else math.nan,
+            "z": error / _scale(paper),
+        }  # fmt: skip
+    return rows
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One loss evaluation of the search: the knobs tried, the loss, the results."""
+
+    population: Population
+    loss: float
+    results: tuple[EpisodeResult, ...]
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The outcome of :func:`calibrate`.
+
+    Attributes
+    ----------
+    best : Evaluation
+        The evaluation with the lowest loss.
+    evaluations : tuple of Evaluation
+        Every evaluation, in the order run.
+    config : StudyConfig
+        The study the loss was evaluated on (``population`` is the default's).
+    """
+
+    best: Evaluation
+    evaluations: tuple[Evaluation, ...]
+    config: StudyConfig
+
+    @property
+    def population(self) -> Population:
+        """The fitted population."""
+        return self.best.population
+
+
+def _population(log_knobs: np.ndarray, name: str) -> Population:
+    bounded = np.clip(log_knobs, -math.log(_KNOB_RANGE), math.log(_KNOB_RANGE))
+    return Population(name, **{k: float(round(math.exp(v), 3)) for k, v in zip(KNOBS, bounded)})
+
+
+def _geosacs_specs(config: StudyConfig, population: Population):
+    study = dataclasses.replace(config, population=population)
+    return [spec for spec in study_design(study) if spec.condition == "geosacs"]
+
+
+def calibrate(
+    config: StudyConfig,
+    evaluations: int = 12,
+    jobs: int = 1,
+    start: Population | None = None,
+    name: str = "calibrated",
+    on_evaluation: Callable[[Evaluation], None] | None = None,
+) -> Calibration:
+    """Fit the population's knobs so that ``geosacs`` matches the paper's GeoSACS column.
+
+    Parameters
+    ----------
+    config : StudyConfig
+        The study whose ``geosacs`` episodes are run at each evaluation (it must include
+        ``geosacs``; use few participants and the paper's tasks, relocation and laundry).
+    evaluations : int
+        Budget of loss evaluations (each runs ``participants x tasks`` episodes), >= 1.
+    jobs : int
+        Processes per evaluation.
+    start : Population, optional
+        Starting knobs (default: all 1).
+    name : str
+        Name of the fitted population.
+    on_evaluation : callable, optional
+        Called with each :class:`Evaluation` as it is done.
+
+    Raises
+    ------
+    ConfigError
+        If ``config`` has no ``geosacs`` condition or the budget is not a positive integer.
+    """
+    from scipy.optimize import minimize
+
+    if "geosacs" not in config.conditions:
+        raise ConfigError("the study has no geosacs condition", "calibrate", "Calibrate on the paper's conditions")
+    if isinstance(evaluations, bool) or not isinstance(evaluations, int) or evaluations < 1:
+        raise ConfigError(f"evaluations = {evaluations!r}", "calibrate", "Use a positive budget, e.g. 12")
+    done: list[Evaluation] = []
+    seen: dict[tuple[float, ...], float] = {}
+
+    def loss(log_knobs: np.ndarray) -> float:
+        population = _population(log_knobs, name)
+        key = tuple(population.knobs().values())
+        if key in seen:
+            return seen[key]
+        if len(done) >= evaluations:
+            return math.inf  # over budget: Nelder-Mead stops at maxfev anyway
+        results = tuple(run_study(_geosacs_specs(config, population), jobs=jobs))
+        evaluation = Evaluation(population, calibration_loss(results), results)
+        done.append(evaluation)
+        seen[key] = evaluation.loss
+        if on_evaluation is not None:
+            on_evaluation(evaluation)
+        return evaluation.loss
+
+    first = start or Population(name)
+    x0 = np.log([getattr(first, k) for k in KNOBS])
+    simplex = np.vstack([x0] + [x0 + math.log(2.0) * np.eye(len(KNOBS))[k] for k in range(len(KNOBS))])
+    if evaluations > 1:
+        minimize(loss, x0, method="Nelder-Mead",
+                 options={"maxfev": evaluations, "initial_simplex": simplex, "xatol": 0.05, "fatol": 0.05})  # fmt: skip
+    else:
+        loss(x0)
+    best = min(done, key=lambda e: e.loss)
+    return Calibration(best, tuple(done), config)
+
+
+def predict(config: StudyConfig, population: Population, jobs: int = 1) -> list[EpisodeResult]:
+    """Run every condition of ``config`` with ``population``'s participants (the prediction).
+
+    The participants, their layouts and their noise are those of the calibration when
+    ``config`` has the same seed and participants; the ``ours`` results are the prediction to
+    hold against the paper's "ours" column (:func:`prediction_errors`).
+    """
+    return run_study(study_design(dataclasses.replace(config, population=population)), jobs=jobs)
