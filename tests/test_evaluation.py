@@ -208,3 +208,25 @@ def test_eval_command_writes_results_report_and_plots(tmp_path):
                  "alignment_relocation.png"):  # fmt: skip
         assert (out / name).stat().st_size > 0
     assert len(_read_csv(out / "participants.csv")) == 2
+
+
+@pytest.mark.ray
+def test_ray_gives_the_same_results_as_the_process_pool():
+    """A tiny study on a local Ray (slow: starting Ray takes tens of seconds; marker ``ray``)."""
+    pytest.importorskip("ray")
+    config = StudyConfig(tasks=("relocation",), participants=1, time_limit=5.0)
+    specs = study_design(config)
+    pool = run_study(specs, jobs=2)
+    seen = []
+    on_ray = run_study(specs, jobs=2, on_result=seen.append, cluster="local")
+    assert len(seen) == len(specs) == 2
+    assert [r.spec for r in on_ray] == specs
+    assert [r.measures for r in on_ray] == [r.measures for r in pool]
+    assert [r.simulated_seconds for r in on_ray] == [r.simulated_seconds for r in pool]
+
+
+def test_a_cluster_that_cannot_be_reached_is_a_clear_error():
+    pytest.importorskip("ray")
+    spec = study_design(StudyConfig(tasks=("relocation",), participants=1, time_limit=1.0))[:1]
+    with pytest.raises(ConfigError, match="cannot connect to the Ray cluster"):
+        run_study(spec, cluster="127.0.0.1:1")

@@ -16,8 +16,9 @@ SD and ``m', s'`` the simulation's,
 summed: errors in units of the paper's spread (a measure with SD 0 uses 5 % of its mean, at
 least 0.1).
 
-**Search.** Nelder-Mead (:func:`scipy.optimize.minimize`) over the logarithms of the knobs,
-starting from 1 (the default ranges), with a budget of loss evaluations; every evaluation runs
+**Search.** Either a given list of candidate populations (a coarse grid: each is evaluated, the
+best kept), or Nelder-Mead (:func:`scipy.optimize.minimize`) over the logarithms of the knobs,
+starting from 1 (the default ranges), with a budget of loss evaluations. Every evaluation runs
 the ``geosacs`` episodes of a small study (few participants, the tasks of the paper's table) in
 ``jobs`` processes. The simulation is deterministic for a seed, so the loss is too, but it is
 not smooth (a participant finishing a plan or not moves the means in steps): keep the budget
@@ -153,6 +154,7 @@ def calibrate(
     start: Population | None = None,
     name: str = "calibrated",
     on_evaluation: Callable[[Evaluation], None] | None = None,
+    candidates: Sequence[Population] | None = None,
 ) -> Calibration:
     """Fit the population's knobs so that ``geosacs`` matches the paper's GeoSACS column.
 
@@ -171,6 +173,8 @@ def calibrate(
         Name of the fitted population.
     on_evaluation : callable, optional
         Called with each :class:`Evaluation` as it is done.
+    candidates : sequence of Population, optional
+        Evaluate these (a grid) instead of searching; ``evaluations`` and ``start`` are unused.
 
     Raises
     ------
@@ -191,7 +195,7 @@ def calibrate(
         key = tuple(population.knobs().values())
         if key in seen:
             return seen[key]
-        if len(done) >= evaluations:
+        if len(done) >= evaluations and not candidates:
             return math.inf  # over budget: Nelder-Mead stops at maxfev anyway
         results = tuple(run_study(_geosacs_specs(config, population), jobs=jobs))
         evaluation = Evaluation(population, calibration_loss(results), results)
@@ -201,6 +205,10 @@ def calibrate(
             on_evaluation(evaluation)
         return evaluation.loss
 
+    if candidates:
+        for candidate in candidates:
+            loss(np.log([getattr(candidate, k) for k in KNOBS]))
+        return Calibration(min(done, key=lambda e: e.loss), tuple(done), config)
     first = start or Population(name)
     x0 = np.log([getattr(first, k) for k in KNOBS])
     simplex = np.vstack([x0] + [x0 + math.log(2.0) * np.eye(len(KNOBS))[k] for k in range(len(KNOBS))])
@@ -213,11 +221,17 @@ def calibrate(
     return Calibration(best, tuple(done), config)
 
 
-def predict(config: StudyConfig, population: Population, jobs: int = 1) -> list[EpisodeResult]:
+def predict(
+    config: StudyConfig, population: Population, jobs: int = 1, fitted: Sequence[EpisodeResult] = ()
+) -> list[EpisodeResult]:
     """Run every condition of ``config`` with ``population``'s participants (the prediction).
 
     The participants, their layouts and their noise are those of the calibration when
     ``config`` has the same seed and participants; the ``ours`` results are the prediction to
-    hold against the paper's "ours" column (:func:`prediction_errors`).
+    hold against the paper's "ours" column (:func:`prediction_errors`). Episodes whose spec is
+    among ``fitted`` (the best evaluation's results) are not run again: they are reused.
     """
-    return run_study(study_design(dataclasses.replace(config, population=population)), jobs=jobs)
+    known = {result.spec: result for result in fitted}
+    specs = study_design(dataclasses.replace(config, population=population))
+    ran = iter(run_study([spec for spec in specs if spec not in known], jobs=jobs))
+    return [known[spec] if spec in known else next(ran) for spec in specs]

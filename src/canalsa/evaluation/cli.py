@@ -56,6 +56,7 @@ def eval_command(
     ),
     view: str = typer.Option("", help="One seat for every task (front, left, right or rear), overriding --seats."),
     population: str = typer.Option("default", help="Participants' parameter preset (e.g. paper-geosacs-fit)."),
+    cluster: str = typer.Option("", help="Run the episodes on Ray: a cluster address, or 'local' to start one here."),
 ) -> None:
     """Run the simulated within-subjects study (by default the paper's: geosacs vs ours) and write its report."""
     from .report import write_report
@@ -86,7 +87,7 @@ def eval_command(
                 console.print(f"{spec.participant_id} {spec.task} {spec.condition}: {result.simulated_seconds:.0f} s "
                               f"simulated in {result.wall_seconds:.0f} s")  # fmt: skip
 
-        results = run_study(specs, jobs=jobs, on_result=advance)
+        results = run_study(specs, jobs=jobs, on_result=advance, cluster=cluster or None)
     wall = time.perf_counter() - started
     files = write_report(results, config, out, wall, jobs)
     simulated = sum(r.simulated_seconds for r in results)
@@ -105,6 +106,10 @@ def calibrate_command(
     jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
     user_model: str = typer.Option("adaptive", help=f"Participants' internal model: {', '.join(USER_MODELS)}."),
     out: Path = typer.Option(Path("out/calibration"), help="Folder for calibration.md and the results CSVs."),
+    candidates: str = typer.Option(
+        "", help="A grid instead of Nelder-Mead: populations as reaction/noise/trial_and_error/learning, "
+        "comma-separated, e.g. '1/1/1/1,0.6/0.6/0.5/2'."
+    ),
 ) -> None:
     """Fit the simulated participants on the paper's GeoSACS column, then predict its 'ours' column."""
     from .calibration import calibrate, predict
@@ -118,7 +123,24 @@ def calibrate_command(
         knobs = ", ".join(f"{k} {v:.3g}" for k, v in evaluation.population.knobs().items())
         console.print(f"loss {evaluation.loss:8.3f}  ({knobs})  after {time.perf_counter() - started:.0f} s")
 
-    fit = calibrate(config, evaluations=evaluations, jobs=jobs, name="calibrated", on_evaluation=show)
-    prediction = predict(config, fit.population, jobs=jobs)
+    grid = [_population_of(text, f"candidate {k}") for k, text in enumerate(_names(candidates.replace(";", ",")), 1)]
+    fit = calibrate(config, evaluations=evaluations, jobs=jobs, name="calibrated", on_evaluation=show,
+                    candidates=grid or None)  # fmt: skip
+    prediction = predict(config, fit.population, jobs=jobs, fitted=fit.best.results)
     path = write_calibration(fit, prediction, out, time.perf_counter() - started)
     console.print(f"wrote [bold]{path}[/bold]")
+
+
+def _population_of(text: str, name: str):
+    """``"0.6/0.6/0.5/2"`` -> the population with those four knobs."""
+    from ..users import Population
+    from .calibration import KNOBS
+
+    parts = text.split("/")
+    try:
+        values = [float(part) for part in parts]
+    except ValueError:
+        values = []
+    if len(values) != len(KNOBS):
+        raise ConfigError(f"candidate {text!r}", "--candidates", f"Give {'/'.join(KNOBS)}, e.g. 1/1/1/1")
+    return Population(name, **dict(zip(KNOBS, values)))

@@ -21,7 +21,7 @@ its own :class:`~canalsa.robots.sim.SimRobot`, the controller with the condition
 settings, and the simulated participant; then it runs headless (no rendering) until the participant's plan is done
 or the time limit, and measures it (:mod:`canalsa.evaluation.measures`). :func:`run_study` runs
 the episodes in a :class:`concurrent.futures.ProcessPoolExecutor` (``jobs`` processes, spawned)
-or, with one job, in this process.
+or, with one job, in this process, or as Ray tasks on a cluster (:mod:`canalsa.evaluation.cluster`).
 """
 
 from __future__ import annotations
@@ -371,30 +371,40 @@ def run_study(
     specs: Sequence[EpisodeSpec],
     jobs: int = 1,
     on_result: Callable[[EpisodeResult], None] | None = None,
+    cluster: str | None = None,
 ) -> list[EpisodeResult]:
-    """Run episodes, in ``jobs`` spawned processes (in this process for one job).
+    """Run episodes, in ``jobs`` spawned processes (in this process for one job), or on Ray.
 
     Parameters
     ----------
     specs : sequence of EpisodeSpec
     jobs : int
-        Number of worker processes, >= 1.
+        Number of worker processes, >= 1 (with ``cluster="local"``: the local Ray's CPUs).
     on_result : callable, optional
         Called in this process with each result as it arrives (e.g. to advance a progress bar).
+    cluster : str, optional
+        Run the episodes as Ray tasks (:mod:`canalsa.evaluation.cluster`): ``"local"`` starts
+        a Ray on this machine, anything else is the address of a running cluster
+        (``"ray://head:10001"``, ``"auto"``).
 
     Returns
     -------
     list of EpisodeResult
-        In the order of ``specs`` (the results do not depend on ``jobs``).
+        In the order of ``specs`` (the results depend on neither ``jobs`` nor ``cluster``:
+        every episode is determined by its spec).
 
     Raises
     ------
     ConfigError
-        If ``jobs`` is not a positive integer.
+        If ``jobs`` is not a positive integer, or Ray is missing or cannot connect.
     """
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ConfigError(f"jobs = {jobs!r}", "run_study", "Use a positive number of processes, e.g. 2")
     notify = on_result or (lambda result: None)
+    if cluster is not None:
+        from .cluster import run_on_ray
+
+        return run_on_ray(specs, cluster, jobs, notify)
     if jobs == 1:
         results = []
         for spec in specs:
