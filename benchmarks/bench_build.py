@@ -15,7 +15,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from canalsa import Demonstration
-from canalsa.build import build_canal
+from canalsa.core.build import build_canal
 
 
 def human_like_pair(n: int, seed: int = 0) -> list[Demonstration]:

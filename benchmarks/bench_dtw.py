@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from canalsa.align import dtw
+from canalsa.core.align import dtw
 
 #: (name, N, M, band, repeats)
 CASES = [

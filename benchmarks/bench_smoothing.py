@@ -16,8 +16,8 @@ import numpy as np
 import scipy.io
 
 from canalsa import Demonstration
-from canalsa.build import CanalConfig, build_canal
-from canalsa.smoothing import smooth_canal
+from canalsa.core.build import CanalConfig, build_canal
+from canalsa.core.smoothing import smooth_canal
 from canalsa.tasks import TASKS, bundled_demonstrations
 
 TLGC_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "tlgc"

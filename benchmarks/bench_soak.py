@@ -38,10 +38,10 @@ import sys
 import time
 from collections import Counter
 
-from canalsa.build import build_canal
-from canalsa.canal import Canal
+from canalsa.core.build import build_canal
+from canalsa.core.canal import Canal
 from canalsa.control import ControllerState, Intent, SharedController
-from canalsa.mapping import ViewFrame, mapping_from_name
+from canalsa.core.mapping import ViewFrame, mapping_from_name
 from canalsa.tasks import bundled_demonstrations
 
 #: Tick rates of the soak, Hz (log-uniform).

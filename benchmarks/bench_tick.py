@@ -14,9 +14,9 @@ import math
 import statistics
 import time
 
-from canalsa.build import build_canal
+from canalsa.core.build import build_canal
 from canalsa.control import Intent, SharedController
-from canalsa.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
+from canalsa.core.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
 from canalsa.tasks import bundled_demonstrations
 
 DT = 0.001

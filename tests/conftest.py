@@ -30,7 +30,7 @@ def arch_points(n: int = 200, radius: float = 0.4, height: float = 0.3) -> np.nd
 @pytest.fixture
 def arch_canal():
     """A canal of constant radius 3 cm around :func:`arch_points`."""
-    from canalsa.build import canal_from_directrix
+    from canalsa.core.build import canal_from_directrix
 
     return canal_from_directrix(arch_points(), 0.03)
 

@@ -1,4 +1,4 @@
-"""Tests of canalsa.align: DTW, multi-demonstration alignment, step filter, arc-length resampling."""
+"""Tests of canalsa.core.align: DTW, multi-demonstration alignment, step filter, arc-length resampling."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from scipy.integrate import quad
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from canalsa.align import (
+from canalsa.core.align import (
     Alignment,
     align_demonstrations,
     default_step,

@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from canalsa import Demonstration
-from canalsa.build import CanalConfig, build_canal
+from canalsa.core.build import CanalConfig, build_canal
 from canalsa.errors import ConfigError, DemonstrationError
 
 

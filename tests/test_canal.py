@@ -5,10 +5,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from canalsa.build import canal_from_directrix
-from canalsa.canal import Canal
+from canalsa.core.build import canal_from_directrix
+from canalsa.core.canal import Canal
 from canalsa.errors import CanalFileError
-from canalsa.ratio import carry_point
+from canalsa.core.ratio import carry_point
 
 from conftest import arch_points
 

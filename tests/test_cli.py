@@ -12,7 +12,7 @@ import scipy.io
 
 from canalsa import Canal, save_demonstration
 from canalsa.cli import main
-from canalsa.geometry import quaternions_xyzw_to_wxyz
+from canalsa.core.geometry import quaternions_xyzw_to_wxyz
 
 from test_build import human_demo
 

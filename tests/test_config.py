@@ -1,7 +1,7 @@
 import pytest
 
-from canalsa.build import CanalConfig
-from canalsa.config import config_from_mapping, config_from_toml, config_to_dict
+from canalsa.core.build import CanalConfig
+from canalsa.typed_config import config_from_mapping, config_from_toml, config_to_dict
 from canalsa.errors import ConfigError
 
 

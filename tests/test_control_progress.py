@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from canalsa.build import canal_from_directrix
+from canalsa.core.build import canal_from_directrix
 from canalsa.control import ControllerConfig, Intent, ProgressProfile, zone_factors
 
 from conftest import arch_points

@@ -9,10 +9,10 @@ from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
-from canalsa.build import canal_from_directrix
+from canalsa.core.build import canal_from_directrix
 from canalsa.control import Command, ControllerConfig, ControllerState, Intent, SharedController
 from canalsa.errors import ConfigError
-from canalsa.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
+from canalsa.core.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
 
 from conftest import arch_points
 

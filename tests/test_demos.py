@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from canalsa import Demonstration, DemonstrationError, check_demonstration_set
-from canalsa.demos import MIN_SAMPLES
+from canalsa.core.demos import MIN_SAMPLES
 
 
 def line(n=50, scale=1.0):
@@ -94,7 +94,7 @@ def test_set_accepts_similar_demonstrations():
 
 
 def test_trim_still_ends_drops_the_dwell_but_keeps_the_motion():
-    from canalsa.demos import trim_still_ends
+    from canalsa.core.demos import trim_still_ends
 
     rng = np.random.default_rng(0)
     dwell = rng.normal(0.0, 0.0005, (40, 3))

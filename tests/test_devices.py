@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from matplotlib.image import imread
 
-from canalsa.control.config import ControllerConfig
+from canalsa.control.controller_config import ControllerConfig
 from canalsa.control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
 from canalsa.devices import (
     ButtonActions,

@@ -24,7 +24,7 @@ from canalsa.evaluation import (
     study_design,
 )
 from canalsa.evaluation.cli import eval_command
-from canalsa.mapping import MappedAxes
+from canalsa.core.mapping import MappedAxes
 
 
 # --- design ---------------------------------------------------------------------------------

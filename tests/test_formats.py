@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
 
-from canalsa.demos import Demonstration
+from canalsa.core.demos import Demonstration
 from canalsa.errors import DemonstrationError, FormatError
 from canalsa.formats import FORMATS, detect_format, load_demonstrations, save_demonstration
 

@@ -29,15 +29,15 @@ import scipy.io
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from canalsa.build import CanalConfig, build_canal
-from canalsa.canal import Canal
-from canalsa.config import config_from_toml, config_to_dict
+from canalsa.core.build import CanalConfig, build_canal
+from canalsa.core.canal import Canal
+from canalsa.typed_config import config_from_toml, config_to_dict
 from canalsa.control import ControllerConfig, Intent, SharedController
-from canalsa.demos import MIN_SAMPLES, Demonstration
+from canalsa.core.demos import MIN_SAMPLES, Demonstration
 from canalsa.devices import Profile, load_profile, parse_profile
 from canalsa.errors import CanalsaError, ConfigError, DemonstrationError
 from canalsa.formats import load_demonstrations, save_demonstration
-from canalsa.mapping import ViewFrame, mapping_from_name
+from canalsa.core.mapping import ViewFrame, mapping_from_name
 from canalsa.tasks import bundled_demonstrations
 
 from test_controller import ARCH

@@ -3,9 +3,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from canalsa.axes import correction_axes
-from canalsa.frames import rotation_minimising_frame
-from canalsa.geometry import (
+from canalsa.core.axes import correction_axes
+from canalsa.core.frames import rotation_minimising_frame
+from canalsa.core.geometry import (
     angle_between,
     make_quaternions_continuous,
     normalize,

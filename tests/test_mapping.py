@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from canalsa.errors import ConfigError
-from canalsa.mapping import (
+from canalsa.core.mapping import (
     MAPPING_CASES,
     VIEW_ALIGNED_MIN_ANGLE,
     DynamicMapping,

@@ -13,12 +13,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from canalsa.canal import Canal
+from canalsa.core.canal import Canal
 from canalsa.cli import main
 from canalsa.control import Intent
 from canalsa.errors import ConfigError, DemonstrationError
 from canalsa.formats import load_demonstrations
-from canalsa.mapping import ViewFrame
+from canalsa.core.mapping import ViewFrame
 from canalsa.recording import DemonstrationRecorder, RecorderState, Teleop, TeleopConfig
 from canalsa.recording.cli import check_output, record_command
 

@@ -16,13 +16,13 @@ from hypothesis import strategies as st
 from canalsa.control import ControllerState, Intent, SharedController
 from canalsa.devices import load_profile
 from canalsa.errors import ConfigError, FormatError
-from canalsa.mapping import ViewFrame, mapping_from_name
+from canalsa.core.mapping import ViewFrame, mapping_from_name
 from canalsa.robots import Robot
 from canalsa.robots.factory import make_robot
+from canalsa.devices.robot_health import RobotHealthInput
+from canalsa.devices.ros_joy import JoyInput
 from canalsa.robots.rosbridge import (
-    JoyInput,
     JoyLayout,
-    RobotHealthInput,
     RosbridgeClient,
     RosbridgeConfig,
     RosbridgeRobot,

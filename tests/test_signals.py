@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from canalsa.build import build_canal
+from canalsa.core.build import build_canal
 from canalsa.control import Intent, SessionLog
 from canalsa.runner import RunConfig, Runner
 from canalsa.tasks import bundled_demonstrations

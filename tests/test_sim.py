@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from canalsa.errors import ConfigError, FormatError
-from canalsa.geometry import quaternions_wxyz_to_xyzw
+from canalsa.core.geometry import quaternions_wxyz_to_xyzw
 from canalsa.robots import Robot, RobotState
 from canalsa.robots.sim import PANDA, RobotDescription, SimRobot, build_spec, compile_model
 from canalsa.robots.sim.gl_backend import choose_gl_backend

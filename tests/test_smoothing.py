@@ -7,11 +7,11 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from canalsa import Demonstration
-from canalsa.build import CanalConfig, build_canal, canal_from_directrix
-from canalsa.canal import Canal
+from canalsa.core.build import CanalConfig, build_canal, canal_from_directrix
+from canalsa.core.canal import Canal
 from canalsa.errors import ConfigError
-from canalsa.geometry import WORLD_Z, angle_between, normalize
-from canalsa.smoothing import (
+from canalsa.core.geometry import WORLD_Z, angle_between, normalize
+from canalsa.core.smoothing import (
     SmoothingConfig,
     classify_end,
     crossing_pairs,
@@ -438,7 +438,7 @@ def test_end_fraction_is_configurable():
 
 
 def test_optimiser_jacobian_matches_finite_differences():
-    from canalsa import smoothing
+    from canalsa.core import smoothing
 
     points = rounded_corner(radius=0.01, leg=0.08)
     canal = canal_from_directrix(points, np.linspace(0.03, 0.05, len(points)))

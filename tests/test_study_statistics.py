@@ -12,10 +12,10 @@ import pytest
 from scipy import stats
 from typer.testing import CliRunner
 
-from canalsa.build import canal_from_directrix
+from canalsa.core.build import canal_from_directrix
 from canalsa.control import Intent, SessionLog, SharedController
 from canalsa.errors import ConfigError, FormatError
-from canalsa.mapping import ViewFrame, mapping_from_name
+from canalsa.core.mapping import ViewFrame, mapping_from_name
 from canalsa.study import (
     compare_conditions,
     holm_adjust,

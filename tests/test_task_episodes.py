@@ -23,7 +23,7 @@ from canalsa import build_canal  # noqa: E402
 from canalsa.control import ControllerConfig  # noqa: E402
 from canalsa.errors import ConfigError  # noqa: E402
 from canalsa.tasks import TASKS, bundled_demonstrations  # noqa: E402
-from canalsa.tasks.episode import PaintingEpisode, TaskEpisode, make_episode  # noqa: E402
+from canalsa.sim_tasks.episode import PaintingEpisode, TaskEpisode, make_episode  # noqa: E402
 from canalsa.tasks.laundry import DRUM, GARMENTS, LaundryRules  # noqa: E402
 from canalsa.tasks.movables import GRASP_REACH, Movable, Part  # noqa: E402
 from canalsa.tasks.painting import PAINT_BAND, PAINT_COLOURS, SHEET, STROKE_WIDTH, PaintCanvas  # noqa: E402

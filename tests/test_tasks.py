@@ -13,7 +13,7 @@ from scipy.signal import butter, sosfiltfilt, welch
 from scipy.spatial.transform import Rotation
 
 from canalsa.errors import ConfigError
-from canalsa.geometry import angle_between, arc_length
+from canalsa.core.geometry import angle_between, arc_length
 from canalsa.tasks import (
     BUNDLED_FILE_NAMES,
     BUNDLED_SEED,

@@ -10,11 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from canalsa.build import canal_from_directrix
+from canalsa.core.build import canal_from_directrix
 from canalsa.control import SharedController
 from canalsa.errors import ConfigError
-from canalsa.geometry import normalize
-from canalsa.mapping import MappedAxes, ViewFrame, mapping_from_name
+from canalsa.core.geometry import normalize
+from canalsa.core.mapping import MappedAxes, ViewFrame, mapping_from_name
 from canalsa.tasks import painting
 from canalsa.users import (
     PARAMETER_RANGES,

@@ -17,7 +17,7 @@ pytest.importorskip("viser", reason="the viewer needs viser (pip install canalsa
 
 from canalsa.control import Command, ControllerState, Intent, SharedController  # noqa: E402
 from canalsa.errors import ConfigError  # noqa: E402
-from canalsa.mapping import ViewFrame, mapping_from_name  # noqa: E402
+from canalsa.core.mapping import ViewFrame, mapping_from_name  # noqa: E402
 from canalsa.tasks import scene  # noqa: E402
 from canalsa.viewer import Viewer, WebInput  # noqa: E402
 from canalsa.viewer.access import (  # noqa: E402

@@ -37,7 +37,7 @@ pytest.importorskip("viser", reason="the viewer needs viser (pip install canalsa
 
 from canalsa import build_canal, bundled_demonstrations  # noqa: E402
 from canalsa.control import ControllerState, SharedController  # noqa: E402
-from canalsa.mapping import ViewFrame, mapping_from_name  # noqa: E402
+from canalsa.core.mapping import ViewFrame, mapping_from_name  # noqa: E402
 from canalsa.tasks import scene  # noqa: E402
 from canalsa.viewer import Viewer  # noqa: E402
 from canalsa.viewer.web_input import ACTION_BUTTON_LABELS, PAD_LABELS, RELEASE_AFTER  # noqa: E402

@@ -7,8 +7,8 @@
     python tools/fuzz_atheris.py csv corpus -atheris_runs=200000
 
 The first argument names the loader: ``csv``, ``npz``, ``mat`` and ``bag`` (demonstration files
-through :func:`canalsa.formats.load_demonstrations`), ``canal`` (:meth:`canalsa.canal.Canal.load`),
-``profile`` (:func:`canalsa.devices.load_profile`) or ``config`` (:func:`canalsa.config.config_from_toml`
+through :func:`canalsa.formats.load_demonstrations`), ``canal`` (:meth:`canalsa.core.canal.Canal.load`),
+``profile`` (:func:`canalsa.devices.load_profile`) or ``config`` (:func:`canalsa.typed_config.config_from_toml`
 for ``ControllerConfig`` and ``CanalConfig``); the rest goes to libFuzzer (a corpus folder, then
 ``-flag=value`` options). Each input is written to a file with the loader's suffix and loaded:
 a :class:`~canalsa.errors.CanalsaError` with a message is a correct answer; any other exception
@@ -27,9 +27,9 @@ from pathlib import Path
 import atheris
 
 with atheris.instrument_imports(include=["canalsa"]):
-    from canalsa.build import CanalConfig
-    from canalsa.canal import Canal
-    from canalsa.config import config_from_toml
+    from canalsa.core.build import CanalConfig
+    from canalsa.core.canal import Canal
+    from canalsa.typed_config import config_from_toml
     from canalsa.control import ControllerConfig
     from canalsa.devices import load_profile
     from canalsa.errors import CanalsaError

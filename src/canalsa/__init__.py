@@ -2,8 +2,8 @@
 
 __version__ = "0.1.0"
 
-from .build import CanalConfig, build_canal, canal_from_directrix  # noqa: E402
-from .canal import Canal, Disk  # noqa: E402
+from .core.build import CanalConfig, build_canal, canal_from_directrix  # noqa: E402
+from .core.canal import Canal, Disk  # noqa: E402
 from .control import (  # noqa: E402
     Command,
     ControllerConfig,
@@ -13,10 +13,10 @@ from .control import (  # noqa: E402
     SessionSummary,
     SharedController,
 )
-from .demos import Demonstration, check_demonstration_set  # noqa: E402
+from .core.demos import Demonstration, check_demonstration_set  # noqa: E402
 from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError  # noqa: E402
 from .formats import FORMATS, load_demonstrations, save_demonstration  # noqa: E402
-from .mapping import (  # noqa: E402
+from .core.mapping import (  # noqa: E402
     DynamicMapping,
     DynamicMappingConfig,
     FixedAxesMapping,
@@ -27,9 +27,9 @@ from .mapping import (  # noqa: E402
     carry_mapping,
     mapping_from_name,
 )
-from .ratio import carry_point  # noqa: E402
+from .core.ratio import carry_point  # noqa: E402
 from .robots import Robot, RobotState  # noqa: E402
-from .smoothing import SmoothingConfig, SmoothingResult, disk_intersections, smooth_canal  # noqa: E402
+from .core.smoothing import SmoothingConfig, SmoothingResult, disk_intersections, smooth_canal  # noqa: E402
 from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene  # noqa: E402
 
 __all__ = [

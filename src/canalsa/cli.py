@@ -73,7 +73,7 @@ def build(
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
-    from .build import CanalConfig
+    from .core.build import CanalConfig
     from .formats import load_demonstrations
 
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
@@ -86,7 +86,7 @@ def build(
 @app.command()
 def info(canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'.")) -> None:
     """Print the summary of a saved canal."""
-    from .canal import Canal
+    from .core.canal import Canal
 
     console.print(canal_summary(Canal.load(canal_file)))
 
@@ -98,7 +98,7 @@ def plot(
     disks: int = typer.Option(20, help="Number of disks to draw."),
 ) -> None:
     """Draw a canal in 3-D: demonstrations, directrix, disks and correction axes."""
-    from .canal import Canal
+    from .core.canal import Canal
     from .plotting import plot_canal
 
     plot_canal(Canal.load(canal_file), output, disks=disks, title=canal_file.name)
@@ -134,8 +134,8 @@ def tasks(out: Path = typer.Option(Path("out"), help="Folder for canals and plot
 
 def _built_canal(demonstrations, config=None, smooth: bool = True):
     """The canal of ``demonstrations``, smoothed unless asked not to, and the seconds it took."""
-    from .build import build_canal
-    from .smoothing import smooth_canal
+    from .core.build import build_canal
+    from .core.smoothing import smooth_canal
 
     started = time.perf_counter()
     canal = build_canal(demonstrations, config)
@@ -217,7 +217,7 @@ def run(
     out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
 ) -> None:
     """Run your own canal on the simulated robot or a real one through rosbridge."""
-    from .canal import Canal
+    from .core.canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
             port=port, headless=headless, duration=duration, out=out)  # fmt: skip

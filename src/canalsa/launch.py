@@ -14,10 +14,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .canal import Canal
+from .core.canal import Canal
 from .control import ControllerConfig, SharedController
 from .errors import ConfigError
-from .mapping import ViewFrame, mapping_from_name
+from .core.mapping import ViewFrame, mapping_from_name
 from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, Runner
 
 __all__ = ["LaunchOptions", "INPUT_KINDS", "open_inputs", "launch"]
@@ -124,7 +124,7 @@ def open_inputs(
         return _autopilot(canal)
     if kind == "joy":
         from .devices import load_profile
-        from .robots.rosbridge import JoyInput
+        from .devices.ros_joy import JoyInput
 
         layout, topic = robot.config.joy, robot.config.joy_topic
         return JoyInput.subscribed(robot.client, load_profile(options.profile or "xbox"), layout, topic)
@@ -197,7 +197,7 @@ def launch(
     episode = None
     scene_hook = None
     if options.task is not None:
-        from .tasks.episode import make_episode
+        from .sim_tasks.episode import make_episode
 
         episode = make_episode(options.task, seed=options.seed)
         scene_hook = episode.add_to_spec
@@ -212,7 +212,7 @@ def launch(
         inputs = user_inputs or _NoInput()
         if hasattr(robot, "healthy"):
             # A real robot: a lost connection or a stale pose pauses the controller.
-            from .robots.rosbridge import RobotHealthInput
+            from .devices.robot_health import RobotHealthInput
 
             inputs = MergedInput([inputs, RobotHealthInput(robot)])
         viewer = None

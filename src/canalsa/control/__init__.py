@@ -8,7 +8,7 @@
 """
 
 from .command import Command, ControllerState
-from .config import ControllerConfig
+from .controller_config import ControllerConfig
 from .controller import SharedController
 from .intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
 from .progress import ProgressProfile, zone_factors

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-from ..mapping import MappedAxes
+from ..core.mapping import MappedAxes
 
 __all__ = ["ControllerState", "Command"]
 
@@ -56,7 +56,7 @@ class Command:
     out_of_canal : bool
         Whether the target is beyond the disk boundary (``rho > 1``).
     mapping_case : str
-        Which input-mapping rule applies on this disk (see :data:`canalsa.mapping.MAPPING_CASES`).
+        Which input-mapping rule applies on this disk (see :data:`canalsa.core.mapping.MAPPING_CASES`).
     mapped_axes : MappedAxes
         World directions of stick right and stick forward on this disk (for display).
     speed_level : int

@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import math
 
-from ..canal import Canal, Disk
-from ..config import config_to_dict
+from ..core.canal import Canal, Disk
+from ..typed_config import config_to_dict
 from ..errors import ConfigError
-from ..mapping import InputMapping, MappedAxes, ViewFrame
+from ..core.mapping import InputMapping, MappedAxes, ViewFrame
 from .command import Command, ControllerState
-from .config import ControllerConfig
+from .controller_config import ControllerConfig
 from .correction import elastic_step, shrink_back_excess
 from .intent import Intent
 from .progress import ProgressProfile
@@ -84,7 +84,7 @@ class SharedController:
     canal : Canal
         The task's canal.
     mapping : InputMapping
-        How the stick maps onto each disk (:func:`canalsa.mapping.mapping_from_name`). The
+        How the stick maps onto each disk (:func:`canalsa.core.mapping.mapping_from_name`). The
         controller owns it from now on (it keeps the mapping's hysteresis state) and resets it.
     view : ViewFrame
         Where the user is; change it later with :meth:`set_view`.
@@ -123,7 +123,7 @@ class SharedController:
             raise ConfigError(
                 f"mapping is a {type(mapping).__name__}, not an input mapping",
                 where,
-                "Pass e.g. canalsa.mapping.mapping_from_name('dynamic')",
+                "Pass e.g. canalsa.core.mapping.mapping_from_name('dynamic')",
             )
         config = ControllerConfig() if config is None else config
         if not isinstance(config, ControllerConfig):

@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from ..canal import Canal
-from .config import ControllerConfig
+from ..core.canal import Canal
+from .controller_config import ControllerConfig
 
 __all__ = ["zone_factors", "ProgressProfile"]
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .config import ControllerConfig
+from .controller_config import ControllerConfig
 from .session_log import SessionLog
 
 __all__ = ["SafetyCounts", "InputGuard", "MotionLimiter", "clamp_to_disk"]

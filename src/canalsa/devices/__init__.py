@@ -5,6 +5,8 @@
 * :mod:`~canalsa.devices.keyboard`: the key table, shared by the terminal and the browser page.
 * :mod:`~canalsa.devices.scripted`: replay and recording of timed input scripts.
 * :mod:`~canalsa.devices.cheatsheet`: a printable drawing of a profile's buttons.
+* :mod:`~canalsa.devices.ros_joy`: a ROS joystick (``sensor_msgs/Joy``) through rosbridge.
+* :mod:`~canalsa.devices.robot_health`: pauses the run while a real robot is lost.
 
 Every device has ``poll(now) -> Intent``, where ``now`` is the caller's time in seconds.
 ``docs/devices.md`` describes the profiles, the default layouts, the keys and the script format.

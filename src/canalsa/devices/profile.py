@@ -24,7 +24,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Literal, Mapping
 
-from ..control.config import ControllerConfig
+from ..control.controller_config import ControllerConfig
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS
 from ..errors import ConfigError
 
@@ -196,7 +196,7 @@ class SpeedLimits:
         Cap on the speed along the canal (the robot moving by itself), m/s.
     correction_speed : float
         Speed of a correction per stick axis at full deflection, m/s
-        (:attr:`~canalsa.control.config.ControllerConfig.correction_speed`).
+        (:attr:`~canalsa.control.controller_config.ControllerConfig.correction_speed`).
     """
 
     max_progress_speed: float = 0.10

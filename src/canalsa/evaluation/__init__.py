@@ -1,6 +1,6 @@
 """The simulated comparative study of input mappings (``canalsa eval``).
 
-* :mod:`~canalsa.evaluation.study` -- design (within subjects, Williams-counterbalanced mapping
+* :mod:`~canalsa.evaluation.simulated_study` -- design (within subjects, Williams-counterbalanced mapping
   order), episodes on the simulated robot, parallel processes;
 * :mod:`~canalsa.evaluation.measures` -- completion time, correction time and share, success,
   wrong-direction time, excursions;
@@ -11,7 +11,7 @@
 """
 
 from .measures import MEASURES, RECORDED, EpisodeMeasures, WrongDirectionMeter, dice_similarity, episode_measures
-from .study import (
+from .simulated_study import (
     PAPER_TIME_LIMIT,
     USER_MODELS,
     EpisodeResult,

@@ -14,9 +14,9 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from ..mapping import MAPPING_NAMES
+from ..core.mapping import MAPPING_NAMES
 from ..tasks.scenes import TASKS
-from .study import PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
+from .simulated_study import PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
 
 __all__ = ["eval_command"]
 

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..mapping import ViewFrame
+from ..core.mapping import ViewFrame
 from ..study import (
     StudyRow,
     alignment_markdown,
@@ -49,7 +49,7 @@ from ..study.plots import plot_alignment, plot_boxplots
 from ..study.statistics import StudyComparison
 from ..study.tables import format_mean_sd, format_p
 from .measures import MEASURES, RECORDED
-from .study import EpisodeResult, StudyConfig, task_canal
+from .simulated_study import EpisodeResult, StudyConfig, task_canal
 
 __all__ = ["MEASURE_LABELS", "SUCCESS_LABELS", "measure_label", "write_results_csv", "table_i", "write_report"]
 

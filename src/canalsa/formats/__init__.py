@@ -1,7 +1,7 @@
 """Reading and writing demonstration files.
 
 :func:`load_demonstrations` reads GeoSACS ``.npz``, canalsa's own ``.npz`` and ``.csv``, TLGC
-``.mat`` and ROS 1 / ROS 2 bags into validated :class:`~canalsa.demos.Demonstration` objects;
+``.mat`` and ROS 1 / ROS 2 bags into validated :class:`~canalsa.core.demos.Demonstration` objects;
 :func:`save_demonstration` writes canalsa's own ``.npz`` or ``.csv``. Quaternions are
 converted to scalar-last ``(x, y, z, w)`` here, at the file boundary. See ``docs/formats.md``.
 """
@@ -12,7 +12,7 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from ..demos import Demonstration
+from ..core.demos import Demonstration
 from ..errors import FormatError
 from ._common import require_existing
 from .detect import FORMATS, detect_format

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..demos import Demonstration
-from ..geometry import quaternions_wxyz_to_xyzw
+from ..core.demos import Demonstration
+from ..core.geometry import quaternions_wxyz_to_xyzw
 from ._common import checked_table, read_npz_arrays
 
 __all__ = ["GEOSACS_KEYS", "read_geosacs_npz"]

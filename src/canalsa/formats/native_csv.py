@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..demos import Demonstration
+from ..core.demos import Demonstration
 from ..errors import FormatError
 from ._common import read_failure, write_failure
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..demos import Demonstration
+from ..core.demos import Demonstration
 from ..errors import FormatError
 from ._common import checked_column, checked_table, read_npz_arrays, write_failure
 

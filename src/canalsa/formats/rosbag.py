@@ -14,7 +14,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..demos import Demonstration
+from ..core.demos import Demonstration
 from ..errors import CanalsaError, FormatError
 
 __all__ = ["POSE_MESSAGE_TYPES", "read_rosbag"]

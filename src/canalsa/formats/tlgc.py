@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from ..demos import Demonstration
+from ..core.demos import Demonstration
 from ..errors import FormatError
 from ._common import checked_table
 

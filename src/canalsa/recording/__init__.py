@@ -1,7 +1,7 @@
 """Recording demonstrations: from a real robot's pose topic, or by teleoperating the simulator.
 
 * :mod:`~canalsa.recording.recorder`: :class:`DemonstrationRecorder`, pure: samples in, a
-  :class:`~canalsa.demos.Demonstration` out, between a start and a stop.
+  :class:`~canalsa.core.demos.Demonstration` out, between a start and a stop.
 * :mod:`~canalsa.recording.teleop`: :class:`Teleop`, free 3-D stick control of a target pose.
 * :mod:`~canalsa.recording.rosbridge_feed`: :class:`RosbridgeFeed`, poses and gripper from
   rosbridge topics into a recorder.

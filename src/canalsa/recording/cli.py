@@ -43,7 +43,7 @@ def _open_inputs(kind: str, profile: Optional[str], stack: contextlib.ExitStack,
         if client is None:
             raise ConfigError("--input joy reads /joy through rosbridge", "--input", "Use it with --robot rosbridge")
         from ..devices import load_profile
-        from ..robots.rosbridge import JoyInput
+        from ..devices.ros_joy import JoyInput
 
         return JoyInput.subscribed(client, load_profile(profile or "xbox"), config.joy, config.joy_topic)
     if kind not in RECORD_INPUTS and not kind.startswith("script:"):
@@ -134,7 +134,7 @@ def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, pro
 def _record_sim(output, input, profile, user, stack):
     from ..robots.sim import SimRobot  # first: it chooses MuJoCo's OpenGL backend
 
-    from ..mapping import ViewFrame
+    from ..core.mapping import ViewFrame
     from .session import record_from_sim
 
     view = ViewFrame.from_name(user)

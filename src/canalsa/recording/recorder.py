@@ -2,7 +2,7 @@
 
 :class:`DemonstrationRecorder` is pure (no clock, no I/O, no threads): the caller feeds it
 samples with their time stamps and the user's intents, and asks for the
-:class:`~canalsa.demos.Demonstration` at the end. It waits, records, then is stopped::
+:class:`~canalsa.core.demos.Demonstration` at the end. It waits, records, then is stopped::
 
     waiting --start--> recording --start or stop--> stopped
 
@@ -19,7 +19,7 @@ from enum import Enum
 import numpy as np
 
 from ..control.intent import Intent
-from ..demos import MIN_SAMPLES, Demonstration
+from ..core.demos import MIN_SAMPLES, Demonstration
 from ..errors import ConfigError, DemonstrationError
 
 __all__ = ["RecorderState", "DemonstrationRecorder"]
@@ -180,7 +180,7 @@ class DemonstrationRecorder:
         Raises
         ------
         DemonstrationError
-            With fewer than :data:`~canalsa.demos.MIN_SAMPLES` samples, or when the
+            With fewer than :data:`~canalsa.core.demos.MIN_SAMPLES` samples, or when the
             demonstration is unusable (it does not move, ...).
         """
         if self.n_samples < MIN_SAMPLES:

@@ -19,7 +19,7 @@ import time
 from typing import Callable
 
 from ..control.intent import Intent
-from ..demos import Demonstration
+from ..core.demos import Demonstration
 from ..errors import FormatError
 from ..robots.rosbridge.client import RosbridgeClient
 from ..robots.rosbridge.config import RosbridgeConfig

@@ -14,9 +14,9 @@ import time
 from typing import Callable
 
 from ..control.intent import Intent
-from ..demos import Demonstration
+from ..core.demos import Demonstration
 from ..errors import ConfigError
-from ..mapping import ViewFrame
+from ..core.mapping import ViewFrame
 from ..robots.rosbridge.client import RosbridgeClient
 from ..runner import InputSource
 from .recorder import DemonstrationRecorder, RecorderState

@@ -1,7 +1,7 @@
 """Free 3-D teleoperation of the simulated arm, to record demonstrations without a robot.
 
 :class:`Teleop` moves an end-effector target with the stick in the user's view frame
-(:class:`~canalsa.mapping.ViewFrame`), pure like the controller (the caller passes ``dt``):
+(:class:`~canalsa.core.mapping.ViewFrame`), pure like the controller (the caller passes ``dt``):
 
 * stick right/left: the user's right/left (horizontal);
 * stick forward/back: away from / towards the user (horizontal);
@@ -26,7 +26,7 @@ import numpy as np
 
 from ..control.intent import Intent
 from ..errors import ConfigError
-from ..mapping import ViewFrame
+from ..core.mapping import ViewFrame
 
 __all__ = ["TeleopConfig", "Teleop"]
 

@@ -1,6 +1,6 @@
 """Measures and statistics for real and simulated user studies.
 
-* :mod:`~canalsa.study.alignment`: what each mapping's stick directions do against what the user
+* :mod:`~canalsa.study.direction_agreement`: what each mapping's stick directions do against what the user
   expects, disk by disk along a canal (no users needed);
 * :mod:`~canalsa.study.results`: the results table (one row per participant x condition x task)
   and its CSV file;
@@ -14,7 +14,7 @@
 ``docs/study.md`` describes the measures, the tests and the file layouts.
 """
 
-from .alignment import AlignmentReport, AngleSummary, MappingAlignment, alignment_report, expected_directions
+from .direction_agreement import AlignmentReport, AngleSummary, MappingAlignment, alignment_report, expected_directions
 from .logs import LogImport, import_logs
 from .questionnaires import TLX_SUBSCALES, USE_ITEMS, USE_SUBSCALES, QuestionnaireScores, score_tlx, score_use
 from .results import StudyRow, StudyTable, read_results, write_results

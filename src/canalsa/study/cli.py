@@ -185,8 +185,8 @@ def alignment(
     out: Path = typer.Option(Path("out/study"), help=_OUT_HELP),
 ) -> None:
     """How well each mapping's stick directions match what the user expects, disk by disk."""
-    from ..mapping import ViewFrame
-    from .alignment import alignment_report
+    from ..core.mapping import ViewFrame
+    from .direction_agreement import alignment_report
     from .plots import plot_alignment
     from .tables import alignment_markdown
 
@@ -205,10 +205,10 @@ def alignment(
 
 def _alignment_canal(task: str | None, canal_file: Path | None):
     if canal_file is not None:
-        from ..canal import Canal
+        from ..core.canal import Canal
 
         return canal_file.stem, Canal.load(canal_file)
-    from ..build import build_canal
+    from ..core.build import build_canal
     from ..tasks import bundled_demonstrations
 
     task = task or "relocation"

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..errors import ConfigError  # noqa: E402
-from .alignment import WITHIN_ANGLE, AlignmentReport  # noqa: E402
+from .direction_agreement import WITHIN_ANGLE, AlignmentReport  # noqa: E402
 from .results import StudyTable  # noqa: E402
 from .statistics import TUKEY_K  # noqa: E402
 

@@ -3,7 +3,7 @@
 :func:`comparison_markdown` lays out a :class:`~canalsa.study.statistics.StudyComparison` like
 Table I of the paper (mean and SD per condition, test, p-value), one section per task;
 :func:`write_comparison_csv` writes every number of every comparison. :func:`alignment_markdown`
-tabulates an :class:`~canalsa.study.alignment.AlignmentReport`.
+tabulates an :class:`~canalsa.study.direction_agreement.AlignmentReport`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import csv
 import math
 from pathlib import Path
 
-from .alignment import AlignmentReport
+from .direction_agreement import AlignmentReport
 from .statistics import NORMALITY_ALPHA, TUKEY_K, PairedComparison, StudyComparison
 
 __all__ = [

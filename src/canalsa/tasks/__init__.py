@@ -11,7 +11,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from ..demos import Demonstration
+from ..core.demos import Demonstration
 from ..errors import FormatError
 from ..formats import load_demonstrations
 from .scenes import TASKS, Box, Opening, Rectangle, Scene, Target, check_task, scene

@@ -6,7 +6,7 @@ metres; orientation, scalar-last quaternion), as the simulation reports it. From
 answers the two questions the tasks ask: how far a point is from the object (the grasp rule) and
 which points of the object to test against a target region (the scores).
 
-Pure numpy; :mod:`canalsa.tasks.sim_scenes` turns these shapes into MuJoCo bodies.
+Pure numpy; :mod:`canalsa.sim_tasks.mujoco_scenes` turns these shapes into MuJoCo bodies.
 """
 
 from __future__ import annotations

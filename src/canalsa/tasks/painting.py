@@ -16,7 +16,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import ConfigError
-from ..geometry import WORLD_X, WORLD_Z
+from ..core.geometry import WORLD_X, WORLD_Z
 from .movables import Movable, Part
 from .scenes import Rectangle, scene
 from .score import TaskScore

@@ -2,8 +2,8 @@
 
 A task's rules say which objects it has (:mod:`canalsa.tasks.movables`), where they start
 (seeded), what happens on every control tick (painting paints) and how it is scored. They are
-pure numpy: they see object poses, never MuJoCo. :mod:`canalsa.tasks.sim_scenes` builds the scene
-from them and :class:`canalsa.tasks.episode.TaskEpisode` runs them against the simulation.
+pure numpy: they see object poses, never MuJoCo. :mod:`canalsa.sim_tasks.mujoco_scenes` builds the scene
+from them and :class:`canalsa.sim_tasks.episode.TaskEpisode` runs them against the simulation.
 """
 
 from __future__ import annotations

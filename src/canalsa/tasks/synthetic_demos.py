@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from ..demos import Demonstration
-from ..geometry import WORLD_Z, arc_length, normalize
+from ..core.demos import Demonstration
+from ..core.geometry import WORLD_Z, arc_length, normalize
 from .scenes import TASKS, Scene, Target, scene
 
 __all__ = ["SAMPLE_RATE", "TREMOR_BAND", "GRIPPER_SWITCH_FRACTION", "generate_demonstrations"]

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import normalize
+from ..core.geometry import normalize
 from .expectation import belief_axes
 from .participant import Participant
 

@@ -23,8 +23,8 @@ import math
 
 import numpy as np
 
-from ..geometry import normalize
-from ..study.alignment import MIN_PROJECTION
+from ..core.geometry import normalize
+from ..study.direction_agreement import MIN_PROJECTION
 from .participant import Participant
 from .perception import VERTICAL
 

@@ -30,9 +30,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..canal import Canal
+from ..core.canal import Canal
 from ..errors import ConfigError
-from ..geometry import WORLD_Y, WORLD_Z
+from ..core.geometry import WORLD_Y, WORLD_Z
 from ..tasks import laundry, painting, relocation
 from ..tasks.scenes import check_task
 from .participant import Participant

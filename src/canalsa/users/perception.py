@@ -21,10 +21,10 @@ from typing import Protocol
 
 import numpy as np
 
-from ..canal import Canal
+from ..core.canal import Canal
 from ..control import Command, ControllerState
-from ..mapping import ViewFrame
-from ..study.alignment import VERTICAL_BAND
+from ..core.mapping import ViewFrame
+from ..study.direction_agreement import VERTICAL_BAND
 
 __all__ = ["Percept", "SceneView", "Perception", "disk_context", "HORIZONTAL", "VERTICAL"]
 
@@ -75,7 +75,7 @@ def disk_context(normal: np.ndarray) -> str:
     """:data:`VERTICAL` when the disk's normal is within the study's vertical band, else :data:`HORIZONTAL`.
 
     A disk is near-vertical when the angle between its normal (the canal tangent) and world up
-    lies in :data:`canalsa.study.alignment.VERTICAL_BAND`, the paper's classification.
+    lies in :data:`canalsa.study.direction_agreement.VERTICAL_BAND`, the paper's classification.
 
     Parameters
     ----------

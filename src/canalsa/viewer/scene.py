@@ -35,10 +35,10 @@ import yourdfpy
 from scipy.spatial.transform import Rotation
 from viser.extras import ViserUrdf
 
-from ..canal import Canal
+from ..core.canal import Canal
 from ..control.command import Command
 from ..errors import ConfigError, FormatError
-from ..geometry import quaternions_xyzw_to_wxyz
+from ..core.geometry import quaternions_xyzw_to_wxyz
 from ..tasks.scenes import Box, Opening, Rectangle, Scene
 
 __all__ = [

@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 import viser
 
-from ..canal import Canal
+from ..core.canal import Canal
 from ..control.command import Command
 from ..control.intent import Intent
 from ..devices.profile import Profile, load_profile
 from ..errors import ConfigError
-from ..mapping import ViewFrame
+from ..core.mapping import ViewFrame
 from ..tasks.scenes import Scene
 from .access import LOCAL_HOSTS, ControlAccess, add_access_prompt, needs_token
 from .panel import StatusPanel

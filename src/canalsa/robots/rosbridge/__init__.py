@@ -4,8 +4,10 @@
 * :mod:`~canalsa.robots.rosbridge.client`: the WebSocket connection (``roslibpy``), reconnecting.
 * :mod:`~canalsa.robots.rosbridge.messages`: ROS messages to and from canalsa's values.
 * :mod:`~canalsa.robots.rosbridge.robot`: :class:`RosbridgeRobot`, the :class:`~canalsa.robots.Robot`.
-* :mod:`~canalsa.robots.rosbridge.health`: :class:`RobotHealthInput`, pausing on a lost robot.
-* :mod:`~canalsa.robots.rosbridge.joy`: :class:`JoyInput`, a ROS joystick as an input device.
+
+The input sources that read the same connection live with the other devices:
+:class:`~canalsa.devices.ros_joy.JoyInput` (a ROS joystick) and
+:class:`~canalsa.devices.robot_health.RobotHealthInput` (pausing on a lost robot).
 
 Example::
 
@@ -27,8 +29,6 @@ from .config import (
     load_rosbridge_config,
     parse_url,
 )
-from .health import RobotHealthInput
-from .joy import JoyInput
 from .robot import MAX_COMMAND_DT, MeasuredPose, RosbridgeRobot
 
 __all__ = [
@@ -36,10 +36,8 @@ __all__ = [
     "MAX_COMMAND_DT",
     "POSE_MESSAGE_TYPES",
     "XPAD_BUTTONS",
-    "JoyInput",
     "JoyLayout",
     "MeasuredPose",
-    "RobotHealthInput",
     "RosbridgeClient",
     "RosbridgeConfig",
     "RosbridgeRobot",

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from ...config import config_from_mapping
+from ...typed_config import config_from_mapping
 from ...devices.profile import BUTTONS
 from ...errors import ConfigError
 

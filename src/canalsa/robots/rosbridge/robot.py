@@ -8,7 +8,7 @@ write quaternions ``(x, y, z, w)``.
 Health: the robot is *healthy* while the connection is open and the measured pose is fresher
 than ``stale_after``. While it is not, :meth:`RosbridgeRobot.command` does not take new targets
 (it keeps streaming the last good one while connected), :class:`~canalsa.robots.RobotState`
-says ``ok=False`` with the reason, and :class:`~canalsa.robots.rosbridge.health.RobotHealthInput`
+says ``ok=False`` with the reason, and :class:`~canalsa.devices.robot_health.RobotHealthInput`
 makes the controller pause. The connection comes back by itself; the run resumes only when the
 user presses start again.
 
@@ -29,7 +29,7 @@ import numpy as np
 
 from ...errors import ConfigError, FormatError
 from .. import RobotState
-from ..commands import MAX_COMMAND_DT, checked_pose, dt_problem
+from ..command_checks import MAX_COMMAND_DT, checked_pose, dt_problem
 from .client import RosbridgeClient
 from .config import RosbridgeConfig
 from .messages import gripper_message, pose_stamped_message, read_compressed_image, read_pose

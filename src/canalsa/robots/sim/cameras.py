@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ...errors import ConfigError
-from ...geometry import WORLD_Z, normalize
+from ...core.geometry import WORLD_Z, normalize
 
 __all__ = ["CameraView", "FRONT_VIEW", "look_at_orientation", "Cameras"]
 

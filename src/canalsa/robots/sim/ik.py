@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from ...errors import ConfigError
-from ...geometry import quaternions_xyzw_to_wxyz
+from ...core.geometry import quaternions_xyzw_to_wxyz
 from .model import RobotDescription
 
 __all__ = ["IKSettings", "DifferentialIK"]

@@ -31,7 +31,7 @@ import mujoco
 import numpy as np
 
 from ...errors import ConfigError, FormatError
-from ...geometry import quaternions_xyzw_to_wxyz
+from ...core.geometry import quaternions_xyzw_to_wxyz
 from .cameras import FRONT_VIEW, CameraView, look_at_orientation
 from .obj_meshes import read_obj_parts
 

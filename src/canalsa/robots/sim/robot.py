@@ -21,9 +21,9 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ...errors import ConfigError
-from ...geometry import quaternions_wxyz_to_xyzw
+from ...core.geometry import quaternions_wxyz_to_xyzw
 from .. import RobotState
-from ..commands import MAX_COMMAND_DT, checked_pose, dt_problem
+from ..command_checks import MAX_COMMAND_DT, checked_pose, dt_problem
 from .cameras import FRONT_VIEW, CameraView, Cameras
 from .ik import DifferentialIK, IKSettings
 from .model import PANDA, RobotDescription, SceneHook, build_spec, compile_model

@@ -19,13 +19,13 @@ import time
 from collections import deque
 from typing import Callable
 
-from ...control.intent import Intent
-from ...devices.actions import ButtonActions
-from ...devices.profile import Profile
-from ...errors import FormatError
-from .client import RosbridgeClient
-from .config import JoyLayout
-from .messages import read_joy
+from ..control.intent import Intent
+from .actions import ButtonActions
+from .profile import Profile
+from ..errors import FormatError
+from ..robots.rosbridge.client import RosbridgeClient
+from ..robots.rosbridge.config import JoyLayout
+from ..robots.rosbridge.messages import read_joy
 
 __all__ = ["JoyInput"]
 

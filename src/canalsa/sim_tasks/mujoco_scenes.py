@@ -2,7 +2,7 @@
 
 :func:`add_task_scene` adds a study task to the ``mujoco.MjSpec`` of a
 :class:`canalsa.robots.sim.SimRobot` before it is compiled (through the robot's ``scene`` hook;
-:meth:`canalsa.tasks.episode.TaskEpisode.add_to_spec` is that hook). It adds:
+:meth:`canalsa.sim_tasks.episode.TaskEpisode.add_to_spec` is that hook). It adds:
 
 - the scene's furniture (:data:`canalsa.tasks.scenes.Scene.boxes`): solid boxes, open-top
   containers (a floor and four walls) and, for a box with an ``Opening`` on one face, a body with
@@ -11,7 +11,7 @@
   (painting);
 - the movable objects (:mod:`canalsa.tasks.movables`), each a free body with a weld equality to
   the robot's hand, inactive until the simplified grasp switches it on
-  (:class:`canalsa.tasks.episode.TaskEpisode`).
+  (:class:`canalsa.sim_tasks.episode.TaskEpisode`).
 
 Collision classes (MuJoCo ``contype`` / ``conaffinity`` bits): the robot's geoms are ``2 / 1``
 (see :mod:`canalsa.robots.sim.model`), furniture ``1 / 1`` touches everything, movable objects
@@ -34,11 +34,11 @@ import numpy as np  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 from ..errors import ConfigError  # noqa: E402
-from ..geometry import WORLD_Z, quaternions_xyzw_to_wxyz  # noqa: E402
-from . import painting, relocation  # noqa: E402
-from .movables import Movable  # noqa: E402
-from .rules import TaskRules  # noqa: E402
-from .scenes import Box, Opening, Rectangle  # noqa: E402
+from ..core.geometry import WORLD_Z, quaternions_xyzw_to_wxyz  # noqa: E402
+from ..tasks import painting, relocation  # noqa: E402
+from ..tasks.movables import Movable  # noqa: E402
+from ..tasks.rules import TaskRules  # noqa: E402
+from ..tasks.scenes import Box, Opening, Rectangle  # noqa: E402
 
 __all__ = [
     "Contact",

@@ -18,7 +18,7 @@ and the user's :class:`ViewFrame` into :class:`MappedAxes`: the world direction 
 
 The hot path works on plain floats: numpy calls on (3,) arrays cost about a microsecond each and
 the whole controller tick has a 50 microsecond budget. Disks may be given as numpy arrays or as
-tuples of floats (as :class:`canalsa.canal.Disk` holds them).
+tuples of floats (as :class:`canalsa.core.canal.Disk` holds them).
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from typing import ClassVar, Literal, NamedTuple, Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .config import config_from_mapping
-from .errors import ConfigError
+from ..typed_config import config_from_mapping
+from ..errors import ConfigError
 from .geometry import WORLD_Z
 
 __all__ = [

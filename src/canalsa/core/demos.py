@@ -13,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import DemonstrationError
+from ..errors import DemonstrationError
 from .geometry import make_quaternions_continuous
 
 __all__ = [

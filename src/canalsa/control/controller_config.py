@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..config import config_from_mapping, config_from_toml
+from ..typed_config import config_from_mapping, config_from_toml
 from ..errors import ConfigError
 
 __all__ = ["ControllerConfig"]

@@ -32,9 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..canal import Canal
+from ..core.canal import Canal
 from ..errors import ConfigError
-from ..mapping import MAPPING_NAMES, VIEW_NAMES, ViewFrame, mapping_from_name
+from ..core.mapping import MAPPING_NAMES, VIEW_NAMES, ViewFrame, mapping_from_name
 from ..tasks.scenes import TASKS, check_task
 from ..users import MODEL_NAMES, Participant, sample_participants
 from .measures import EpisodeMeasures
@@ -69,7 +69,7 @@ class StudyConfig:
     tasks : tuple of str
         Study tasks (:data:`canalsa.tasks.TASKS`).
     mappings : tuple of str
-        The conditions: mapping names (:data:`canalsa.mapping.MAPPING_NAMES`), at least two.
+        The conditions: mapping names (:data:`canalsa.core.mapping.MAPPING_NAMES`), at least two.
     participants : int
         Number of simulated participants.
     seed : int
@@ -79,7 +79,7 @@ class StudyConfig:
     user_model : str
         "expectation", "adaptive" or "mixed" (:data:`USER_MODELS`).
     view : str
-        Where the participants sit (:data:`canalsa.mapping.VIEW_NAMES`).
+        Where the participants sit (:data:`canalsa.core.mapping.VIEW_NAMES`).
     control_rate : float
         Controller and robot command rate, Hz.
     """
@@ -265,7 +265,7 @@ def study_design(config: StudyConfig) -> list[EpisodeSpec]:
 @functools.lru_cache(maxsize=None)
 def task_canal(task: str) -> Canal:
     """The canal of a study task, built from its bundled demonstrations (once per process)."""
-    from ..build import build_canal
+    from ..core.build import build_canal
     from ..tasks import bundled_demonstrations
 
     return build_canal(bundled_demonstrations(task))
@@ -294,7 +294,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
     from ..robots.sim import SimRobot  # first: chooses the OpenGL backend before mujoco loads
     from ..control import SharedController
     from ..runner import RunConfig, Runner
-    from ..tasks.episode import make_episode
+    from ..sim_tasks.episode import make_episode
     from ..users import Perception, SimulatedUser, make_model, task_plan
     from ..users.goals import intended_labels
     from .measures import WrongDirectionMeter, dice_similarity, episode_measures

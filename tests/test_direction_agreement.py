@@ -10,11 +10,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from canalsa.build import canal_from_directrix
-from canalsa.canal import Canal
+from canalsa.core.build import canal_from_directrix
+from canalsa.core.canal import Canal
 from canalsa.errors import ConfigError
-from canalsa.mapping import DynamicMapping, MappedAxes, ViewFrame
-from canalsa.study.alignment import MIN_PROJECTION, AngleSummary, alignment_report, expected_directions
+from canalsa.core.mapping import DynamicMapping, MappedAxes, ViewFrame
+from canalsa.study.direction_agreement import MIN_PROJECTION, AngleSummary, alignment_report, expected_directions
 from canalsa.study.cli import study_app
 from canalsa.study.plots import plot_alignment
 from canalsa.study.tables import alignment_markdown

@@ -15,7 +15,7 @@ from typing import Literal, Sequence
 import numpy as np
 from scipy.ndimage import maximum_filter1d, uniform_filter1d
 
-from . import __version__
+from .. import __version__
 from .align import (
     Alignment,
     align_demonstrations,
@@ -26,9 +26,9 @@ from .align import (
 )
 from .axes import correction_axes
 from .canal import Canal
-from .config import config_to_dict
+from ..typed_config import config_to_dict
 from .demos import IDENTITY_ORIENTATION, Demonstration, check_demonstration_set, trim_still_ends
-from .errors import ConfigError, DemonstrationError
+from ..errors import ConfigError, DemonstrationError
 from .geometry import arc_length, make_quaternions_continuous, normalize
 from .radius import demonstration_radii
 
@@ -63,7 +63,7 @@ class CanalConfig:
         Number of previous disks that fix the sign of ``y_s``.
     still_radius : float
         Samples within this distance (metres) of a demonstration's first or last sample are the
-        demonstrator holding still and are dropped (see :func:`canalsa.demos.trim_still_ends`);
+        demonstrator holding still and are dropped (see :func:`canalsa.core.demos.trim_still_ends`);
         0 keeps every sample.
     """
 

@@ -26,7 +26,7 @@
    at the aligned tangent lie coplanar), the radii of the crossing disks are lowered just
    enough, with a bounded slope, and the result says so.
 
-The correction axes are then recomputed (:func:`canalsa.axes.correction_axes`) and snapped on the
+The correction axes are then recomputed (:func:`canalsa.core.axes.correction_axes`) and snapped on the
 aligned ends: on vertical disks one axis is exactly world up and the other horizontal; on
 horizontal disks both are horizontal. The snap is faded into the transition by rotating the axes
 about the tangent, so they stay continuous. See ``docs/smoothing.md`` for the derivations.
@@ -47,8 +47,8 @@ from scipy.spatial.transform import Rotation
 
 from .axes import correction_axes
 from .canal import Canal
-from .config import config_to_dict
-from .errors import ConfigError
+from ..typed_config import config_to_dict
+from ..errors import ConfigError
 from .frames import initial_normal
 from .geometry import WORLD_Z, normalize
 

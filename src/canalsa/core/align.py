@@ -28,7 +28,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
-from .errors import ConfigError, DemonstrationError
+from ..errors import ConfigError, DemonstrationError
 from .geometry import arc_length, make_quaternions_continuous
 
 __all__ = [
@@ -312,7 +312,7 @@ class Alignment:
         """Sample a per-sample array of demonstration ``k`` on the common axis.
 
         Fractional indices are linearly interpolated. Interpolated quaternions are not unit:
-        make them continuous first (:func:`canalsa.geometry.make_quaternions_continuous`) and
+        make them continuous first (:func:`canalsa.core.geometry.make_quaternions_continuous`) and
         renormalise the result.
 
         Parameters

@@ -1,6 +1,6 @@
 """Mapping quality without users: does each stick axis move the robot where the user expects?
 
-For a canal and a :class:`~canalsa.mapping.ViewFrame`, on every stored disk, in order:
+For a canal and a :class:`~canalsa.core.mapping.ViewFrame`, on every stored disk, in order:
 
 * the **expectation**: stick right should move the robot to the view's right; stick forward
   should move it away from the user (the view's forward) on a near-horizontal disk and up on a
@@ -10,7 +10,7 @@ For a canal and a :class:`~canalsa.mapping.ViewFrame`, on every stored disk, in 
 * what each mapping **produces**: the world direction of full stick right and full stick
   forward, ``axes.displacement(1, 0)`` and ``axes.displacement(0, 1)``. Each mapping is reset,
   then run along the canal from the first disk to the last, as the controller meets the disks
-  (:class:`~canalsa.mapping.DynamicMapping` keeps hysteresis state from disk to disk).
+  (:class:`~canalsa.core.mapping.DynamicMapping` keeps hysteresis state from disk to disk).
 
 The robot can only move in the disk plane, so the main error is the angle between the produced
 direction and the expectation **projected on the disk plane** (the best achievable direction);
@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..canal import Canal
+from ..core.canal import Canal
 from ..errors import ConfigError
-from ..geometry import WORLD_Z, angle_between, normalize, project_onto_plane
-from ..mapping import MAPPING_NAMES, InputMapping, ViewFrame, mapping_from_name
+from ..core.geometry import WORLD_Z, angle_between, normalize, project_onto_plane
+from ..core.mapping import MAPPING_NAMES, InputMapping, ViewFrame, mapping_from_name
 
 __all__ = [
     "VERTICAL_BAND",
@@ -329,7 +329,7 @@ def alignment_report(
     view : ViewFrame
         Where the user is and which way they face.
     mappings : sequence of str or InputMapping
-        Mapping names (see :func:`canalsa.mapping.mapping_from_name`) or mapping objects; each
+        Mapping names (see :func:`canalsa.core.mapping.mapping_from_name`) or mapping objects; each
         is reset and run along the canal in order. Default: fixed, dynamic, view-aligned.
 
     Returns

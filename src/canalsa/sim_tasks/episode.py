@@ -16,7 +16,7 @@ the object nearest to the tool centre point whose surface is within
 :data:`~canalsa.tasks.movables.GRASP_REACH` (3 cm) is attached to the hand: a MuJoCo weld
 equality between the object and the hand is switched on, holding the relative pose they had at
 that instant. When the command opens the gripper the weld is switched off and the object falls
-under physics. Objects never touch the robot's links (see :mod:`canalsa.tasks.sim_scenes`), so
+under physics. Objects never touch the robot's links (see :mod:`canalsa.sim_tasks.mujoco_scenes`), so
 the fingers close through them. The rule is deterministic: the same motion gives the same grasps.
 """
 
@@ -30,16 +30,16 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.spatial.transform import Rotation, Slerp  # noqa: E402
 
-from ..canal import Canal  # noqa: E402
+from ..core.canal import Canal  # noqa: E402
 from ..errors import ConfigError  # noqa: E402
-from ..geometry import quaternions_wxyz_to_xyzw, quaternions_xyzw_to_wxyz  # noqa: E402
+from ..core.geometry import quaternions_wxyz_to_xyzw, quaternions_xyzw_to_wxyz  # noqa: E402
 from ..robots import RobotState  # noqa: E402
-from .movables import GRASP_REACH, nearest_within  # noqa: E402
-from .painting import PaintCanvas  # noqa: E402
-from .rules import TaskRules, task_rules  # noqa: E402
-from .scenes import TASKS  # noqa: E402
-from .score import TaskScore  # noqa: E402
-from .sim_scenes import GRASP_WELD_PREFIX, add_task_scene  # noqa: E402
+from ..tasks.movables import GRASP_REACH, nearest_within  # noqa: E402
+from ..tasks.painting import PaintCanvas  # noqa: E402
+from ..tasks.rules import TaskRules, task_rules  # noqa: E402
+from ..tasks.scenes import TASKS  # noqa: E402
+from ..tasks.score import TaskScore  # noqa: E402
+from .mujoco_scenes import GRASP_WELD_PREFIX, add_task_scene  # noqa: E402
 
 __all__ = ["TaskEpisode", "PaintingEpisode", "make_episode", "GRIPPER_CLOSED", "APPROACH_SPEED"]
 

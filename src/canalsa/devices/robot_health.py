@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from ...control.intent import Intent
+from ..control.intent import Intent
 
 __all__ = ["HealthReporting", "RobotHealthInput"]
 

@@ -6,7 +6,7 @@ and orientations by slerp, so every query is defined at any arc length ``s`` in 
 
 Canal coordinates of a point ``p`` on the disk at ``s`` are ``(rho, phi)``: ``rho`` is the
 distance from the centre divided by the radius ``r(s)`` (1 on the boundary) and ``phi`` the
-angle from ``x_s`` towards ``y_s``. The ratio rule (:mod:`canalsa.ratio`) keeps them while the
+angle from ``x_s`` towards ``y_s``. The ratio rule (:mod:`canalsa.core.ratio`) keeps them while the
 robot advances.
 """
 
@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .demos import MAX_COORDINATE
-from .errors import CanalFileError
+from ..errors import CanalFileError
 
 __all__ = ["Canal", "Disk", "CANAL_SCHEMA_VERSION"]
 
