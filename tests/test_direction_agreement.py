@@ -14,7 +14,8 @@ from canalsa.core.build import canal_from_directrix
 from canalsa.core.canal import Canal
 from canalsa.errors import ConfigError
 from canalsa.core.mapping import DynamicMapping, MappedAxes, ViewFrame
-from canalsa.study.direction_agreement import MIN_PROJECTION, AngleSummary, alignment_report, expected_directions
+from canalsa.core.disk_kinds import MIN_PROJECTION
+from canalsa.study.direction_agreement import AngleSummary, alignment_report, expected_directions
 from canalsa.study.cli import study_app
 from canalsa.study.plots import plot_alignment
 from canalsa.study.tables import alignment_markdown

@@ -1,79 +1,106 @@
-"""canalsa: shared-autonomy control of assistive robot arms with canal surfaces."""
+"""canalsa: shared-autonomy control of assistive robot arms with canal surfaces.
 
-__version__ = "0.1.0"
+The names below are the public API. They are loaded on first use (PEP 562), so importing one core
+module, e.g. ``import canalsa.core.canal``, does not load the file formats, the tasks or the
+robots. See ``docs/architecture.md`` for the layout.
+"""
 
-from .core.build import CanalConfig, build_canal, canal_from_directrix  # noqa: E402
-from .core.canal import Canal, Disk  # noqa: E402
-from .control import (  # noqa: E402
-    Command,
-    ControllerConfig,
-    ControllerState,
-    Intent,
-    SessionLog,
-    SessionSummary,
-    SharedController,
-)
-from .core.demos import Demonstration, check_demonstration_set  # noqa: E402
-from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError  # noqa: E402
-from .formats import FORMATS, load_demonstrations, save_demonstration  # noqa: E402
-from .core.mapping import (  # noqa: E402
-    DynamicMapping,
-    DynamicMappingConfig,
-    FixedAxesMapping,
-    InputMapping,
-    MappedAxes,
-    ViewAlignedMapping,
-    ViewFrame,
-    carry_mapping,
-    mapping_from_name,
-)
-from .core.ratio import carry_point  # noqa: E402
-from .robots import Robot, RobotState  # noqa: E402
-from .core.smoothing import SmoothingConfig, SmoothingResult, disk_intersections, smooth_canal  # noqa: E402
-from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene  # noqa: E402
+from __future__ import annotations
 
-__all__ = [
-    "FORMATS",
-    "TASKS",
-    "Command",
-    "ControllerConfig",
-    "ControllerState",
-    "Intent",
-    "SessionLog",
-    "SessionSummary",
-    "SharedController",
-    "Robot",
-    "RobotState",
-    "SmoothingConfig",
-    "SmoothingResult",
-    "disk_intersections",
-    "smooth_canal",
-    "DynamicMapping",
-    "DynamicMappingConfig",
-    "FixedAxesMapping",
-    "InputMapping",
-    "MappedAxes",
-    "ViewAlignedMapping",
-    "ViewFrame",
-    "bundled_demonstrations",
-    "carry_mapping",
-    "generate_demonstrations",
-    "mapping_from_name",
-    "scene",
-    "Canal",
-    "CanalConfig",
-    "CanalFileError",
-    "CanalsaError",
-    "ConfigError",
-    "Demonstration",
-    "DemonstrationError",
-    "Disk",
-    "FormatError",
-    "__version__",
-    "build_canal",
-    "canal_from_directrix",
-    "carry_point",
-    "check_demonstration_set",
-    "load_demonstrations",
-    "save_demonstration",
-]
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from ._version import __version__
+
+#: Public name -> the module that defines it.
+_EXPORTS = {
+    "CanalConfig": "canalsa.core.build",
+    "build_canal": "canalsa.core.build",
+    "canal_from_directrix": "canalsa.core.build",
+    "Canal": "canalsa.core.canal",
+    "Disk": "canalsa.core.canal",
+    "Demonstration": "canalsa.core.demos",
+    "check_demonstration_set": "canalsa.core.demos",
+    "DynamicMapping": "canalsa.core.mapping",
+    "DynamicMappingConfig": "canalsa.core.mapping",
+    "FixedAxesMapping": "canalsa.core.mapping",
+    "InputMapping": "canalsa.core.mapping",
+    "MappedAxes": "canalsa.core.mapping",
+    "ViewAlignedMapping": "canalsa.core.mapping",
+    "ViewFrame": "canalsa.core.mapping",
+    "carry_mapping": "canalsa.core.mapping",
+    "mapping_from_name": "canalsa.core.mapping",
+    "carry_point": "canalsa.core.ratio",
+    "SmoothingConfig": "canalsa.core.smoothing",
+    "SmoothingResult": "canalsa.core.smoothing",
+    "disk_intersections": "canalsa.core.smoothing",
+    "smooth_canal": "canalsa.core.smoothing",
+    "Command": "canalsa.control",
+    "ControllerConfig": "canalsa.control",
+    "ControllerState": "canalsa.control",
+    "Intent": "canalsa.control",
+    "SessionLog": "canalsa.control",
+    "SessionSummary": "canalsa.control",
+    "SharedController": "canalsa.control",
+    "CanalFileError": "canalsa.errors",
+    "CanalsaError": "canalsa.errors",
+    "ConfigError": "canalsa.errors",
+    "DemonstrationError": "canalsa.errors",
+    "FormatError": "canalsa.errors",
+    "FORMATS": "canalsa.formats",
+    "load_demonstrations": "canalsa.formats",
+    "save_demonstration": "canalsa.formats",
+    "Robot": "canalsa.robots",
+    "RobotState": "canalsa.robots",
+    "TASKS": "canalsa.tasks",
+    "bundled_demonstrations": "canalsa.tasks",
+    "generate_demonstrations": "canalsa.tasks",
+    "scene": "canalsa.tasks",
+}
+
+__all__ = ["__version__", *sorted(_EXPORTS)]
+
+if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
+    from .control import (
+        Command,
+        ControllerConfig,
+        ControllerState,
+        Intent,
+        SessionLog,
+        SessionSummary,
+        SharedController,
+    )
+    from .core.build import CanalConfig, build_canal, canal_from_directrix
+    from .core.canal import Canal, Disk
+    from .core.demos import Demonstration, check_demonstration_set
+    from .core.mapping import (
+        DynamicMapping,
+        DynamicMappingConfig,
+        FixedAxesMapping,
+        InputMapping,
+        MappedAxes,
+        ViewAlignedMapping,
+        ViewFrame,
+        carry_mapping,
+        mapping_from_name,
+    )
+    from .core.ratio import carry_point
+    from .core.smoothing import SmoothingConfig, SmoothingResult, disk_intersections, smooth_canal
+    from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError
+    from .formats import FORMATS, load_demonstrations, save_demonstration
+    from .robots import Robot, RobotState
+    from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene
+
+
+def __getattr__(name: str) -> Any:
+    """Load a public name from its module on first use and keep it (PEP 562)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'canalsa' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -15,7 +15,7 @@ from typing import Literal, Sequence
 import numpy as np
 from scipy.ndimage import maximum_filter1d, uniform_filter1d
 
-from .. import __version__
+from .._version import __version__
 from .align import (
     Alignment,
     align_demonstrations,

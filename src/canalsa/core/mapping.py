@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike
 
 from ..typed_config import config_from_mapping
 from ..errors import ConfigError
+from .disk_kinds import FACING_BAND, VERTICAL_BAND
 from .geometry import WORLD_Z
 
 __all__ = [
@@ -600,8 +601,8 @@ class DynamicMappingConfig:
         ``0 < low - margin``, ``low + margin < high - margin`` and ``high + margin < pi``.
     """
 
-    vertical_band: tuple[float, float] = (math.pi / 3.0, 2.0 * math.pi / 3.0)
-    facing_band: tuple[float, float] = (math.pi / 6.0, 5.0 * math.pi / 6.0)
+    vertical_band: tuple[float, float] = VERTICAL_BAND
+    facing_band: tuple[float, float] = FACING_BAND
     angle_hysteresis: float = math.radians(5.0)
     side_hysteresis: float = 0.02
     reference: Literal["base", "user"] = "base"

@@ -5,7 +5,7 @@ For a canal and a :class:`~canalsa.core.mapping.ViewFrame`, on every stored disk
 * the **expectation**: stick right should move the robot to the view's right; stick forward
   should move it away from the user (the view's forward) on a near-horizontal disk and up on a
   near-vertical one. A disk is near-vertical when the angle between its tangent and world z is
-  in :data:`VERTICAL_BAND` = (pi/3, 2pi/3), the paper's classification (without hysteresis: it
+  in :data:`~canalsa.core.disk_kinds.VERTICAL_BAND` = (pi/3, 2pi/3), the paper's classification (without hysteresis: it
   is the user's expectation, not a mapping).
 * what each mapping **produces**: the world direction of full stick right and full stick
   forward, ``axes.displacement(1, 0)`` and ``axes.displacement(0, 1)``. Each mapping is reset,
@@ -15,7 +15,7 @@ For a canal and a :class:`~canalsa.core.mapping.ViewFrame`, on every stored disk
 The robot can only move in the disk plane, so the main error is the angle between the produced
 direction and the expectation **projected on the disk plane** (the best achievable direction);
 the raw angle to the unprojected expectation is reported too. Where an expectation is within
-5 degrees of the disk normal (:data:`MIN_PROJECTION`), no in-plane direction serves it better
+5 degrees of the disk normal (:data:`~canalsa.core.disk_kinds.MIN_PROJECTION`), no in-plane direction serves it better
 than another: the disk is flagged ``degenerate`` for that stick axis and the raw angle is used
 as the projected one. ``docs/study.md`` explains the measures.
 """
@@ -29,13 +29,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.canal import Canal
+from ..core.disk_kinds import MIN_PROJECTION, near_vertical
 from ..errors import ConfigError
 from ..core.geometry import WORLD_Z, angle_between, normalize, project_onto_plane
 from ..core.mapping import MAPPING_NAMES, InputMapping, ViewFrame, mapping_from_name
 
 __all__ = [
-    "VERTICAL_BAND",
-    "MIN_PROJECTION",
     "WITHIN_ANGLE",
     "JUMP_ANGLE",
     "MEANING_MARGIN",
@@ -48,13 +47,6 @@ __all__ = [
     "expected_directions",
     "alignment_report",
 ]
-
-#: Angles (radians) between the tangent and world z inside which a disk is near-vertical.
-VERTICAL_BAND = (math.pi / 3.0, 2.0 * math.pi / 3.0)
-
-#: Shortest projection of a unit expectation on the disk plane with a usable direction
-#: (``sin 5 deg``: the expectation is more than 5 degrees away from the disk normal).
-MIN_PROJECTION = math.sin(math.radians(5.0))
 
 #: A produced direction within this angle (radians) of the expectation counts as aligned.
 WITHIN_ANGLE = math.pi / 4.0
@@ -227,7 +219,7 @@ class AlignmentReport:
     s : ndarray, shape (N,)
         Arc length of each disk, metres.
     vertical : ndarray of bool, shape (N,)
-        Near-vertical disks (tangent at an angle in :data:`VERTICAL_BAND` from world z).
+        Near-vertical disks (tangent at an angle in :data:`~canalsa.core.disk_kinds.VERTICAL_BAND` from world z).
     expected_right, expected_forward : ndarray, shape (N, 3)
         The user's expectation, unit: the view's right; the view's forward or world up.
     achievable_right, achievable_forward : ndarray, shape (N, 3)
@@ -302,14 +294,13 @@ def expected_directions(canal: Canal, view: ViewFrame) -> tuple[np.ndarray, np.n
     Returns
     -------
     vertical : ndarray of bool, shape (N,)
-        Near-vertical disks (tangent at an angle in :data:`VERTICAL_BAND` from world z).
+        Near-vertical disks (tangent at an angle in :data:`~canalsa.core.disk_kinds.VERTICAL_BAND` from world z).
     right : ndarray, shape (N, 3)
         The view's right on every disk.
     forward : ndarray, shape (N, 3)
         World up on near-vertical disks, the view's forward on the others.
     """
-    theta = np.arccos(np.clip(canal.tangents[:, 2], -1.0, 1.0))
-    vertical = (theta > VERTICAL_BAND[0]) & (theta < VERTICAL_BAND[1])
+    vertical = near_vertical(canal.tangents[:, 2])
     n = canal.n_disks
     right = np.tile(np.asarray(view.right, dtype=float), (n, 1))
     forward = np.where(vertical[:, None], WORLD_Z, np.asarray(view.forward, dtype=float))

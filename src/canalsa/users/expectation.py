@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from ..core.geometry import normalize
-from ..study.direction_agreement import MIN_PROJECTION
+from ..core.disk_kinds import MIN_PROJECTION
 from .participant import Participant
 from .perception import VERTICAL
 

@@ -15,7 +15,6 @@ Objects (cubes, brushes, clothes) are seen through a :class:`SceneView`, e.g. th
 from __future__ import annotations
 
 import bisect
-import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -24,7 +23,7 @@ import numpy as np
 from ..core.canal import Canal
 from ..control import Command, ControllerState
 from ..core.mapping import ViewFrame
-from ..study.direction_agreement import VERTICAL_BAND
+from ..core.disk_kinds import near_vertical
 
 __all__ = ["Percept", "SceneView", "Perception", "disk_context", "HORIZONTAL", "VERTICAL"]
 
@@ -75,15 +74,14 @@ def disk_context(normal: np.ndarray) -> str:
     """:data:`VERTICAL` when the disk's normal is within the study's vertical band, else :data:`HORIZONTAL`.
 
     A disk is near-vertical when the angle between its normal (the canal tangent) and world up
-    lies in :data:`canalsa.study.direction_agreement.VERTICAL_BAND`, the paper's classification.
+    lies in :data:`canalsa.core.disk_kinds.VERTICAL_BAND`, the paper's classification.
 
     Parameters
     ----------
     normal : ndarray, shape (3,)
         Unit disk normal in the view frame (its last component is world up).
     """
-    theta = math.acos(max(-1.0, min(1.0, float(normal[2]))))
-    return VERTICAL if VERTICAL_BAND[0] < theta < VERTICAL_BAND[1] else HORIZONTAL
+    return VERTICAL if near_vertical(float(normal[2])) else HORIZONTAL
 
 
 class SceneView(Protocol):

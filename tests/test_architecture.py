@@ -1,0 +1,81 @@
+"""The layout's rules (docs/architecture.md): a pure core, edges around it, lazy root exports."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import canalsa
+
+PACKAGE = Path(canalsa.__file__).parent
+
+#: What each pure layer may import from canalsa (module-name prefixes).
+ALLOWED = {
+    "core": ("canalsa.core", "canalsa.errors", "canalsa.typed_config", "canalsa._version"),
+    "control": ("canalsa.control", "canalsa.core", "canalsa.errors", "canalsa.typed_config"),
+}
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imported_modules(path: Path) -> set[str]:
+    """Absolute names of the canalsa modules ``path`` imports (relative imports resolved)."""
+    name = _module_name(path)
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            found.add(module)
+            found.update(f"{module}.{alias.name}" for alias in node.names if not node.module)
+    return {module for module in found if module == "canalsa" or module.startswith("canalsa.")}
+
+
+@pytest.mark.parametrize("layer", sorted(ALLOWED))
+def test_pure_layers_import_only_inward(layer):
+    offences = []
+    for path in sorted((PACKAGE / layer).glob("*.py")):
+        for module in sorted(_imported_modules(path)):
+            if not module.startswith(ALLOWED[layer]):
+                offences.append(f"{path.relative_to(PACKAGE)} imports {module}")
+    assert offences == []
+
+
+def test_importing_a_core_module_loads_no_edge():
+    code = (
+        "import sys, canalsa.core.canal, canalsa.core.build, canalsa.core.mapping, canalsa.control\n"
+        "edges = ('canalsa.formats', 'canalsa.tasks', 'canalsa.robots', 'canalsa.devices', "
+        "'canalsa.viewer', 'canalsa.users', 'canalsa.study', 'canalsa.cli', 'mujoco', 'typer')\n"
+        "print(sorted(m for m in sys.modules if m.startswith(edges)))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"
+
+
+def test_root_exports_load_on_first_use():
+    for name in canalsa.__all__:
+        assert getattr(canalsa, name) is not None, name
+    assert set(canalsa.__all__) <= set(dir(canalsa))
+    assert canalsa.Canal.__module__ == "canalsa.core.canal"
+
+
+def test_unknown_root_name_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="no attribute 'Canall'"):
+        canalsa.Canall  # noqa: B018
+
+
+def test_package_is_typed():
+    assert (PACKAGE / "py.typed").is_file()
