@@ -15,10 +15,10 @@ from canalsa.core.canal import Canal
 from canalsa.errors import ConfigError
 from canalsa.core.mapping import DynamicMapping, MappedAxes, ViewFrame
 from canalsa.core.disk_kinds import MIN_PROJECTION
-from canalsa.study.direction_agreement import AngleSummary, alignment_report, expected_directions
+from canalsa.study.direction_agreement import AngleSummary, agreement_report, expected_directions
 from canalsa.study.cli import study_app
-from canalsa.study.plots import plot_alignment
-from canalsa.study.tables import alignment_markdown
+from canalsa.study.plots import plot_agreement
+from canalsa.study.tables import agreement_markdown
 
 FRONT = ViewFrame.front()  # at (1, 0, 0), facing -x, right = +y
 X, Y, Z = np.eye(3)
@@ -53,7 +53,7 @@ def test_canal_heading_away_from_the_user_has_vertical_disks_where_forward_means
     canal = straight_canal(-X)  # away from the front user, disks in the y-z plane
     np.testing.assert_allclose(canal.x_axes[0], Y, atol=1e-12)
     np.testing.assert_allclose(canal.y_axes[0], -Z, atol=1e-12)
-    report = alignment_report(canal, FRONT)
+    report = agreement_report(canal, FRONT)
     assert report.vertical.all()
     np.testing.assert_allclose(report.expected_forward, np.tile(Z, (canal.n_disks, 1)))
     for name in ("dynamic", "view-aligned"):
@@ -72,7 +72,7 @@ def test_canal_heading_away_from_the_user_has_vertical_disks_where_forward_means
 
 def test_canal_going_up_has_horizontal_disks_where_fixed_axes_are_off_by_90_degrees():
     canal = straight_canal(Z)  # x_s = +x (the user's back), y_s = +y (the user's right)
-    report = alignment_report(canal, FRONT)
+    report = agreement_report(canal, FRONT)
     assert not report.vertical.any()
     fixed, dynamic = report["fixed"], report["dynamic"]
     assert fixed.right_summary.mean == pytest.approx(math.pi / 2) and fixed.forward_summary.mean == pytest.approx(math.pi / 2)
@@ -84,7 +84,7 @@ def test_canal_going_up_has_horizontal_disks_where_fixed_axes_are_off_by_90_degr
 
 def test_disk_whose_normal_is_the_users_right_is_degenerate_for_right_and_dynamic_right_goes_back():
     canal = straight_canal(Y, start=(0.4, 0.1, 0.3))  # on the user's right, heading further right
-    report = alignment_report(canal, FRONT)
+    report = agreement_report(canal, FRONT)
     assert report.right_degenerate.all() and not report.forward_degenerate.any()
     dynamic = report["dynamic"]
     assert set(dynamic.cases) == {"vertical-sideways"}
@@ -100,7 +100,7 @@ def test_disk_whose_normal_is_the_users_right_is_degenerate_for_right_and_dynami
 
 def test_turning_axes_fixed_error_follows_the_turn_and_dynamic_swaps_axes_past_45_plus_margin():
     canal = turning_canal(180.0, n=181)  # one degree per disk
-    report = alignment_report(canal, FRONT)
+    report = agreement_report(canal, FRONT)
     alpha = np.radians(np.arange(181.0))
     fixed, dynamic = report["fixed"], report["dynamic"]
     np.testing.assert_allclose(fixed.right_error, alpha, atol=1e-9)
@@ -131,7 +131,7 @@ def test_dynamic_mapping_is_reset_then_run_in_disk_order_with_its_hysteresis():
     canal = turning_canal(180.0, n=181)
     mapping = DynamicMapping()
     mapping.map(canal.centers[100], canal.tangents[100], canal.x_axes[100], canal.y_axes[100], FRONT)  # stale state
-    report = alignment_report(canal, FRONT, mappings=[mapping])
+    report = agreement_report(canal, FRONT, mappings=[mapping])
     fresh = DynamicMapping()
     expected = [fresh.map(c, t, x, y, FRONT).right_direction for c, t, x, y in
                 zip(canal.centers, canal.tangents, canal.x_axes, canal.y_axes)]  # fmt: skip
@@ -174,7 +174,7 @@ class _DeadForward:
 
 def test_duplicated_and_dead_directions_are_counted_and_dead_ones_score_90_degrees():
     canal = straight_canal(Z)
-    report = alignment_report(canal, FRONT, mappings=["fixed", _SameAxisTwice(), _DeadForward()])
+    report = agreement_report(canal, FRONT, mappings=["fixed", _SameAxisTwice(), _DeadForward()])
     assert report["fixed"].n_duplicated == 0 and report["fixed"].n_dead == 0
     same = report["same-axis"]
     assert same.n_duplicated == canal.n_disks and same.n_dead == 0
@@ -188,13 +188,13 @@ def test_duplicated_and_dead_directions_are_counted_and_dead_ones_score_90_degre
 def test_bad_arguments_raise_config_errors():
     canal = straight_canal(Z)
     with pytest.raises(ConfigError, match="unknown input mapping"):
-        alignment_report(canal, FRONT, mappings=["fixed", "joystick"])
+        agreement_report(canal, FRONT, mappings=["fixed", "joystick"])
     with pytest.raises(ConfigError, match="repeated"):
-        alignment_report(canal, FRONT, mappings=["fixed", "fixed"])
+        agreement_report(canal, FRONT, mappings=["fixed", "fixed"])
     with pytest.raises(ConfigError, match="ViewFrame"):
-        alignment_report(canal, "front")
+        agreement_report(canal, "front")
     with pytest.raises(KeyError, match="no mapping"):
-        alignment_report(canal, FRONT, mappings=["fixed"])["dynamic"]
+        agreement_report(canal, FRONT, mappings=["fixed"])["dynamic"]
 
 
 def test_angle_summary_by_hand():
@@ -225,7 +225,7 @@ def _wavy_canal(amplitudes: list[float], phases: list[float]) -> Canal:
 def test_projected_and_raw_errors_agree_on_which_side_of_90_degrees_they_are(amplitudes, phases, view):
     """For an in-plane direction p and expectation e: cos(raw) = |e_plane| cos(projected)."""
     canal = _wavy_canal(amplitudes, phases)
-    report = alignment_report(canal, ViewFrame.from_name(view))
+    report = agreement_report(canal, ViewFrame.from_name(view))
     vertical, right, forward = expected_directions(canal, ViewFrame.from_name(view))
     np.testing.assert_array_equal(vertical, report.vertical)
     for achievable, degenerate in ((report.achievable_right, report.right_degenerate),
@@ -251,10 +251,10 @@ def test_projected_and_raw_errors_agree_on_which_side_of_90_degrees_they_are(amp
 
 def test_plot_markdown_and_cli_on_a_saved_canal(tmp_path):
     canal = turning_canal(120.0, n=61)
-    report = alignment_report(canal, FRONT)
-    image = plot_alignment(report, tmp_path / "plots" / "alignment.png", title="turning")
+    report = agreement_report(canal, FRONT)
+    image = plot_agreement(report, tmp_path / "plots" / "alignment.png", title="turning")
     assert image.stat().st_size > 10_000 and image.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    markdown = alignment_markdown(report)
+    markdown = agreement_markdown(report)
     for name in ("fixed", "dynamic", "view-aligned"):
         assert f"| {name} |" in markdown
     canal_file = canal.save(tmp_path / "turn.npz")

@@ -54,7 +54,7 @@ from .geometry import WORLD_Z, normalize
 
 __all__ = [
     "EndKind",
-    "EndAlignment",
+    "SnappedEnd",
     "SmoothingConfig",
     "SmoothingResult",
     "classify_end",
@@ -165,15 +165,15 @@ class SmoothingConfig:
 
 
 @dataclass(frozen=True)
-class EndAlignment:
-    """How one end of the canal is aligned.
+class SnappedEnd:
+    """How one end of the canal is snapped onto a horizontal or vertical disk.
 
     Attributes
     ----------
     kind : {"horizontal-disk", "vertical-disk"}
         ``"horizontal-disk"`` when the mean end tangent is near vertical.
     tangent : tuple of 3 floats
-        The aligned unit tangent: exactly ``(0, 0, ±1)``, or exactly horizontal.
+        The snapped unit tangent: exactly ``(0, 0, ±1)``, or exactly horizontal.
     mean_tangent : tuple of 3 floats
         The normalised mean of the end's tangents that was classified.
     """
@@ -332,7 +332,7 @@ def _crossing_pairs(s, centers, tangents, radii) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- end alignment
-def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: float = math.pi / 4) -> EndAlignment:
+def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: float = math.pi / 4) -> SnappedEnd:
     """Classify one end of a canal and give its aligned tangent.
 
     Parameters
@@ -347,7 +347,7 @@ def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: 
 
     Returns
     -------
-    EndAlignment
+    SnappedEnd
         ``"horizontal-disk"`` with tangent exactly ``(0, 0, ±1)`` (the sign of the mean's z), or
         ``"vertical-disk"`` with the mean's ground-plane direction, exactly horizontal.
     """
@@ -363,11 +363,11 @@ def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: 
     else:
         aligned = normalize(np.array([mean[0], mean[1], 0.0]))
         kind = "vertical-disk"
-    return EndAlignment(kind, tuple(aligned.tolist()), tuple(mean.tolist()))
+    return SnappedEnd(kind, tuple(aligned.tolist()), tuple(mean.tolist()))
 
 
 def _aligned_counts(
-    tangents: np.ndarray, s: np.ndarray, ends: tuple[EndAlignment, EndAlignment], config: SmoothingConfig
+    tangents: np.ndarray, s: np.ndarray, ends: tuple[SnappedEnd, SnappedEnd], config: SmoothingConfig
 ) -> tuple[int, int]:
     """Number of aligned disks at the start and at the end.
 
@@ -399,7 +399,7 @@ def _inward_distances(s: np.ndarray, counts: tuple[int, int]) -> tuple[np.ndarra
 
 
 def _boundary_turns(
-    tangents: np.ndarray, ends: tuple[EndAlignment, EndAlignment], counts: tuple[int, int]
+    tangents: np.ndarray, ends: tuple[SnappedEnd, SnappedEnd], counts: tuple[int, int]
 ) -> np.ndarray:
     """Rotation vectors (2, 3), radians: per end, the smallest rotation taking the tangent (N, 3)
     of the first free disk inward of the aligned part onto the aligned tangent (zero if none)."""
@@ -455,7 +455,7 @@ def _reference_tangents(
     tangents: np.ndarray,
     s: np.ndarray,
     spacing: float,
-    ends: tuple[EndAlignment, EndAlignment],
+    ends: tuple[SnappedEnd, SnappedEnd],
     config: SmoothingConfig,
 ) -> tuple[np.ndarray, np.ndarray, tuple[int, int], tuple[float, float]]:
     """Reference tangents (N, 3), the mask (N,) of the aligned (fixed) disks, the numbers of
@@ -804,7 +804,7 @@ def _slope_limited(bounds: np.ndarray, s: np.ndarray, slope: float) -> np.ndarra
 def _snapped_axes(
     canal: Canal,
     tangents: np.ndarray,
-    ends: tuple[EndAlignment, EndAlignment],
+    ends: tuple[SnappedEnd, SnappedEnd],
     counts: tuple[int, int],
     bands: tuple[float, float],
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -37,15 +37,15 @@ import numpy as np
 from ..core.mapping import ViewFrame
 from ..study import (
     StudyRow,
-    alignment_markdown,
-    alignment_report,
+    agreement_markdown,
+    agreement_report,
     compare_conditions,
     comparison_markdown,
     read_results,
     write_comparison_csv,
     write_results,
 )
-from ..study.plots import plot_alignment, plot_boxplots
+from ..study.plots import plot_agreement, plot_boxplots
 from ..study.statistics import StudyComparison
 from ..study.tables import format_mean_sd, format_p
 from .measures import MEASURES, RECORDED
@@ -186,9 +186,9 @@ def write_report(
     alignment_sections = []
     for task in config.tasks:
         files[f"boxplots_{task}"] = plot_boxplots(table, out / f"boxplots_{task}.png", task, MEASURES, config.mappings)
-        report = alignment_report(task_canal(task), view, config.mappings)
-        files[f"alignment_{task}"] = plot_alignment(report, out / f"alignment_{task}.png", f"{task}: mapping alignment")
-        alignment_sections.append(alignment_markdown(report, f"{task}").replace("# ", "### ", 1))
+        report = agreement_report(task_canal(task), view, config.mappings)
+        files[f"alignment_{task}"] = plot_agreement(report, out / f"alignment_{task}.png", f"{task}: mapping alignment")
+        alignment_sections.append(agreement_markdown(report, f"{task}").replace("# ", "### ", 1))
     files["report"] = out / "report.md"
     files["report"].write_text(_report_text(results, config, comparison, alignment_sections, wall_seconds, jobs))
     return files

@@ -14,7 +14,7 @@
 ``docs/study.md`` describes the measures, the tests and the file layouts.
 """
 
-from .direction_agreement import AlignmentReport, AngleSummary, MappingAlignment, alignment_report, expected_directions
+from .direction_agreement import AgreementReport, AngleSummary, MappingAgreement, agreement_report, expected_directions
 from .logs import LogImport, import_logs
 from .questionnaires import TLX_SUBSCALES, USE_ITEMS, USE_SUBSCALES, QuestionnaireScores, score_tlx, score_use
 from .results import StudyRow, StudyTable, read_results, write_results
@@ -30,13 +30,13 @@ from .statistics import (
     rank_biserial,
     tukey_fences,
 )
-from .tables import alignment_markdown, comparison_markdown, write_comparison_csv
+from .tables import agreement_markdown, comparison_markdown, write_comparison_csv
 
 __all__ = [
-    "AlignmentReport",
+    "AgreementReport",
     "AngleSummary",
-    "MappingAlignment",
-    "alignment_report",
+    "MappingAgreement",
+    "agreement_report",
     "expected_directions",
     "LogImport",
     "import_logs",
@@ -60,7 +60,7 @@ __all__ = [
     "paired_test",
     "rank_biserial",
     "tukey_fences",
-    "alignment_markdown",
+    "agreement_markdown",
     "comparison_markdown",
     "write_comparison_csv",
 ]

@@ -186,20 +186,20 @@ def alignment(
 ) -> None:
     """How well each mapping's stick directions match what the user expects, disk by disk."""
     from ..core.mapping import ViewFrame
-    from .direction_agreement import alignment_report
-    from .plots import plot_alignment
-    from .tables import alignment_markdown
+    from .direction_agreement import agreement_report
+    from .plots import plot_agreement
+    from .tables import agreement_markdown
 
     if task is not None and canal is not None:
         raise ConfigError("both --task and --canal given", "canalsa study alignment", "Give one of them")
     name, loaded = _alignment_canal(task, canal)
-    report = alignment_report(loaded, ViewFrame.from_name(user, distance), _split(mappings))
+    report = agreement_report(loaded, ViewFrame.from_name(user, distance), _split(mappings))
     console.print(_alignment_table(report, f"{name}, user {user}"))
     out.mkdir(parents=True, exist_ok=True)
     stem = f"alignment_{name}_{user}"
     markdown = out / f"{stem}.md"
-    markdown.write_text(alignment_markdown(report, f"Mapping alignment: {name}, user {user}"), encoding="utf-8")
-    plot = plot_alignment(report, out / f"{stem}.png", title=f"{name}: user {user}")
+    markdown.write_text(agreement_markdown(report, f"Mapping alignment: {name}, user {user}"), encoding="utf-8")
+    plot = plot_agreement(report, out / f"{stem}.png", title=f"{name}: user {user}")
     console.print(f"wrote [bold]{markdown}[/bold] and [bold]{plot}[/bold]")
 
 

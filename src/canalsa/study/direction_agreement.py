@@ -42,10 +42,10 @@ __all__ = [
     "DUPLICATE_COSINE",
     "MEANINGS",
     "AngleSummary",
-    "MappingAlignment",
-    "AlignmentReport",
+    "MappingAgreement",
+    "AgreementReport",
     "expected_directions",
-    "alignment_report",
+    "agreement_report",
 ]
 
 #: A produced direction within this angle (radians) of the expectation counts as aligned.
@@ -109,7 +109,7 @@ class AngleSummary:
 
 
 @dataclass(frozen=True, eq=False)
-class MappingAlignment:
+class MappingAgreement:
     """How one mapping's stick directions compare with the user's expectation along a canal.
 
     Attributes
@@ -209,7 +209,7 @@ class MappingAlignment:
 
 
 @dataclass(frozen=True, eq=False)
-class AlignmentReport:
+class AgreementReport:
     """Expectation and every mapping's stick directions on each disk of a canal.
 
     Attributes
@@ -227,7 +227,7 @@ class AlignmentReport:
         degenerate disks).
     right_degenerate, forward_degenerate : ndarray of bool, shape (N,)
         Disks whose expectation is within 5 degrees of the disk normal.
-    mappings : tuple of MappingAlignment
+    mappings : tuple of MappingAgreement
         One per mapping, in the order asked.
     """
 
@@ -240,9 +240,9 @@ class AlignmentReport:
     achievable_forward: np.ndarray
     right_degenerate: np.ndarray
     forward_degenerate: np.ndarray
-    mappings: tuple[MappingAlignment, ...]
+    mappings: tuple[MappingAgreement, ...]
 
-    def __getitem__(self, name: str) -> MappingAlignment:
+    def __getitem__(self, name: str) -> MappingAgreement:
         """The result of the mapping called ``name``."""
         for result in self.mappings:
             if result.name == name:
@@ -307,11 +307,11 @@ def expected_directions(canal: Canal, view: ViewFrame) -> tuple[np.ndarray, np.n
     return vertical, right, forward
 
 
-def alignment_report(
+def agreement_report(
     canal: Canal,
     view: ViewFrame,
     mappings: Sequence[str | InputMapping] = MAPPING_NAMES,
-) -> AlignmentReport:
+) -> AgreementReport:
     """Compare each mapping's stick directions with the user's expectation on every disk.
 
     Parameters
@@ -325,7 +325,7 @@ def alignment_report(
 
     Returns
     -------
-    AlignmentReport
+    AgreementReport
 
     Raises
     ------
@@ -334,11 +334,11 @@ def alignment_report(
         :class:`ViewFrame`.
     """
     if not isinstance(view, ViewFrame):
-        raise ConfigError(f"view is a {type(view).__name__}", "alignment_report", "Pass a ViewFrame")
+        raise ConfigError(f"view is a {type(view).__name__}", "agreement_report", "Pass a ViewFrame")
     objects = [mapping_from_name(m) if isinstance(m, str) else m for m in mappings]
     names = [getattr(m, "name", type(m).__name__) for m in objects]
     if not objects or len(set(names)) != len(names):
-        raise ConfigError(f"mappings {names} are empty or repeated", "alignment_report", "Name each mapping once")
+        raise ConfigError(f"mappings {names} are empty or repeated", "agreement_report", "Name each mapping once")
     vertical, expected_right, expected_forward = expected_directions(canal, view)
     achievable_right, right_degenerate = _achievable(expected_right, canal.tangents)
     achievable_forward, forward_degenerate = _achievable(expected_forward, canal.tangents)
@@ -347,7 +347,7 @@ def alignment_report(
     for name, mapping in zip(names, objects):
         right, forward, cases = _run_mapping(mapping, canal, view)
         results.append(_assess(name, right, forward, cases, view, *expectations))
-    return AlignmentReport(
+    return AgreementReport(
         view=view,
         s=_read_only(canal.s),
         vertical=_read_only(vertical, bool),
@@ -392,7 +392,7 @@ def _assess(
     expected_forward: np.ndarray,
     achievable_right: np.ndarray,
     achievable_forward: np.ndarray,
-) -> MappingAlignment:
+) -> MappingAgreement:
     right_norm = np.linalg.norm(right, axis=1)
     forward_norm = np.linalg.norm(forward, axis=1)
     right_dead, forward_dead = right_norm < DEAD_NORM, forward_norm < DEAD_NORM
@@ -400,7 +400,7 @@ def _assess(
     cosine = np.abs(np.sum(right * forward, axis=1))
     turned = angle_between(right[1:], right[:-1]) > JUMP_ANGLE
     changed = np.array([a != b for a, b in zip(cases[1:], cases[:-1])], dtype=bool)
-    return MappingAlignment(
+    return MappingAgreement(
         name=name,
         right=_read_only(right),
         forward=_read_only(forward),

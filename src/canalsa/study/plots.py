@@ -13,11 +13,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..errors import ConfigError  # noqa: E402
-from .direction_agreement import WITHIN_ANGLE, AlignmentReport  # noqa: E402
+from .direction_agreement import WITHIN_ANGLE, AgreementReport  # noqa: E402
 from .results import StudyTable  # noqa: E402
 from .statistics import TUKEY_K  # noqa: E402
 
-__all__ = ["plot_alignment", "plot_boxplots"]
+__all__ = ["plot_agreement", "plot_boxplots"]
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -26,7 +26,7 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
 
 
-def plot_alignment(report: AlignmentReport, path: str | Path, title: str | None = None) -> Path:
+def plot_agreement(report: AgreementReport, path: str | Path, title: str | None = None) -> Path:
     """Plot each mapping's angle error along the canal, stick right above, stick forward below.
 
     The error is the angle to the expectation projected on the disk plane, degrees, against
@@ -34,7 +34,7 @@ def plot_alignment(report: AlignmentReport, path: str | Path, title: str | None 
 
     Parameters
     ----------
-    report : AlignmentReport
+    report : AgreementReport
     path : str or Path
         Output image (PNG, PDF or SVG by suffix); its folder is created.
     title : str, optional

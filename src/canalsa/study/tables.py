@@ -2,8 +2,8 @@
 
 :func:`comparison_markdown` lays out a :class:`~canalsa.study.statistics.StudyComparison` like
 Table I of the paper (mean and SD per condition, test, p-value), one section per task;
-:func:`write_comparison_csv` writes every number of every comparison. :func:`alignment_markdown`
-tabulates an :class:`~canalsa.study.direction_agreement.AlignmentReport`.
+:func:`write_comparison_csv` writes every number of every comparison. :func:`agreement_markdown`
+tabulates an :class:`~canalsa.study.direction_agreement.AgreementReport`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import csv
 import math
 from pathlib import Path
 
-from .direction_agreement import AlignmentReport
+from .direction_agreement import AgreementReport
 from .statistics import NORMALITY_ALPHA, TUKEY_K, PairedComparison, StudyComparison
 
 __all__ = [
@@ -22,7 +22,7 @@ __all__ = [
     "comparison_rows",
     "comparison_markdown",
     "write_comparison_csv",
-    "alignment_markdown",
+    "agreement_markdown",
     "COMPARISON_CSV_COLUMNS",
 ]
 
@@ -205,7 +205,7 @@ def _csv_values(c: PairedComparison) -> list:
     ]
 
 
-def alignment_markdown(report: AlignmentReport, title: str = "Mapping alignment") -> str:
+def agreement_markdown(report: AgreementReport, title: str = "Mapping alignment") -> str:
     """The alignment summary as Markdown: one row per mapping, angles in degrees."""
     view = report.view
     lines = [
