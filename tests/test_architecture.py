@@ -79,3 +79,15 @@ def test_unknown_root_name_is_an_attribute_error():
 
 def test_package_is_typed():
     assert (PACKAGE / "py.typed").is_file()
+
+
+def test_environment_errors_are_canalsa_errors_and_builtin_ones():
+    from canalsa.errors import CanalsaError, MissingDependencyError, RobotConnectionError, type_error
+
+    missing = MissingDependencyError("gamepad support needs PySDL2", "--input gamepad", "pip install 'canalsa[gamepad]'")
+    lost = RobotConnectionError("no rosbridge server answered", "ws://lio:9090", "Start it")
+    assert isinstance(missing, CanalsaError) and isinstance(missing, ImportError)
+    assert isinstance(lost, CanalsaError) and isinstance(lost, ConnectionError)
+    assert str(lost) == "ws://lio:9090: no rosbridge server answered. Start it"
+    mistake = type_error("canal is a str", "SharedController", "Pass a Canal")
+    assert type(mistake) is TypeError and str(mistake) == "SharedController: canal is a str. Pass a Canal"

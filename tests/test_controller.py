@@ -66,13 +66,13 @@ def test_new_controller_is_idle_at_the_start_and_ignores_the_stick():
 
 
 def test_controller_rejects_arguments_of_the_wrong_type():
-    with pytest.raises(ConfigError):
+    with pytest.raises(TypeError, match="SharedController: canal is a ndarray. Pass a Canal"):
         SharedController(ARCH.centers, mapping_from_name("fixed"), ViewFrame.front())
-    with pytest.raises(ConfigError):
+    with pytest.raises(TypeError, match="mapping is a str"):
         SharedController(ARCH, "dynamic", ViewFrame.front())
-    with pytest.raises(ConfigError):
+    with pytest.raises(TypeError, match="view is a tuple"):
         SharedController(ARCH, mapping_from_name("fixed"), (1.0, 0.0, 0.0))
-    with pytest.raises(ConfigError):
+    with pytest.raises(TypeError, match="config is a dict"):
         SharedController(ARCH, mapping_from_name("fixed"), ViewFrame.front(), {"overshoot": 0.01})
 
 

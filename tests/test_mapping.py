@@ -444,7 +444,7 @@ def test_mappings_reject_bad_disks(name, disk, message):
 
 def test_dynamic_and_view_aligned_mappings_need_a_view_frame():
     for mapping in (DynamicMapping(), ViewAlignedMapping()):
-        with pytest.raises(ConfigError, match="not a ViewFrame"):
+        with pytest.raises(TypeError, match="not a ViewFrame"):
             mapping.map((0.5, 0, 0.3), Z, X, Y, None)
 
 

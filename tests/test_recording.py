@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 from canalsa.core.canal import Canal
 from canalsa.cli import main
 from canalsa.control import Intent
-from canalsa.errors import ConfigError, DemonstrationError
+from canalsa.errors import ConfigError, DemonstrationError, RobotConnectionError
 from canalsa.formats import load_demonstrations
 from canalsa.core.mapping import ViewFrame
 from canalsa.recording import DemonstrationRecorder, RecorderState, Teleop, TeleopConfig
@@ -248,7 +248,7 @@ def test_record_from_rosbridge_without_poses_fails_clearly(tmp_path):
                 script,
             ],
         )
-    assert isinstance(result.exception, ConfigError) and "/nobody/pose" in str(result.exception)
+    assert isinstance(result.exception, RobotConnectionError) and "/nobody/pose" in str(result.exception)
     assert not (tmp_path / "d.csv").exists()
 
 

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from canalsa.control import ControllerState, Intent, SharedController
 from canalsa.devices import load_profile
-from canalsa.errors import ConfigError, FormatError
+from canalsa.errors import ConfigError, FormatError, RobotConnectionError
 from canalsa.core.mapping import ViewFrame, mapping_from_name
 from canalsa.robots import Robot
 from canalsa.robots.factory import make_robot
@@ -448,10 +448,10 @@ def test_unhealthy_robot_pauses_the_controller_until_start(server, robot, clock,
 
 def test_no_pose_or_no_server_gives_a_clear_error(server):
     config = RosbridgeConfig(url=server.url, connect_timeout=0.3)
-    with pytest.raises(ConfigError, match="no geometry_msgs/PoseStamped arrived on /lio_1c/pose"):
+    with pytest.raises(RobotConnectionError, match="no geometry_msgs/PoseStamped arrived on /lio_1c/pose"):
         RosbridgeRobot(config)
     wait_until(lambda: server.client_count == 0, what="the client to close")
-    with pytest.raises(ConfigError, match="no rosbridge server answered"):
+    with pytest.raises(RobotConnectionError, match="no rosbridge server answered"):
         RosbridgeClient("ws://127.0.0.1:9", connect_timeout=0.3).connect()
 
 

@@ -1,8 +1,16 @@
 """Typed exceptions of canalsa.
 
 Every error says *what* is wrong, *where* (file, demonstration, sample index) and *how to fix it*.
-User mistakes raise a subclass of :class:`CanalsaError`; the CLI prints its message on one line
-and exits non-zero, without a traceback.
+User mistakes and problems of the environment raise a subclass of :class:`CanalsaError`; the CLI
+prints its message on one line and exits non-zero, without a traceback:
+
+* :class:`DemonstrationError`, :class:`FormatError`, :class:`CanalFileError`: the user's files.
+* :class:`ConfigError`: a setting (argument, TOML value, command-line option) out of range.
+* :class:`MissingDependencyError` (also an ``ImportError``): an optional extra is not installed.
+* :class:`RobotConnectionError` (also a ``ConnectionError``): a robot or its bridge does not answer.
+
+Programming mistakes (an argument of the wrong class, e.g. a path where a :class:`Canal` is
+expected) raise the built-in ``TypeError``, with the same what/where/fix message.
 """
 
 from __future__ import annotations
@@ -13,6 +21,9 @@ __all__ = [
     "FormatError",
     "CanalFileError",
     "ConfigError",
+    "MissingDependencyError",
+    "RobotConnectionError",
+    "type_error",
 ]
 
 
@@ -58,3 +69,23 @@ class CanalFileError(CanalsaError):
 
 class ConfigError(CanalsaError):
     """A configuration value is out of range or of the wrong type."""
+
+
+class MissingDependencyError(CanalsaError, ImportError):
+    """An optional dependency is not installed, or too old; the fix names the extra to install."""
+
+
+class RobotConnectionError(CanalsaError, ConnectionError):
+    """A robot or its bridge does not answer: no server, no pose within the timeout, connection lost."""
+
+
+def type_error(what: str, where: str | None = None, fix: str | None = None) -> TypeError:
+    """A ``TypeError`` for a programming mistake, worded like a :class:`CanalsaError`.
+
+    Parameters
+    ----------
+    what, where, fix : str
+        As for :class:`CanalsaError`, e.g. ``type_error("canal is a str", "SharedController",
+        "Pass a Canal")``.
+    """
+    return TypeError(CanalsaError(what, where, fix).args[0])

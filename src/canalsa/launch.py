@@ -16,7 +16,7 @@ from typing import Callable
 
 from .core.canal import Canal
 from .control import ControllerConfig, SharedController
-from .errors import ConfigError
+from .errors import ConfigError, MissingDependencyError
 from .core.mapping import ViewFrame, mapping_from_name
 from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, Runner
 
@@ -95,7 +95,7 @@ def _gamepad(profile: str | None, required: bool) -> InputSource | None:
         from .devices import Gamepad, list_gamepads, load_profile, suggest_profile
     except ImportError as exc:
         if required:
-            raise ConfigError(
+            raise MissingDependencyError(
                 f"gamepad support is not installed ({exc})", "--input gamepad", "pip install 'canalsa[gamepad]'"
             ) from None
         return None

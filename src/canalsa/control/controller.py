@@ -16,7 +16,7 @@ import math
 
 from ..core.canal import Canal, Disk
 from ..typed_config import config_to_dict
-from ..errors import ConfigError
+from ..errors import type_error
 from ..core.mapping import InputMapping, MappedAxes, ViewFrame
 from .command import Command, ControllerState
 from .controller_config import ControllerConfig
@@ -95,7 +95,7 @@ class SharedController:
 
     Raises
     ------
-    ConfigError
+    TypeError
         If an argument has the wrong type.
 
     Notes
@@ -118,16 +118,16 @@ class SharedController:
     ) -> None:
         where = "SharedController"
         if not isinstance(canal, Canal):
-            raise ConfigError(f"canal is a {type(canal).__name__}", where, "Pass a Canal (Canal.load or build_canal)")
+            raise type_error(f"canal is a {type(canal).__name__}", where, "Pass a Canal (Canal.load or build_canal)")
         if not (callable(getattr(mapping, "map", None)) and callable(getattr(mapping, "reset", None))):
-            raise ConfigError(
+            raise type_error(
                 f"mapping is a {type(mapping).__name__}, not an input mapping",
                 where,
                 "Pass e.g. canalsa.core.mapping.mapping_from_name('dynamic')",
             )
         config = ControllerConfig() if config is None else config
         if not isinstance(config, ControllerConfig):
-            raise ConfigError(f"config is a {type(config).__name__}", where, "Pass a ControllerConfig")
+            raise type_error(f"config is a {type(config).__name__}", where, "Pass a ControllerConfig")
         self._check_view(view)
         self._canal = canal
         self._mapping = mapping
@@ -565,7 +565,7 @@ class SharedController:
     @staticmethod
     def _check_view(view: object) -> None:
         if not isinstance(view, ViewFrame):
-            raise ConfigError(
+            raise type_error(
                 f"view is a {type(view).__name__}", "SharedController", "Pass a ViewFrame, e.g. ViewFrame.front()"
             )
 

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..typed_config import config_from_mapping
-from ..errors import ConfigError
+from ..errors import ConfigError, type_error
 from .disk_kinds import FACING_BAND, VERTICAL_BAND
 from .geometry import WORLD_Z
 
@@ -198,7 +198,7 @@ def _read_disk_axes(
 
 def _check_view(view: object, where: str) -> None:
     if not isinstance(view, ViewFrame):
-        raise ConfigError(
+        raise type_error(
             f"view is a {type(view).__name__}, not a ViewFrame",
             where,
             "Pass a ViewFrame, e.g. ViewFrame.front()",
@@ -686,7 +686,7 @@ class DynamicMapping:
         if config is None:
             config = DynamicMappingConfig()
         if not isinstance(config, DynamicMappingConfig):
-            raise ConfigError(
+            raise type_error(
                 f"config is a {type(config).__name__}", "DynamicMapping", "Pass a DynamicMappingConfig"
             )
         self._config = config
@@ -931,7 +931,7 @@ def carry_mapping(latched: MappedAxes, x_axis: ArrayLike, y_axis: ArrayLike, tan
     """
     where = "carry_mapping"
     if not isinstance(latched, MappedAxes):
-        raise ConfigError(f"latched is a {type(latched).__name__}", where, "Pass the MappedAxes to carry")
+        raise type_error(f"latched is a {type(latched).__name__}", where, "Pass the MappedAxes to carry")
     t, x, y = _read_disk_axes(tangent, x_axis, y_axis, where)
     right, forward = latched._right, latched._forward
     if latched.case == "view-aligned":

@@ -23,7 +23,7 @@ import warnings
 from dataclasses import dataclass
 from types import ModuleType
 
-from ..errors import ConfigError
+from ..errors import ConfigError, MissingDependencyError
 from ..control.intent import Intent
 from .actions import ButtonActions
 from .profile import BUTTONS, TRIGGER_BUTTONS, ButtonBinding, Profile
@@ -60,14 +60,14 @@ def _sdl() -> ModuleType:
             warnings.simplefilter("ignore")  # "Using SDL2 binaries from pysdl2-dll ..."
             import sdl2
     except ImportError as exc:
-        raise ConfigError(
+        raise MissingDependencyError(
             f"gamepad support needs PySDL2 and SDL2 ({exc})",
             "gamepad input",
             "Install them with `pip install 'canalsa[gamepad]'` (pysdl2, pysdl2-dll)",
         ) from None
     version = sdl_version(sdl2)
     if version < MIN_SDL_VERSION:
-        raise ConfigError(
+        raise MissingDependencyError(
             f"SDL {'.'.join(map(str, version))} is too old (the Access Controller needs SDL ≥ 2.30)",
             "gamepad input",
             "Install `pysdl2-dll>=2.30` and unset PYSDL2_DLL_PATH so its SDL is used",

@@ -15,7 +15,7 @@ from typing import Callable
 
 from ..control.intent import Intent
 from ..core.demos import Demonstration
-from ..errors import ConfigError
+from ..errors import ConfigError, RobotConnectionError
 from ..core.mapping import ViewFrame
 from ..robots.rosbridge.client import RosbridgeClient
 from ..runner import InputSource
@@ -71,14 +71,16 @@ def record_from_rosbridge(
 
     Raises
     ------
+    RobotConnectionError
+        If no pose arrives within ``connect_timeout``.
     ConfigError
-        If no pose arrives within ``connect_timeout``, or a script ends before starting.
+        If a script ends before starting.
     DemonstrationError
         If too few usable samples were recorded.
     """
     config = feed.config
     if not feed.wait_for_pose(config.connect_timeout):
-        raise ConfigError(
+        raise RobotConnectionError(
             f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
             config.url,
             "Check the topic name (--topic) and that the robot driver publishes it",

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..core.canal import Canal
 from ..core.disk_kinds import MIN_PROJECTION, near_vertical
-from ..errors import ConfigError
+from ..errors import ConfigError, type_error
 from ..core.geometry import WORLD_Z, angle_between, normalize, project_onto_plane
 from ..core.mapping import MAPPING_NAMES, InputMapping, ViewFrame, mapping_from_name
 
@@ -334,7 +334,7 @@ def agreement_report(
         :class:`ViewFrame`.
     """
     if not isinstance(view, ViewFrame):
-        raise ConfigError(f"view is a {type(view).__name__}", "agreement_report", "Pass a ViewFrame")
+        raise type_error(f"view is a {type(view).__name__}", "agreement_report", "Pass a ViewFrame")
     objects = [mapping_from_name(m) if isinstance(m, str) else m for m in mappings]
     names = [getattr(m, "name", type(m).__name__) for m in objects]
     if not objects or len(set(names)) != len(names):

@@ -27,7 +27,7 @@ from ..core.canal import Canal
 from ..control.command import Command
 from ..control.intent import Intent
 from ..devices.profile import Profile, load_profile
-from ..errors import ConfigError
+from ..errors import ConfigError, type_error
 from ..core.mapping import ViewFrame
 from ..tasks.scenes import Scene
 from .access import LOCAL_HOSTS, ControlAccess, add_access_prompt, needs_token
@@ -110,7 +110,7 @@ class Viewer:
         require_token: bool = False,
     ):
         if not isinstance(canal, Canal):
-            raise ConfigError(f"canal is a {type(canal).__name__}", "Viewer", "Pass a Canal")
+            raise type_error(f"canal is a {type(canal).__name__}", "Viewer", "Pass a Canal")
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
             raise ConfigError(f"port {port!r} is not a TCP port", "Viewer", "Use a number from 1024 to 65535, e.g. 8080")
         self._periods = {}

@@ -7,7 +7,7 @@ default, cannot be restarted once stopped).
 
 What this layer adds to roslibpy:
 
-* a clear :class:`~canalsa.errors.ConfigError` when the robot cannot be reached;
+* a clear :class:`~canalsa.errors.RobotConnectionError` when the robot cannot be reached;
 * reconnection with a short back-off (roslibpy's default grows to an hour), after which every
   subscription is renewed at once and every publisher advertised again with its next message
   (roslibpy's own renewal waits a second and queues one more renewal per failed attempt, so a
@@ -28,7 +28,7 @@ import threading
 from types import ModuleType
 from typing import Any, Callable
 
-from ...errors import ConfigError
+from ...errors import ConfigError, MissingDependencyError, RobotConnectionError
 from .config import parse_url
 
 __all__ = ["RosbridgeClient"]
@@ -38,7 +38,7 @@ def _roslibpy() -> ModuleType:
     try:
         import roslibpy
     except ImportError as exc:
-        raise ConfigError(
+        raise MissingDependencyError(
             f"the rosbridge robot needs roslibpy ({exc})", "--robot rosbridge", "Install it: pip install 'canalsa[ros]'"
         ) from None
     return roslibpy
@@ -95,7 +95,7 @@ class RosbridgeClient:
 
         Raises
         ------
-        ConfigError
+        RobotConnectionError
             If the server does not answer in time (nothing keeps trying in the background).
         """
         if self._ros is not None:
@@ -111,7 +111,7 @@ class RosbridgeClient:
             ros.run(timeout=self.connect_timeout)
         except roslibpy.core.RosTimeoutError:
             self.close()
-            raise ConfigError(
+            raise RobotConnectionError(
                 f"no rosbridge server answered at {self.url} within {self.connect_timeout:g} s",
                 "--url",
                 "Start it on the robot (ROS 1: roslaunch rosbridge_server rosbridge_websocket.launch; "
@@ -184,12 +184,12 @@ class RosbridgeClient:
 
         Raises
         ------
-        ConfigError
+        RuntimeError
             If ``topic`` was not advertised.
         """
         publisher = self._publishers.get(topic)
         if publisher is None:
-            raise ConfigError(f"topic {topic} was not advertised", "RosbridgeClient.publish", "Call advertise() first")
+            raise RuntimeError(f"RosbridgeClient.publish: topic {topic} was not advertised. Call advertise() first")
         if not self.connected:
             self.dropped += 1
             return False
@@ -204,12 +204,12 @@ class RosbridgeClient:
 
         Raises
         ------
-        ConfigError
-            If ``topic`` is already subscribed by this client.
+        RuntimeError
+            If ``topic`` is already subscribed by this client, or the client is not connected.
         """
         ros = self._require_ros()
         if any(s.name == topic for s, _ in self._subscriptions):
-            raise ConfigError(f"topic {topic} is subscribed twice", "RosbridgeClient.subscribe", "Use different topics")
+            raise RuntimeError(f"RosbridgeClient.subscribe: topic {topic} is subscribed twice. Use different topics")
         subscription = self._roslibpy.Topic(ros, topic, msg_type, queue_length=queue_length, reconnect_on_close=False)
         with self._lock:
             self._subscriptions.append((subscription, callback))
@@ -217,5 +217,5 @@ class RosbridgeClient:
 
     def _require_ros(self) -> Any:
         if self._ros is None or self._closed:
-            raise ConfigError("the rosbridge client is not connected", "RosbridgeClient", "Call connect() first")
+            raise RuntimeError("RosbridgeClient: the client is not connected. Call connect() first")
         return self._ros

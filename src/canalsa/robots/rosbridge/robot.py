@@ -27,7 +27,7 @@ from typing import Callable
 
 import numpy as np
 
-from ...errors import ConfigError, FormatError
+from ...errors import ConfigError, FormatError, RobotConnectionError
 from .. import RobotState
 from ..command_checks import MAX_COMMAND_DT, checked_pose, dt_problem
 from .client import RosbridgeClient
@@ -80,7 +80,7 @@ class RosbridgeRobot:
 
     Raises
     ------
-    ConfigError
+    RobotConnectionError
         If the server cannot be reached, or no measured pose arrives within
         ``config.connect_timeout``.
 
@@ -139,12 +139,12 @@ class RosbridgeRobot:
 
         Raises
         ------
-        ConfigError
+        RobotConnectionError
             If no pose arrives within ``connect_timeout``.
         """
         config = self.config
         if not self._first_pose.wait(config.connect_timeout):
-            raise ConfigError(
+            raise RobotConnectionError(
                 f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
                 config.url,
                 "Check that the robot driver publishes it (rostopic echo / ros2 topic echo), or set pose_topic "

@@ -30,7 +30,7 @@ from typing import Callable
 import mujoco
 import numpy as np
 
-from ...errors import ConfigError, FormatError
+from ...errors import ConfigError, FormatError, MissingDependencyError
 from ...core.geometry import quaternions_xyzw_to_wxyz
 from .cameras import FRONT_VIEW, CameraView, look_at_orientation
 from .obj_meshes import read_obj_parts
@@ -181,13 +181,13 @@ def panda_urdf_path() -> Path:
 
     Raises
     ------
-    ConfigError
+    MissingDependencyError
         If ``pybullet`` is not installed.
     """
     try:
         import pybullet_data
     except ImportError:
-        raise ConfigError(
+        raise MissingDependencyError(
             "the default robot model needs pybullet_data, which is not installed",
             "canalsa.robots.sim",
             "pip install pybullet (its wheel ships franka_panda/panda.urdf), or pass model_path=",
