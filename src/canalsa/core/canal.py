@@ -314,11 +314,6 @@ class Canal:
         disk = self.disk_at(s)
         return _coordinates_on_disk(disk, (float(p[0]), float(p[1]), float(p[2])))
 
-    def nearest_s(self, p: np.ndarray) -> float:
-        """Arc length of the stored disk whose centre is nearest to ``p`` (3,), metres."""
-        d = np.linalg.norm(self.centers - np.asarray(p, dtype=float), axis=1)
-        return float(self.s[int(np.argmin(d))])
-
     # ------------------------------------------------------------------------- file I/O
     def save(self, path: str | Path) -> Path:
         """Write the canal to an ``.npz`` file with a schema version; returns the path."""

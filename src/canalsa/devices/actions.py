@@ -42,10 +42,6 @@ class ButtonActions:
         """Button ``source`` was released (unknown or already released sources are ignored)."""
         self._down.pop(source, None)
 
-    def is_down(self, source: object) -> bool:
-        """Whether ``source`` is currently held."""
-        return source in self._down
-
     def release_all(self) -> None:
         """Forget every held button and toggled action (the device went away).
 

@@ -109,11 +109,6 @@ class Part:
         ends = [rim + [0.0, 0.0, z] for z in (-half[2], half[2])]
         return np.asarray(self.offset) + np.concatenate(ends)
 
-    @property
-    def bottom(self) -> float:
-        """Lowest body-frame z of the part, metres."""
-        return float(self.offset[2] - self.half[2])
-
 
 @dataclass(frozen=True)
 class Movable:
@@ -143,11 +138,6 @@ class Movable:
                 f"movable {self.name!r}",
                 "Fix its definition in canalsa/tasks",
             )
-
-    @property
-    def resting_height(self) -> float:
-        """Height of the body origin above a flat support it stands upright on, metres."""
-        return -min(part.bottom for part in self.parts)
 
     @property
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:

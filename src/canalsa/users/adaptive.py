@@ -78,10 +78,6 @@ class RecursiveLeastSquares:
         """Forget the confidence (not the estimate): new observations weigh heavily again."""
         self.P = self.covariance_scale * np.eye(self.theta.shape[0])
 
-    def predict(self, u: np.ndarray) -> np.ndarray:
-        """``Theta^T u``, shape (3,)."""
-        return self.theta.T @ np.asarray(u, dtype=float)
-
 
 class AdaptiveModel:
     """One recursive-least-squares model of the stick per kind of disk, started from the belief.
