@@ -16,7 +16,8 @@ import numpy as np
 import scipy.io
 
 from canalsa import Demonstration
-from canalsa.core.build import CanalConfig, build_canal
+from canalsa.core.build import build_canal
+from canalsa.core.canal_config import CanalConfig
 from canalsa.core.smoothing import smooth_canal
 from canalsa.tasks import TASKS, bundled_demonstrations
 

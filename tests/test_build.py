@@ -6,7 +6,8 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from canalsa import Demonstration
-from canalsa.core.build import CanalConfig, build_canal
+from canalsa.core.build import build_canal
+from canalsa.core.canal_config import CanalConfig
 from canalsa.errors import ConfigError, DemonstrationError
 
 
@@ -110,7 +111,7 @@ def test_plane_radius_rule_also_contains_the_demonstrations():
 def test_spacing_is_configurable():
     canal = build_canal(DEMOS, CanalConfig(spacing=0.01))
     assert canal.spacing == pytest.approx(0.01, rel=0.01)
-    assert canal.config["spacing"] == 0.01
+    assert canal.config.spacing == 0.01
 
 
 @pytest.mark.parametrize("field, value", [("spacing", 0.0), ("radius_floor", -1.0), ("step_fraction", 2.0), ("radius_method", "x")])

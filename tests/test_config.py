@@ -1,6 +1,6 @@
 import pytest
 
-from canalsa.core.build import CanalConfig
+from canalsa.core.canal_config import CanalConfig
 from canalsa.typed_config import config_from_mapping, config_from_toml, config_to_dict
 from canalsa.errors import ConfigError
 

@@ -185,13 +185,13 @@ def test_duplicated_and_dead_directions_are_counted_and_dead_ones_score_90_degre
     np.testing.assert_allclose(dead.forward, 0.0)
 
 
-def test_bad_arguments_raise_config_errors():
+def test_bad_arguments_raise_clear_errors():
     canal = straight_canal(Z)
     with pytest.raises(ConfigError, match="unknown input mapping"):
         agreement_report(canal, FRONT, mappings=["fixed", "joystick"])
     with pytest.raises(ConfigError, match="repeated"):
         agreement_report(canal, FRONT, mappings=["fixed", "fixed"])
-    with pytest.raises(ConfigError, match="ViewFrame"):
+    with pytest.raises(TypeError, match="view is a str. Pass a ViewFrame"):
         agreement_report(canal, "front")
     with pytest.raises(KeyError, match="no mapping"):
         agreement_report(canal, FRONT, mappings=["fixed"])["dynamic"]

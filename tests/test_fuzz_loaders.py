@@ -29,7 +29,8 @@ import scipy.io
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from canalsa.core.build import CanalConfig, build_canal
+from canalsa.core.build import build_canal
+from canalsa.core.canal_config import CanalConfig
 from canalsa.core.canal import Canal
 from canalsa.typed_config import config_from_toml, config_to_dict
 from canalsa.control import ControllerConfig, Intent, SharedController

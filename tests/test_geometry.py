@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -115,3 +116,33 @@ def test_x_axis_is_carried_where_world_x_is_the_tangent():
     x_axes, y_axes, _ = correction_axes(tangents)
     assert np.isfinite(x_axes).all()
     np.testing.assert_allclose(x_axes, np.tile(x_axes[0], (100, 1)), atol=1e-12)
+
+
+def test_plain_float_helpers_agree_with_the_array_ones():
+    from canalsa.core.geometry import (
+        any_perpendicular,
+        any_perpendicular3,
+        cross3,
+        dot3,
+        in_plane3,
+        read_only,
+        slerp3,
+        slerp_unit_vectors,
+        unit3,
+    )
+
+    rng = np.random.default_rng(4)
+    for _ in range(50):
+        a, b = (normalize(rng.normal(size=3)) for _ in range(2))
+        ta, tb = tuple(a.tolist()), tuple(b.tolist())
+        assert dot3(ta, tb) == pytest.approx(a @ b)
+        np.testing.assert_allclose(cross3(ta, tb), np.cross(a, b), atol=1e-15)
+        np.testing.assert_allclose(unit3(tuple((3.0 * a).tolist())), a, atol=1e-15)
+        np.testing.assert_allclose(in_plane3(tb, ta), project_onto_plane(b, a), atol=1e-15)
+        np.testing.assert_allclose(slerp3(ta, tb, 0.3), slerp_unit_vectors(a, b, 0.3), atol=1e-12)
+        np.testing.assert_allclose(any_perpendicular3(ta), any_perpendicular(a), atol=0)
+        assert abs(np.dot(any_perpendicular3(ta), a)) < 1e-12
+    frozen = read_only([1, 2, 3])
+    assert frozen.dtype == float and not frozen.flags.writeable
+    with pytest.raises(ValueError, match=r"shape \(4,\)"):
+        read_only([1.0, 2.0, 3.0], shape=(4,))

@@ -7,7 +7,8 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from canalsa import Demonstration
-from canalsa.core.build import CanalConfig, build_canal, canal_from_directrix
+from canalsa.core.build import build_canal, canal_from_directrix
+from canalsa.core.canal_config import CanalConfig
 from canalsa.core.canal import Canal
 from canalsa.errors import ConfigError
 from canalsa.core.geometry import WORLD_Z, angle_between, normalize

@@ -27,7 +27,7 @@ from pathlib import Path
 import atheris
 
 with atheris.instrument_imports(include=["canalsa"]):
-    from canalsa.core.build import CanalConfig
+    from canalsa.core.canal_config import CanalConfig
     from canalsa.core.canal import Canal
     from canalsa.typed_config import config_from_toml
     from canalsa.control import ControllerConfig

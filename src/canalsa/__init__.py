@@ -14,7 +14,7 @@ from ._version import __version__
 
 #: Public name -> the module that defines it.
 _EXPORTS = {
-    "CanalConfig": "canalsa.core.build",
+    "CanalConfig": "canalsa.core.canal_config",
     "build_canal": "canalsa.core.build",
     "canal_from_directrix": "canalsa.core.build",
     "Canal": "canalsa.core.canal",
@@ -70,8 +70,9 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
         SessionSummary,
         SharedController,
     )
-    from .core.build import CanalConfig, build_canal, canal_from_directrix
+    from .core.build import build_canal, canal_from_directrix
     from .core.canal import Canal, Disk
+    from .core.canal_config import CanalConfig
     from .core.demos import Demonstration, check_demonstration_set
     from .core.mapping import (
         DynamicMapping,

@@ -73,7 +73,7 @@ def build(
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
-    from .core.build import CanalConfig
+    from .core.canal_config import CanalConfig
     from .formats import load_demonstrations
 
     demonstrations = load_demonstrations(demos, format=format, topic=topic)

@@ -17,6 +17,7 @@ import math
 from ..core.canal import Canal, Disk
 from ..typed_config import config_to_dict
 from ..errors import type_error
+from ..core.geometry import dot3, scale3
 from ..core.mapping import InputMapping, MappedAxes, ViewFrame
 from .command import Command, ControllerState
 from .controller_config import ControllerConfig
@@ -48,15 +49,10 @@ def _plane_matrix(axes: MappedAxes, disk: Disk) -> tuple[float, float, float, fl
     ``(m_ax jx + m_ay jy, m_bx jx + m_by jy)`` times the correction speed, the mapped world
     directions projected on the disk.
     """
-    right = [axes.d_x * c for c in axes.a_x.tolist()]
-    forward = [axes.d_y * c for c in axes.a_y.tolist()]
+    right = scale3(axes.a_x.tolist(), axes.d_x)
+    forward = scale3(axes.a_y.tolist(), axes.d_y)
     x, y = disk.x_axis, disk.y_axis
-    return (
-        right[0] * x[0] + right[1] * x[1] + right[2] * x[2],
-        forward[0] * x[0] + forward[1] * x[1] + forward[2] * x[2],
-        right[0] * y[0] + right[1] * y[1] + right[2] * y[2],
-        forward[0] * y[0] + forward[1] * y[1] + forward[2] * y[2],
-    )
+    return dot3(right, x), dot3(forward, x), dot3(right, y), dot3(forward, y)
 
 
 def _json_number(value: object) -> object:

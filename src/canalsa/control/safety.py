@@ -18,12 +18,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..core.geometry import Vector3
 from .controller_config import ControllerConfig
 from .session_log import SessionLog
 
 __all__ = ["SafetyCounts", "InputGuard", "MotionLimiter", "clamp_to_disk"]
-
-Vector3 = tuple[float, float, float]
 
 #: Relative slack on the distance limit of :func:`clamp_to_disk` (rounding, not motion).
 _DISTANCE_SLACK = 1e-9

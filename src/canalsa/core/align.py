@@ -29,7 +29,8 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
 from ..errors import ConfigError, DemonstrationError
-from .geometry import arc_length, make_quaternions_continuous
+from .canal_config import CanalConfig
+from .geometry import arc_length, make_quaternions_continuous, read_only
 
 __all__ = [
     "DTWResult",
@@ -43,9 +44,6 @@ __all__ = [
     "step_filter_rotations",
     "resample_by_arc_length",
 ]
-
-#: The step filter keeps every (L // STEP_DIVISOR)-th aligned sample, so about 11 knots.
-STEP_DIVISOR = 10
 
 #: Arc length is measured on at least this many curve samples ...
 _ARC_MIN_SAMPLES = 2049
@@ -369,12 +367,6 @@ def _mean_index_per_reference_sample(path: np.ndarray, n_reference: int) -> np.n
     return indices
 
 
-def _read_only(array: np.ndarray) -> np.ndarray:
-    array = np.array(array, dtype=float)
-    array.flags.writeable = False
-    return array
-
-
 def align_demonstrations(position_list: Sequence[np.ndarray], band: float | None = None) -> Alignment:
     """Align two or more demonstrations to a reference with DTW.
 
@@ -440,12 +432,12 @@ def align_demonstrations(position_list: Sequence[np.ndarray], band: float | None
             axis = paths[reference, k][:, 1]
         else:
             axis = _mean_index_per_reference_sample(paths[reference, k], n_reference)
-        indices.append(_read_only(axis))
+        indices.append(read_only(axis))
     return Alignment(
         reference=reference,
         indices=tuple(indices),
-        costs=_read_only(pair_costs[reference]),
-        total_costs=_read_only(total_costs),
+        costs=read_only(pair_costs[reference]),
+        total_costs=read_only(total_costs),
         n_samples=tuple(len(s) for s in sequences),
     )
 
@@ -455,9 +447,12 @@ def align_demonstrations(position_list: Sequence[np.ndarray], band: float | None
 # --------------------------------------------------------------------------------------------
 
 
-def default_step(n_samples: int) -> int:
-    """GeoSACS's step of the step filter: ``max(1, floor(0.1 * n_samples))``."""
-    return max(1, n_samples // STEP_DIVISOR)
+def default_step(n_samples: int, fraction: float = CanalConfig.step_fraction) -> int:
+    """Step of the step filter: ``max(1, floor(fraction * n_samples))``.
+
+    The default fraction, :attr:`CanalConfig.step_fraction` (0.1, GeoSACS's), keeps about 11 knots.
+    """
+    return max(1, int(fraction * n_samples))
 
 
 def step_filter_indices(n_samples: int, step: int | None = None) -> np.ndarray:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .canal_config import CanalConfig
 from .frames import initial_normal
 
 __all__ = ["correction_axes"]
@@ -110,7 +111,7 @@ def _windowed_y_axes(tangents, x_axes, window):
     return y_axes
 
 
-def correction_axes(tangents: np.ndarray, window: int = 10) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def correction_axes(tangents: np.ndarray, window: int = CanalConfig.axis_window) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Correction axes ``x_s``, ``y_s`` of every disk.
 
     Parameters

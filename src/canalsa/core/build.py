@@ -1,4 +1,4 @@
-"""From demonstrations to a canal: :func:`build_canal` and its :class:`CanalConfig`.
+"""From demonstrations to a canal: :func:`build_canal` (settings: :class:`~canalsa.core.canal_config.CanalConfig`).
 
 Pipeline (one direction)::
 
@@ -8,9 +8,7 @@ Pipeline (one direction)::
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass
-from typing import Literal, Sequence
+from typing import Sequence
 
 import numpy as np
 from scipy.ndimage import maximum_filter1d, uniform_filter1d
@@ -20,78 +18,20 @@ from .align import (
     Alignment,
     align_demonstrations,
     chord_length_parameters,
+    default_step,
     resample_by_arc_length,
     step_filter_rotations,
     step_filter_spline,
 )
 from .axes import correction_axes
 from .canal import Canal
-from ..typed_config import config_to_dict
+from .canal_config import CanalConfig
 from .demos import IDENTITY_ORIENTATION, Demonstration, check_demonstration_set, trim_still_ends
-from ..errors import ConfigError, DemonstrationError
+from ..errors import DemonstrationError
 from .geometry import arc_length, make_quaternions_continuous, normalize
 from .radius import demonstration_radii
 
-__all__ = ["CanalConfig", "build_canal", "canal_from_directrix"]
-
-
-@dataclass(frozen=True)
-class CanalConfig:
-    """How a canal is built; every default works for kinesthetic demonstrations of arm tasks.
-
-    Attributes
-    ----------
-    spacing : float
-        Distance between neighbouring disks along the directrix, metres.
-    dtw_band : int or None
-        Sakoe-Chiba band half-width of the DTW alignment in samples; None = no band.
-    step_fraction : float
-        The step filter keeps every ``floor(step_fraction * n)``-th aligned sample.
-    radius_method : {"index", "plane"}
-        ``"index"``: radius from the demonstrations' samples at the same aligned index;
-        ``"plane"``: from where each demonstration crosses the disk's plane, searched among
-        neighbouring samples (TLGC's rule).
-    radius_smoothing : float
-        Length of the window (metres of arc length) of the radius smoothing, which never
-        lowers the radius below the demonstrations' distance.
-    radius_margin : float
-        Margin added to every radius, as a fraction of the mean of the largest and the smallest
-        radius (GeoSACS: 5 %).
-    radius_floor : float
-        Smallest radius, metres; identical demonstrations still give a usable canal.
-    axis_window : int
-        Number of previous disks that fix the sign of ``y_s``.
-    still_radius : float
-        Samples within this distance (metres) of a demonstration's first or last sample are the
-        demonstrator holding still and are dropped (see :func:`canalsa.core.demos.trim_still_ends`);
-        0 keeps every sample.
-    """
-
-    spacing: float = 0.005
-    dtw_band: int | None = None
-    step_fraction: float = 0.1
-    radius_method: Literal["index", "plane"] = "index"
-    radius_smoothing: float = 0.05
-    radius_margin: float = 0.05
-    radius_floor: float = 0.01
-    axis_window: int = 10
-    still_radius: float = 0.004
-
-    def __post_init__(self) -> None:
-        checks = [
-            (0.0005 <= self.spacing <= 0.1, "spacing", "between 0.0005 and 0.1 m"),
-            (self.dtw_band is None or self.dtw_band >= 0, "dtw_band", "None or >= 0 samples"),
-            (0.0 < self.step_fraction <= 0.5, "step_fraction", "in (0, 0.5]"),
-            (self.radius_method in ("index", "plane"), "radius_method", "'index' or 'plane'"),
-            (self.radius_smoothing >= 0.0, "radius_smoothing", ">= 0 m"),
-            (0.0 <= self.radius_margin <= 1.0, "radius_margin", "in [0, 1]"),
-            (0.0 < self.radius_floor <= 0.5, "radius_floor", "in (0, 0.5] m"),
-            (self.axis_window >= 1, "axis_window", ">= 1"),
-            (0.0 <= self.still_radius <= 0.1, "still_radius", "in [0, 0.1] m"),
-        ]
-        for ok, name, allowed in checks:
-            if not ok:
-                raise ConfigError(f"{name} = {getattr(self, name)!r} is out of range", "CanalConfig", f"Use {allowed}")
+__all__ = ["build_canal", "canal_from_directrix"]
 
 
 def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = None) -> Canal:
@@ -102,7 +42,7 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
     demos : sequence of Demonstration
         At least two demonstrations of the same task, positions in metres.
     config : CanalConfig, optional
-        Build settings; the defaults work.
+        Build settings; the defaults work. The canal keeps them in :attr:`Canal.config`.
 
     Returns
     -------
@@ -115,12 +55,11 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
         When the demonstrations cannot make a canal (see :func:`check_demonstration_set`).
     """
     config = config or CanalConfig()
-    started = time.perf_counter()
     sources = check_demonstration_set(demos)
     demos = [trim_still_ends(d, config.still_radius) for d in sources]
     alignment = align_demonstrations([d.positions for d in demos], band=config.dtw_band)
 
-    step = max(1, int(config.step_fraction * alignment.length))
+    step = default_step(alignment.length, config.step_fraction)
     aligned_positions = [alignment.apply(d.positions, k) for k, d in enumerate(demos)]
     parameters = chord_length_parameters(np.mean(aligned_positions, axis=0), step)
     position_splines = [step_filter_spline(p, step, parameters) for p in aligned_positions]
@@ -155,7 +94,7 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
         orientation_spread=spread,
         gripper=_mean_gripper(demos, alignment, u, parameters),
         demonstrations=resampled,
-        config=config_to_dict(config),
+        config=config,
         provenance={
             "canalsa_version": __version__,
             "sources": [d.source for d in demos],
@@ -165,7 +104,6 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
             "reference_demonstration": alignment.reference,
             "dtw_costs": [float(c) for c in alignment.costs],
             "aligned_samples": int(alignment.length),
-            "build_seconds": time.perf_counter() - started,
         },
     )
 
@@ -174,7 +112,7 @@ def canal_from_directrix(
     centers: np.ndarray,
     radii: np.ndarray | float,
     orientations: np.ndarray | None = None,
-    axis_window: int = 10,
+    axis_window: int = CanalConfig.axis_window,
     provenance: dict | None = None,
 ) -> Canal:
     """A canal around a given directrix, without demonstrations (for scenes, tests, tools).
@@ -188,7 +126,8 @@ def canal_from_directrix(
     orientations : ndarray, shape (N, 4), optional
         Tool orientations, scalar-last; identity when omitted.
     axis_window : int
-        Window of the ``y_s`` sign rule.
+        Window of the ``y_s`` sign rule; stored in the canal's :attr:`~canalsa.core.canal.Canal.config`
+        (whose other settings keep their defaults: they describe a build from demonstrations).
     provenance : dict, optional
 
     Returns
@@ -212,6 +151,7 @@ def canal_from_directrix(
         handedness=handedness,
         orientations=orientations,
         orientation_spread=np.zeros(n),
+        config=CanalConfig(axis_window=axis_window),
         provenance=dict(provenance or {"canalsa_version": __version__, "sources": []}),
     )
 

@@ -8,26 +8,43 @@ Canal coordinates of a point ``p`` on the disk at ``s`` are ``(rho, phi)``: ``rh
 distance from the centre divided by the radius ``r(s)`` (1 on the boundary) and ``phi`` the
 angle from ``x_s`` towards ``y_s``. The ratio rule (:mod:`canalsa.core.ratio`) keeps them while the
 robot advances.
+
+**File format** (schema 2): an ``.npz`` archive with the arrays, a ``canalsa_format`` marker, the
+``schema_version`` and ``meta_json`` (the typed :class:`~canalsa.core.canal_config.CanalConfig`
+and the provenance). The same canal always gives the same bytes: no clock readings in the
+provenance, and fixed timestamps in the archive. Schema-1 files (whose configuration could be an
+incomplete dictionary) still load; missing settings take their defaults.
 """
 
 from __future__ import annotations
 
 import bisect
+import io
 import json
 import math
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..errors import CanalFileError, ConfigError, type_error
+from ..typed_config import config_from_mapping, config_to_dict
+from .canal_config import CanalConfig
 from .demos import MAX_COORDINATE
-from ..errors import CanalFileError
+from .geometry import cross3, in_plane3, read_only, slerp3, slerp_quaternion, unit3
 
-__all__ = ["Canal", "Disk", "CANAL_SCHEMA_VERSION"]
+__all__ = ["Canal", "Disk", "CANAL_SCHEMA_VERSION", "READABLE_SCHEMA_VERSIONS"]
 
-#: Version of the ``.npz`` layout written by :meth:`Canal.save`.
-CANAL_SCHEMA_VERSION = 1
+#: Version of the ``.npz`` layout written by :meth:`Canal.save` (2: typed configuration).
+CANAL_SCHEMA_VERSION = 2
+
+#: Schema versions :meth:`Canal.load` reads.
+READABLE_SCHEMA_VERSIONS = (1, 2)
+
+#: Timestamp of every member of a canal archive, so that equal canals give equal bytes.
+_ARCHIVE_TIME = (1980, 1, 1, 0, 0, 0)
 
 _FORMAT_MARKER = "canalsa-canal"
 
@@ -72,38 +89,7 @@ class Disk:
     orientation: tuple[float, float, float, float]
 
 
-def _slerp3(a: tuple[float, float, float], b: tuple[float, float, float], t: float) -> tuple[float, float, float]:
-    """Slerp of unit 3-vectors, in plain floats (numpy is slow on 3-vectors)."""
-    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-    omega = math.acos(max(-1.0, min(1.0, dot)))
-    if omega < 1e-9:
-        return a
-    sin_omega = math.sin(omega)
-    wa = math.sin((1.0 - t) * omega) / sin_omega
-    wb = math.sin(t * omega) / sin_omega
-    x, y, z = wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2]
-    norm = math.sqrt(x * x + y * y + z * z)
-    return (x / norm, y / norm, z / norm)
 
-
-def _slerp4(a: tuple[float, ...], b: tuple[float, ...], t: float) -> tuple[float, float, float, float]:
-    """Slerp of unit quaternions in the same hemisphere, in plain floats."""
-    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
-    omega = math.acos(max(-1.0, min(1.0, dot)))
-    if omega < 1e-9:
-        return a
-    sin_omega = math.sin(omega)
-    wa = math.sin((1.0 - t) * omega) / sin_omega
-    wb = math.sin(t * omega) / sin_omega
-    q = (wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2], wa * a[3] + wb * b[3])
-    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
-
-
-def _frozen(array: Any, dtype: Any = float) -> np.ndarray:
-    array = np.array(array, dtype=dtype, copy=True)
-    array.flags.writeable = False
-    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,10 +118,12 @@ class Canal:
         Mean demonstrated gripper closure in [0, 1], where every demonstration had one.
     demonstrations : ndarray, shape (K, N, 3)
         The aligned demonstrations resampled at the disks, metres (for plots and checks).
-    config : dict
-        The build configuration, as plain values.
+    config : CanalConfig
+        The settings the canal was built with (defaults for a canal not built from
+        demonstrations, except its ``axis_window``).
     provenance : dict
-        Where the canal came from: source files, canalsa version, DTW costs, timing.
+        Where the canal came from: source files, canalsa version, DTW costs, smoothing record.
+        Plain JSON values, and no clock readings, so that a canal file depends on its input alone.
     """
 
     s: np.ndarray
@@ -149,16 +137,18 @@ class Canal:
     orientation_spread: np.ndarray
     gripper: np.ndarray | None = None
     demonstrations: np.ndarray | None = None
-    config: dict = field(default_factory=dict)
+    config: CanalConfig = field(default_factory=CanalConfig)
     provenance: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         for name in _ARRAY_FIELDS:
-            set_(self, name, _frozen(getattr(self, name), np.int8 if name == "handedness" else float))
+            set_(self, name, read_only(getattr(self, name), np.int8 if name == "handedness" else float))
         for name in ("gripper", "demonstrations"):
             if getattr(self, name) is not None:
-                set_(self, name, _frozen(getattr(self, name)))
+                set_(self, name, read_only(getattr(self, name)))
+        if not isinstance(self.config, CanalConfig):
+            raise type_error(f"config is a {type(self.config).__name__}", "Canal", "Pass a CanalConfig")
         self._check_shapes()
         # Plain-Python copies for the controller's per-tick queries (numpy is slow on 3-vectors).
         set_(self, "_s_list", self.s.tolist())
@@ -269,9 +259,9 @@ class Canal:
         c1, t1, x1, y1, r1, q1 = self._rows[i + 1]
         u = 1.0 - t
         center = (u * c0[0] + t * c1[0], u * c0[1] + t * c1[1], u * c0[2] + t * c1[2])
-        tangent = _slerp3(t0, t1, t)
-        x_axis = _orthonormal_to(_slerp3(x0, x1, t), tangent)
-        y_axis = _cross(tangent, x_axis)
+        tangent = slerp3(t0, t1, t)
+        x_axis = unit3(in_plane3(slerp3(x0, x1, t), tangent))
+        y_axis = cross3(tangent, x_axis)
         if y_axis[0] * y0[0] + y_axis[1] * y0[1] + y_axis[2] * y0[2] < 0.0:
             y_axis = (-y_axis[0], -y_axis[1], -y_axis[2])
         return Disk(
@@ -282,7 +272,7 @@ class Canal:
             x_axis=x_axis,
             y_axis=y_axis,
             radius=u * r0 + t * r1,
-            orientation=_slerp4(q0, q1, t),
+            orientation=slerp_quaternion(q0, q1, t),
         )
 
     def point(self, s: float, rho: float, phi: float) -> np.ndarray:
@@ -323,15 +313,17 @@ class Canal:
             arrays["gripper"] = self.gripper
         if self.demonstrations is not None:
             arrays["demonstrations"] = self.demonstrations
-        meta = {"config": self.config, "provenance": self.provenance}
+        meta = {"config": config_to_dict(self.config), "provenance": self.provenance}
         path.parent.mkdir(parents=True, exist_ok=True)
         with path.open("wb") as handle:
-            np.savez_compressed(
+            _write_npz(
                 handle,
-                canalsa_format=np.array(_FORMAT_MARKER),
-                schema_version=np.array(CANAL_SCHEMA_VERSION),
-                meta_json=np.array(json.dumps(meta, default=_json_default)),
-                **arrays,
+                {
+                    "canalsa_format": np.array(_FORMAT_MARKER),
+                    "schema_version": np.array(CANAL_SCHEMA_VERSION),
+                    "meta_json": np.array(json.dumps(meta, default=_json_default)),
+                    **arrays,
+                },
             )
         return path
 
@@ -370,9 +362,9 @@ class Canal:
             )
         raw = contents.get("schema_version", np.array(-1))
         version = int(raw) if raw.shape == () and np.issubdtype(raw.dtype, np.integer) else repr(raw)
-        if version != CANAL_SCHEMA_VERSION:
+        if version not in READABLE_SCHEMA_VERSIONS:
             raise CanalFileError(
-                f"canal schema version {version} is not supported (this canalsa reads {CANAL_SCHEMA_VERSION})",
+                f"canal schema version {version} is not supported (this canalsa reads {list(READABLE_SCHEMA_VERSIONS)})",
                 str(path),
                 "Rebuild the canal from its demonstrations with this version of canalsa",
             )
@@ -391,13 +383,31 @@ class Canal:
                 **arrays,
                 gripper=contents.get("gripper"),
                 demonstrations=contents.get("demonstrations"),
-                config=dict(meta.get("config", {})),
+                config=config_from_mapping(CanalConfig, meta.get("config", {}), "the canal's config"),
                 provenance=dict(meta.get("provenance", {})),
             )
         except CanalFileError as exc:
             raise CanalFileError(exc.what, str(path), "Rebuild the canal with 'canalsa build'") from None
+        except ConfigError as exc:  # the stored configuration
+            what = f"{exc.where}: {exc.what}" if exc.where else exc.what
+            raise CanalFileError(what, str(path), "Rebuild the canal with 'canalsa build'") from None
         except (ValueError, TypeError, AttributeError) as exc:
             raise CanalFileError(f"inconsistent contents ({exc})", str(path), "Rebuild the canal") from None
+
+
+def _write_npz(handle: Any, arrays: dict[str, np.ndarray]) -> None:
+    """Write ``arrays`` as a compressed ``.npz`` archive to the binary file ``handle``.
+
+    Like ``numpy.savez_compressed``, but every member has the same fixed timestamp, so the
+    bytes depend on the arrays alone.
+    """
+    with zipfile.ZipFile(handle, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        for name, array in arrays.items():
+            member = zipfile.ZipInfo(f"{name}.npy", date_time=_ARCHIVE_TIME)
+            member.compress_type = zipfile.ZIP_DEFLATED
+            buffer = io.BytesIO()
+            np.lib.format.write_array(buffer, np.asanyarray(array), allow_pickle=False)
+            archive.writestr(member, buffer.getvalue())
 
 
 def _json_default(value: Any) -> Any:
@@ -410,15 +420,6 @@ def _json_default(value: Any) -> Any:
     raise TypeError(f"cannot store {type(value).__name__} in canal metadata")
 
 
-def _cross(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float]:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _orthonormal_to(v: tuple[float, ...], n: tuple[float, ...]) -> tuple[float, float, float]:
-    d = v[0] * n[0] + v[1] * n[1] + v[2] * n[2]
-    w = (v[0] - d * n[0], v[1] - d * n[1], v[2] - d * n[2])
-    norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
-    return (w[0] / norm, w[1] / norm, w[2] / norm)
 
 
 def _point_on_disk(disk: Disk, rho: float, phi: float) -> tuple[float, float, float]:

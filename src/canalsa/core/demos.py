@@ -14,7 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import DemonstrationError
-from .geometry import make_quaternions_continuous
+from .geometry import make_quaternions_continuous, read_only
 
 __all__ = [
     "Demonstration",
@@ -39,12 +39,6 @@ MIN_EXTENT = 1e-3
 
 #: Extents of two demonstrations of one task may differ by at most this factor (mm vs m = 1000).
 MAX_EXTENT_RATIO = 20.0
-
-
-def _frozen(array: np.ndarray) -> np.ndarray:
-    array = np.array(array, dtype=float, copy=True)
-    array.flags.writeable = False
-    return array
 
 
 def _first_bad_row(values: np.ndarray) -> int:
@@ -90,13 +84,13 @@ class Demonstration:
     def __post_init__(self) -> None:
         positions = self._checked_positions()
         set_ = object.__setattr__
-        set_(self, "positions", _frozen(positions))
+        set_(self, "positions", read_only(positions))
         set_(self, "orientation_given", self.orientations is not None)
-        set_(self, "orientations", _frozen(self._checked_orientations(len(positions))))
+        set_(self, "orientations", read_only(self._checked_orientations(len(positions))))
         if self.gripper is not None:
-            set_(self, "gripper", _frozen(self._checked_gripper(len(positions))))
+            set_(self, "gripper", read_only(self._checked_gripper(len(positions))))
         if self.times is not None:
-            set_(self, "times", _frozen(self._checked_times(len(positions))))
+            set_(self, "times", read_only(self._checked_times(len(positions))))
 
     @property
     def n_samples(self) -> int:

@@ -1,10 +1,22 @@
-"""Small vector and rotation helpers used across canalsa.
+"""Small vector and rotation helpers used across canalsa: the one place for them.
 
-All functions are vectorised over leading axes: vectors are ``(..., 3)``, quaternions are
-``(..., 4)`` in scalar-last order ``(x, y, z, w)`` like :mod:`scipy.spatial.transform`.
+* **Arrays**: vectorised over leading axes; vectors are ``(..., 3)``, quaternions ``(..., 4)`` in
+  scalar-last order ``(x, y, z, w)`` like :mod:`scipy.spatial.transform`.
+* **Plain floats** (names ending in ``3``, and :func:`slerp_quaternion`): one vector as a tuple of
+  floats, for the code that runs every control tick (the controller, the input mappings,
+  :meth:`~canalsa.core.canal.Canal.disk_at`): on a single 3-vector numpy's call overhead is larger
+  than the arithmetic.
+* :func:`read_only`: the read-only array copy that frozen values (canals, demonstrations,
+  robot states) store.
+
+The numba kernels (:mod:`canalsa.core.axes`, :mod:`canalsa.core.frames`) keep their own inline
+arithmetic: compiled code cannot call these Python functions.
 """
 
 from __future__ import annotations
+
+import math
+from typing import Any
 
 import numpy as np
 
@@ -20,6 +32,17 @@ __all__ = [
     "quaternions_xyzw_to_wxyz",
     "make_quaternions_continuous",
     "arc_length",
+    "any_perpendicular",
+    "read_only",
+    "Vector3",
+    "dot3",
+    "cross3",
+    "scale3",
+    "unit3",
+    "in_plane3",
+    "any_perpendicular3",
+    "slerp3",
+    "slerp_quaternion",
 ]
 
 WORLD_X = np.array([1.0, 0.0, 0.0])
@@ -75,7 +98,7 @@ def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1))
 
 
-def _any_perpendicular(vectors: np.ndarray) -> np.ndarray:
+def any_perpendicular(vectors: np.ndarray) -> np.ndarray:
     """Unit vectors (..., 3) orthogonal to unit ``vectors``: each crossed with its least aligned world axis."""
     axes = np.eye(3)[np.argmin(np.abs(vectors), axis=-1)]
     return normalize(np.cross(vectors, axes))
@@ -109,7 +132,7 @@ def slerp_unit_vectors(a: np.ndarray, b: np.ndarray, t: np.ndarray | float) -> n
     result = normalize(wa * a + wb * b)
     antipodal = ~safe & (np.sum(a * b, axis=-1, keepdims=True) < 0.0)
     if antipodal.any():
-        half_turn = np.cos(np.pi * t) * a + np.sin(np.pi * t) * _any_perpendicular(a)
+        half_turn = np.cos(np.pi * t) * a + np.sin(np.pi * t) * any_perpendicular(a)
         result = np.where(antipodal, half_turn, result)
     return result
 
@@ -162,3 +185,81 @@ def arc_length(points: np.ndarray) -> np.ndarray:
     points = np.asarray(points, dtype=float)
     steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
     return np.concatenate(([0.0], np.cumsum(steps)))
+
+
+def read_only(values: Any, dtype: Any = float, shape: tuple[int, ...] | None = None) -> np.ndarray:
+    """A read-only copy of ``values`` as an array of ``dtype``.
+
+    Raises
+    ------
+    ValueError
+        If ``shape`` is given and the array has another shape.
+    """
+    array = np.array(values, dtype=dtype, copy=True)
+    if shape is not None and array.shape != shape:
+        raise ValueError(f"expected an array of shape {shape}, got {array.shape}")
+    array.flags.writeable = False
+    return array
+
+
+# ----------------------------------------------------------------------- plain floats
+#: One 3-vector as plain floats.
+Vector3 = tuple[float, float, float]
+
+
+def dot3(a: Vector3, b: Vector3) -> float:
+    """``a . b``."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def cross3(a: Vector3, b: Vector3) -> Vector3:
+    """``a x b``."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def scale3(v: Vector3, factor: float) -> Vector3:
+    """``factor v``."""
+    return (v[0] * factor, v[1] * factor, v[2] * factor)
+
+
+def unit3(v: Vector3) -> Vector3:
+    """``v`` scaled to unit length; the caller guarantees ``|v| > 0``."""
+    return scale3(v, 1.0 / math.sqrt(dot3(v, v)))
+
+
+def in_plane3(v: Vector3, normal: Vector3) -> Vector3:
+    """``v`` minus its component along the unit ``normal`` (not normalised)."""
+    d = dot3(v, normal)
+    return (v[0] - d * normal[0], v[1] - d * normal[1], v[2] - d * normal[2])
+
+
+def any_perpendicular3(normal: Vector3) -> Vector3:
+    """A unit vector orthogonal to the unit ``normal``, by the rule of :func:`any_perpendicular`."""
+    return tuple(any_perpendicular(np.array(normal, dtype=float)).tolist())
+
+
+def slerp3(a: Vector3, b: Vector3, t: float) -> Vector3:
+    """Spherical linear interpolation between unit 3-vectors (``a`` itself when they coincide)."""
+    omega = math.acos(max(-1.0, min(1.0, dot3(a, b))))
+    if omega < 1e-9:
+        return a
+    sin_omega = math.sin(omega)
+    wa = math.sin((1.0 - t) * omega) / sin_omega
+    wb = math.sin(t * omega) / sin_omega
+    x, y, z = wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2]
+    norm = math.sqrt(x * x + y * y + z * z)
+    return (x / norm, y / norm, z / norm)
+
+
+def slerp_quaternion(a: tuple[float, ...], b: tuple[float, ...], t: float) -> tuple[float, float, float, float]:
+    """Slerp of unit quaternions ``(x, y, z, w)`` in the same hemisphere, in plain floats."""
+    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+    omega = math.acos(max(-1.0, min(1.0, dot)))
+    if omega < 1e-9:
+        return a
+    sin_omega = math.sin(omega)
+    wa = math.sin((1.0 - t) * omega) / sin_omega
+    wb = math.sin(t * omega) / sin_omega
+    q = (wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2], wa * a[3] + wb * b[3])
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)

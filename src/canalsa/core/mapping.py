@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 from ..typed_config import config_from_mapping
 from ..errors import ConfigError, type_error
 from .disk_kinds import FACING_BAND, VERTICAL_BAND
-from .geometry import WORLD_Z
+from .geometry import WORLD_Z, Vector3, any_perpendicular3, cross3, dot3, in_plane3, read_only, scale3, unit3
 
 __all__ = [
     "MAPPING_NAMES",
@@ -86,54 +86,10 @@ _VIEW_SIDES = {
     "rear": (-1.0, 0.0, 0.0),
 }
 
-Vector3 = tuple[float, float, float]
-
-
-# ----------------------------------------------------------------------- float helpers
-def _dot(a: Vector3, b: Vector3) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _cross(a: Vector3, b: Vector3) -> Vector3:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _scaled(v: Vector3, factor: float) -> Vector3:
-    return (v[0] * factor, v[1] * factor, v[2] * factor)
-
-
-def _normalized(v: Vector3) -> Vector3:
-    """``v`` scaled to unit length; callers guarantee ``|v| > 0``."""
-    return _scaled(v, 1.0 / math.sqrt(_dot(v, v)))
-
-
-def _in_plane(v: Vector3, normal: Vector3) -> Vector3:
-    """``v`` minus its component along the unit ``normal``."""
-    d = _dot(v, normal)
-    return (v[0] - d * normal[0], v[1] - d * normal[1], v[2] - d * normal[2])
-
-
-def _any_perpendicular(normal: Vector3) -> Vector3:
-    """A unit vector orthogonal to unit ``normal``: its cross product with the least aligned world axis."""
-    ax, ay, az = abs(normal[0]), abs(normal[1]), abs(normal[2])
-    if ax <= ay and ax <= az:
-        axis = (1.0, 0.0, 0.0)
-    elif ay <= az:
-        axis = (0.0, 1.0, 0.0)
-    else:
-        axis = (0.0, 0.0, 1.0)
-    return _normalized(_cross(normal, axis))
-
 
 def _sign(value: float) -> float:
     """Sign of ``value`` with ``sign(0) = +1``, so that no stick axis is ever dead."""
     return -1.0 if value < 0.0 else 1.0
-
-
-def _frozen_array(v: Vector3) -> np.ndarray:
-    array = np.array(v, dtype=float)
-    array.setflags(write=False)
-    return array
 
 
 # ------------------------------------------------------------------------ input checks
@@ -163,7 +119,7 @@ def _components(vector: ArrayLike, name: str, where: str) -> Vector3:
 
 def _unit_components(vector: ArrayLike, name: str, where: str) -> Vector3:
     v = _components(vector, name, where)
-    squared = _dot(v, v)
+    squared = dot3(v, v)
     if not abs(squared - 1.0) <= UNIT_TOLERANCE:
         raise ConfigError(
             f"{name} has length {math.sqrt(squared):.6g}, not 1",
@@ -174,8 +130,8 @@ def _unit_components(vector: ArrayLike, name: str, where: str) -> Vector3:
 
 
 def _check_orthogonal(a: Vector3, b: Vector3, names: str, where: str) -> None:
-    if not abs(_dot(a, b)) <= UNIT_TOLERANCE:
-        angle = math.degrees(math.acos(max(-1.0, min(1.0, _dot(a, b)))))
+    if not abs(dot3(a, b)) <= UNIT_TOLERANCE:
+        angle = math.degrees(math.acos(max(-1.0, min(1.0, dot3(a, b)))))
         raise ConfigError(
             f"{names} are not orthogonal (angle {angle:.3f} deg)",
             where,
@@ -272,16 +228,16 @@ class ViewFrame:
         right = _horizontal_unit(self.right, "right", where)
         _check_orthogonal(right, forward, "right and forward", where)
         exact_right = (forward[1] + 0.0, -forward[0] + 0.0, 0.0)
-        if _dot(right, exact_right) < 0.0:
+        if dot3(right, exact_right) < 0.0:
             raise ConfigError(
                 "right points to the user's left",
                 where,
                 "right must be forward x up (z up): facing -x, right is +y",
             )
         set_field = object.__setattr__
-        set_field(self, "origin", _frozen_array(origin))
-        set_field(self, "right", _frozen_array(exact_right))
-        set_field(self, "forward", _frozen_array(forward))
+        set_field(self, "origin", read_only(origin))
+        set_field(self, "right", read_only(exact_right))
+        set_field(self, "forward", read_only(forward))
         set_field(self, "_origin", origin)
         set_field(self, "_right_xy", exact_right[:2])
         set_field(self, "_forward_xy", forward[:2])
@@ -324,7 +280,7 @@ class ViewFrame:
                 f"distance {distance!r} is not a positive number of metres", "ViewFrame.from_name", "Pass e.g. 1.0"
             )
         side = _VIEW_SIDES[key]
-        return cls.from_forward(_scaled(side, float(distance)), _scaled(side, -1.0))
+        return cls.from_forward(scale3(side, float(distance)), scale3(side, -1.0))
 
     @classmethod
     def front(cls, distance: float = 1.0) -> ViewFrame:
@@ -399,12 +355,12 @@ class MappedAxes:
         if self.case not in MAPPING_CASES:
             raise ConfigError(f"unknown case {self.case!r}", "MappedAxes", f"Use one of {list(MAPPING_CASES)}")
         set_field = object.__setattr__
-        set_field(self, "a_x", _frozen_array(a_x))
-        set_field(self, "a_y", _frozen_array(a_y))
+        set_field(self, "a_x", read_only(a_x))
+        set_field(self, "a_y", read_only(a_y))
         set_field(self, "d_x", d_x)
         set_field(self, "d_y", d_y)
-        set_field(self, "_right", _scaled(a_x, d_x))
-        set_field(self, "_forward", _scaled(a_y, d_y))
+        set_field(self, "_right", scale3(a_x, d_x))
+        set_field(self, "_forward", scale3(a_y, d_y))
 
     @property
     def right_direction(self) -> np.ndarray:
@@ -817,21 +773,21 @@ def _in_plane_pair(
     sign : float
         The sign the rotated direction took (+1 when none was rotated).
     """
-    pu, pv = _in_plane(u, normal), _in_plane(v, normal)
-    lu, lv = math.sqrt(_dot(pu, pu)), math.sqrt(_dot(pv, pv))
+    pu, pv = in_plane3(u, normal), in_plane3(v, normal)
+    lu, lv = math.sqrt(dot3(pu, pu)), math.sqrt(dot3(pv, pv))
     if lu > _SHORT_PROJECTION and lv > _SHORT_PROJECTION:
-        a, b = _scaled(pu, 1.0 / lu), _scaled(pv, 1.0 / lv)
-        cross = _cross(a, b)
-        if _dot(cross, cross) >= _MIN_SINE * _MIN_SINE:
+        a, b = scale3(pu, 1.0 / lu), scale3(pv, 1.0 / lv)
+        cross = cross3(a, b)
+        if dot3(cross, cross) >= _MIN_SINE * _MIN_SINE:
             return a, b, 1.0
     keep_u = lu >= lv
     longer, length, shorter = (pu, lu, pv) if keep_u else (pv, lv, pu)
-    kept = _scaled(longer, 1.0 / length) if length > _MIN_PROJECTION else _any_perpendicular(normal)
-    turned = _normalized(_cross(normal, kept))
-    agreement = _dot(turned, shorter)
+    kept = scale3(longer, 1.0 / length) if length > _MIN_PROJECTION else any_perpendicular3(normal)
+    turned = unit3(cross3(normal, kept))
+    agreement = dot3(turned, shorter)
     undecided = abs(agreement) < _SHORT_PROJECTION
     sign = previous_sign if undecided and previous_sign is not None else _sign(agreement)
-    turned = _scaled(turned, sign)
+    turned = scale3(turned, sign)
     return ((kept, turned) if keep_u else (turned, kept)) + (sign,)
 
 
@@ -886,7 +842,7 @@ class ViewAlignedMapping:
         _components(center, "center", where)
         t, _, _ = _read_disk_axes(tangent, x_axis, y_axis, where)
         _check_view(view, where)
-        normal = _normalized(t)
+        normal = unit3(t)
         lean = abs(normal[2])
         rise = math.sqrt(max(0.0, 1.0 - lean * lean))
         (rx, ry), (fx, fy) = view._right_xy, view._forward_xy
@@ -935,10 +891,10 @@ def carry_mapping(latched: MappedAxes, x_axis: ArrayLike, y_axis: ArrayLike, tan
     t, x, y = _read_disk_axes(tangent, x_axis, y_axis, where)
     right, forward = latched._right, latched._forward
     if latched.case == "view-aligned":
-        a_x, a_y, _ = _in_plane_pair(right, forward, _normalized(t))
+        a_x, a_y, _ = _in_plane_pair(right, forward, unit3(t))
         return MappedAxes(a_x, 1.0, a_y, 1.0, "view-aligned")
     swapped, d_x, d_y = _pair_by_alignment(
-        _dot(right, x), _dot(right, y), _dot(forward, x), _dot(forward, y), None, 1.0
+        dot3(right, x), dot3(right, y), dot3(forward, x), dot3(forward, y), None, 1.0
     )
     if swapped:
         return MappedAxes(y, d_x, x, d_y, latched.case)

@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from dataclasses import dataclass
 from typing import Literal
 
@@ -205,8 +204,6 @@ class SmoothingResult:
         Largest angle between an input and an output tangent, radians.
     evaluations : int
         Residual evaluations of the optimiser, all rounds together.
-    seconds : float
-        Wall-clock time of the smoothing.
     """
 
     canal: Canal
@@ -217,7 +214,6 @@ class SmoothingResult:
     radius_reduced: int
     max_tangent_change: float
     evaluations: int
-    seconds: float
 
 
 # --------------------------------------------------------------------------- crossing test
@@ -816,8 +812,7 @@ def _snapped_axes(
     rotation about the tangent that the snap applies at the innermost disk fades to zero over
     the transition, so neighbouring axes stay continuous.
     """
-    window = int(canal.config.get("axis_window", 10))
-    x_axes, y_axes, handedness = correction_axes(tangents, window)
+    x_axes, y_axes, handedness = correction_axes(tangents, canal.config.axis_window)
     x_axes, y_axes = x_axes.copy(), y_axes.copy()
     handedness = handedness.copy()
     masks = _end_masks(canal.n_disks, counts)
@@ -878,7 +873,6 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         holds ``"disk_intersections": [before, after]`` and ``"smoothing"``.
     """
     config = config or SmoothingConfig()
-    started = time.perf_counter()
     before = disk_intersections(canal)
     window = min(config.end_window, canal.n_disks)
     ends = (
@@ -895,7 +889,6 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
     after = len(_crossing_pairs(canal.s, canal.centers, tangents, radii))
     reduced = int(np.count_nonzero(radii < canal.radii))
     change = float(np.max(np.arccos(np.clip(np.einsum("ij,ij->i", tangents, canal.tangents), -1.0, 1.0))))
-    seconds = time.perf_counter() - started
     record = {
         "end_kinds": [ends[0].kind, ends[1].kind],
         "aligned_tangents": [list(ends[0].tangent), list(ends[1].tangent)],
@@ -905,7 +898,6 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         "smallest_radius_ratio": float(np.min(radii / canal.radii)),
         "max_tangent_change_rad": change,
         "optimiser_evaluations": evaluations,
-        "seconds": seconds,
         "config": config_to_dict(config),
     }
     smoothed = dataclasses.replace(
@@ -926,5 +918,4 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         radius_reduced=reduced,
         max_tangent_change=change,
         evaluations=evaluations,
-        seconds=seconds,
     )

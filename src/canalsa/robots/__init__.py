@@ -16,15 +16,9 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from ..core.geometry import read_only
+
 __all__ = ["Robot", "RobotState"]
-
-
-def _frozen(values, shape: tuple[int, ...] | None = None) -> np.ndarray:
-    array = np.array(values, dtype=float, copy=True)
-    if shape is not None and array.shape != shape:
-        raise ValueError(f"expected an array of shape {shape}, got {array.shape}")
-    array.flags.writeable = False
-    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,9 +62,9 @@ class RobotState:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "position", _frozen(self.position, (3,)))
-        set_(self, "orientation", _frozen(self.orientation, (4,)))
-        set_(self, "joint_positions", _frozen(self.joint_positions))
+        set_(self, "position", read_only(self.position, shape=(3,)))
+        set_(self, "orientation", read_only(self.orientation, shape=(4,)))
+        set_(self, "joint_positions", read_only(self.joint_positions))
         for name in ("gripper", "time", "position_error", "orientation_error"):
             set_(self, name, float(getattr(self, name)))
 

@@ -31,7 +31,7 @@ import numpy as np
 from ..core.canal import Canal
 from ..core.disk_kinds import MIN_PROJECTION, near_vertical
 from ..errors import ConfigError, type_error
-from ..core.geometry import WORLD_Z, angle_between, normalize, project_onto_plane
+from ..core.geometry import WORLD_Z, angle_between, normalize, project_onto_plane, read_only
 from ..core.mapping import MAPPING_NAMES, InputMapping, ViewFrame, mapping_from_name
 
 __all__ = [
@@ -69,12 +69,6 @@ MEANINGS = ("right", "left", "forward", "back", "up", "down")
 
 #: Error assigned to a dead direction: it makes no progress, like a perpendicular one.
 _DEAD_ERROR = math.pi / 2.0
-
-
-def _read_only(array: np.ndarray, dtype: type = float) -> np.ndarray:
-    array = np.array(array, dtype=dtype, copy=True)
-    array.flags.writeable = False
-    return array
 
 
 @dataclass(frozen=True)
@@ -349,14 +343,14 @@ def agreement_report(
         results.append(_assess(name, right, forward, cases, view, *expectations))
     return AgreementReport(
         view=view,
-        s=_read_only(canal.s),
-        vertical=_read_only(vertical, bool),
-        expected_right=_read_only(expected_right),
-        expected_forward=_read_only(expected_forward),
-        achievable_right=_read_only(achievable_right),
-        achievable_forward=_read_only(achievable_forward),
-        right_degenerate=_read_only(right_degenerate, bool),
-        forward_degenerate=_read_only(forward_degenerate, bool),
+        s=read_only(canal.s),
+        vertical=read_only(vertical, bool),
+        expected_right=read_only(expected_right),
+        expected_forward=read_only(expected_forward),
+        achievable_right=read_only(achievable_right),
+        achievable_forward=read_only(achievable_forward),
+        right_degenerate=read_only(right_degenerate, bool),
+        forward_degenerate=read_only(forward_degenerate, bool),
         mappings=tuple(results),
     )
 
@@ -402,19 +396,19 @@ def _assess(
     changed = np.array([a != b for a, b in zip(cases[1:], cases[:-1])], dtype=bool)
     return MappingAgreement(
         name=name,
-        right=_read_only(right),
-        forward=_read_only(forward),
+        right=read_only(right),
+        forward=read_only(forward),
         cases=cases,
-        right_error=_read_only(_errors(right, achievable_right, right_dead)),
-        forward_error=_read_only(_errors(forward, achievable_forward, forward_dead)),
-        right_raw_error=_read_only(_errors(right, expected_right, right_dead)),
-        forward_raw_error=_read_only(_errors(forward, expected_forward, forward_dead)),
+        right_error=read_only(_errors(right, achievable_right, right_dead)),
+        forward_error=read_only(_errors(forward, achievable_forward, forward_dead)),
+        right_raw_error=read_only(_errors(right, expected_right, right_dead)),
+        forward_raw_error=read_only(_errors(forward, expected_forward, forward_dead)),
         right_meaning=_meanings(right, right_dead, view),
         forward_meaning=_meanings(forward, forward_dead, view),
-        dead=_read_only(right_dead | forward_dead, bool),
-        duplicated=_read_only(cosine > DUPLICATE_COSINE, bool),
-        jumps=_read_only(np.concatenate(([False], turned)), bool),
-        case_changes=_read_only(np.concatenate(([False], changed)), bool),
+        dead=read_only(right_dead | forward_dead, bool),
+        duplicated=read_only(cosine > DUPLICATE_COSINE, bool),
+        jumps=read_only(np.concatenate(([False], turned)), bool),
+        case_changes=read_only(np.concatenate(([False], changed)), bool),
     )
 
 
