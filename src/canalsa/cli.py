@@ -202,7 +202,7 @@ def demo(
 @app.command()
 def run(
     canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
-    robot: str = typer.Option("sim", help="The robot: sim or rosbridge."),
+    robot: str = typer.Option("sim", help="The robot: sim, rosbridge or ros2."),
     url: Optional[str] = typer.Option(None, help="rosbridge server ws://HOST:9090 (--robot rosbridge)."),
     config: Optional[Path] = typer.Option(None, help="Robot settings TOML (docs/ros.md)."),
     scene: Optional[str] = typer.Option(None, help="Simulated task scene: relocation, painting or laundry."),
@@ -216,7 +216,7 @@ def run(
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
 ) -> None:
-    """Run your own canal on the simulated robot or a real one through rosbridge."""
+    """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,

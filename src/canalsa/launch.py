@@ -53,7 +53,8 @@ class LaunchOptions:
     seed : int
         Seed of the task's randomised start.
     robot : str
-        ``sim`` (MuJoCo Panda) or ``rosbridge`` (a real robot through rosbridge).
+        ``sim`` (MuJoCo Panda), ``rosbridge`` (a real robot through rosbridge) or ``ros2`` (a
+        real robot on a native ROS 2 graph).
     url : str or None
         The rosbridge server, ``ws://HOST:9090``.
     robot_config : Path or None
@@ -82,10 +83,14 @@ class LaunchOptions:
             )
         if self.duration is not None and not self.duration > 0:
             raise ConfigError(f"duration {self.duration} is not positive", "--duration", "Give seconds, e.g. 60")
-        if self.input == "joy" and self.robot != "rosbridge":
-            raise ConfigError("--input joy reads /joy through rosbridge", "--input", "Use it with --robot rosbridge")
+        if self.input == "joy" and self.robot not in ("rosbridge", "ros2"):
+            raise ConfigError(
+                "--input joy reads /joy from the robot's ROS graph", "--input", "Use it with --robot rosbridge or ros2"
+            )
         if self.task is not None and self.robot != "sim":
-            raise ConfigError("task scenes exist only in the simulator", "--scene", "Drop --scene with --robot rosbridge")
+            raise ConfigError(
+                "task scenes exist only in the simulator", "--scene", f"Drop --scene with --robot {self.robot}"
+            )
         if self.headless and self.input == "web":
             raise ConfigError("--input web needs the viewer", "--headless", "Drop --headless or pick another input")
 
@@ -113,7 +118,7 @@ def open_inputs(
 
     Devices are registered on ``stack`` so that they are closed however the run ends. The
     autopilot carries objects where ``canal``'s demonstrations did; ``robot`` is needed for
-    ``joy`` (it reads ``/joy`` through the robot's rosbridge connection).
+    ``joy`` (it reads ``/joy`` through the robot's rosbridge or ROS 2 connection).
     """
     kind = options.input
     if kind.startswith("script:"):

@@ -41,7 +41,9 @@ def _open_inputs(kind: str, profile: Optional[str], stack: contextlib.ExitStack,
     """The input that starts and stops the recording (and drives the simulator)."""
     if kind == "joy":
         if client is None:
-            raise ConfigError("--input joy reads /joy through rosbridge", "--input", "Use it with --robot rosbridge")
+            raise ConfigError(
+                "--input joy reads /joy from the robot's ROS graph", "--input", "Use it with --robot rosbridge or ros2"
+            )
         from ..devices import load_profile
         from ..robots.rosbridge import JoyInput
 
@@ -73,21 +75,25 @@ def _save(demo, output: Path) -> None:
 
 def record_command(
     output: Path = typer.Option(..., "-o", "--output", help="Demonstration file to write (.csv or .npz)."),
-    robot: str = typer.Option("sim", help="sim (teleoperate the simulated arm) or rosbridge (a real robot)."),
+    robot: str = typer.Option(
+        "sim", help="sim (teleoperate the simulated arm), rosbridge or ros2 (a real robot moved by hand)."
+    ),
     url: Optional[str] = typer.Option(None, help="rosbridge server, ws://HOST:9090 (--robot rosbridge)."),
     config: Optional[Path] = typer.Option(
-        None, help="Robot settings (TOML, tables rosbridge and joy; see docs/ros.md)."
+        None, help="Robot settings (TOML, tables rosbridge, ros2 and joy; see docs/ros.md)."
     ),
     topic: Optional[str] = typer.Option(None, help="Measured pose topic (default /lio_1c/pose or the config's)."),
     gripper_topic: Optional[str] = typer.Option(None, help="Also record the gripper from this topic."),
-    input: str = typer.Option("auto", "--input", help="auto, keyboard, gamepad, joy (rosbridge) or script:FILE."),
+    input: str = typer.Option(
+        "auto", "--input", help="auto, keyboard, gamepad, joy (rosbridge, ros2) or script:FILE."
+    ),
     profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
     user: str = typer.Option("front", help="Where you sit (sim): front, left, right or rear."),
     force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
 ) -> None:
     """Record a demonstration: start and stop with Enter or the pad's start button.
 
-    --robot rosbridge: move the arm by hand (kinesthetic teaching); its pose topic is recorded.
+    --robot rosbridge / ros2: move the arm by hand (kinesthetic teaching); its pose topic is recorded.
 
     --robot sim: the stick (W A S D) moves the simulated arm right/left and away/towards you.
 
@@ -97,36 +103,59 @@ def record_command(
     with contextlib.ExitStack() as stack:
         if robot == "rosbridge":
             demo = _record_rosbridge(output, url, config, topic, gripper_topic, input, profile, stack)
+        elif robot == "ros2":
+            if url is not None:
+                raise ConfigError("--url is for --robot rosbridge", "--robot ros2", "Drop --url")
+            demo = _record_ros2(output, config, topic, gripper_topic, input, profile, stack)
         elif robot == "sim":
             if url is not None or config is not None or topic is not None or gripper_topic is not None:
                 raise ConfigError(
-                    "--url, --config, --topic and --gripper-topic are for --robot rosbridge", "--robot sim"
+                    "--url, --config, --topic and --gripper-topic are for a real robot", "--robot sim"
                 )
             demo = _record_sim(output, input, profile, user, stack)
         else:
-            raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim or --robot rosbridge")
+            raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim, rosbridge or ros2")
     _save(demo, output)
 
 
 def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, profile, stack):
     from ..robots.rosbridge import RosbridgeClient, load_rosbridge_config
-    from .rosbridge_feed import RosbridgeFeed
-    from .session import record_from_rosbridge
 
-    config = load_rosbridge_config(config_path, url=url)
-    changes = {"pose_topic": topic, "gripper_topic": gripper_topic}
-    config = dataclasses.replace(config, **{k: v for k, v in changes.items() if v is not None})
-    if gripper_topic is not None and config.gripper_type == "none":
-        raise ConfigError(
-            "--gripper-topic needs a gripper_type",
-            "[rosbridge]",
-            "Set gripper_type to std_msgs/String or std_msgs/Float64",
-        )
+    config = _with_topics(load_rosbridge_config(config_path, url=url), topic, gripper_topic, "[rosbridge]")
     client = RosbridgeClient(config.url, config.connect_timeout, config.reconnect_max_delay)
     stack.callback(client.close)
     client.connect()
     console.print(f"connected to {config.url}")
-    feed = RosbridgeFeed(client, config, source=str(output), record_gripper=gripper_topic is not None)
+    return _record_from_client(client, config, output, gripper_topic is not None, input, profile, stack)
+
+
+def _record_ros2(output, config_path, topic, gripper_topic, input, profile, stack):
+    from ..robots.ros2 import Ros2Client, load_ros2_config
+
+    ros2 = load_ros2_config(config_path)
+    config = _with_topics(ros2.topics, topic, gripper_topic, "[ros2]")
+    client = Ros2Client(ros2.options.domain_id, reliable_subscribe={config.gripper_topic, config.joy_topic})
+    stack.callback(client.close)
+    client.connect()
+    console.print(f"joined {client.description}")
+    return _record_from_client(client, config, output, gripper_topic is not None, input, profile, stack)
+
+
+def _with_topics(config, topic, gripper_topic, table: str):
+    changes = {"pose_topic": topic, "gripper_topic": gripper_topic}
+    config = dataclasses.replace(config, **{k: v for k, v in changes.items() if v is not None})
+    if gripper_topic is not None and config.gripper_type == "none":
+        raise ConfigError(
+            "--gripper-topic needs a gripper_type", table, "Set gripper_type to std_msgs/String or std_msgs/Float64"
+        )
+    return config
+
+
+def _record_from_client(client, config, output, record_gripper, input, profile, stack):
+    from .rosbridge_feed import RosbridgeFeed
+    from .session import record_from_rosbridge
+
+    feed = RosbridgeFeed(client, config, source=str(output), record_gripper=record_gripper)
     inputs = _open_inputs(input, profile, stack, client, config)
     return record_from_rosbridge(feed, client, inputs, print_line=console.print)
 

@@ -80,7 +80,7 @@ def record_from_rosbridge(
     if not feed.wait_for_pose(config.connect_timeout):
         raise ConfigError(
             f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
-            config.url,
+            getattr(client, "description", config.url),
             "Check the topic name (--topic) and that the robot driver publishes it",
         )
     print_line(f"receiving {config.pose_topic}; press start (Enter, or the pad's start button) to record")
@@ -96,7 +96,7 @@ def record_from_rosbridge(
             break
         if client.connected != connected:
             connected = client.connected
-            print_line("rosbridge connection back" if connected else "rosbridge connection lost; reconnecting")
+            print_line("connection to the robot back" if connected else "connection to the robot lost; reconnecting")
         sleep(1.0 / poll_rate)
     return feed.demonstration()
 

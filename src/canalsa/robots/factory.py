@@ -1,7 +1,8 @@
-"""Choose and open the robot a run drives: ``--robot sim`` or ``--robot rosbridge``.
+"""Choose and open the robot a run drives: ``--robot sim``, ``rosbridge`` or ``ros2``.
 
 :func:`make_robot` is what the command line calls; each kind is imported only when chosen, so
-the simulator's MuJoCo is not loaded for a real robot and ``roslibpy`` not for the simulator.
+the simulator's MuJoCo is not loaded for a real robot, nor ``roslibpy`` or ``rclpy`` for the
+simulator.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from . import Robot
 __all__ = ["ROBOT_KINDS", "make_robot"]
 
 #: Values of ``--robot``.
-ROBOT_KINDS = ("sim", "rosbridge")
+ROBOT_KINDS = ("sim", "rosbridge", "ros2")
 
 
 def make_robot(kind: str, url: str | None = None, config_path: str | Path | None = None, scene=None) -> Robot:
@@ -22,12 +23,14 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
 
     Parameters
     ----------
-    kind : {"sim", "rosbridge"}
-        The simulated Panda, or a real robot behind ``rosbridge_server``.
+    kind : {"sim", "rosbridge", "ros2"}
+        The simulated Panda, a real robot behind ``rosbridge_server``, or a real robot on a
+        native ROS 2 graph.
     url : str, optional
         ``ws://HOST:PORT`` of the rosbridge server (overrides the configuration file's ``url``).
     config_path : path, optional
-        TOML file with ``[rosbridge]`` and ``[joy]`` tables (``docs/ros.md``); defaults without.
+        TOML file with ``[rosbridge]``, ``[ros2]`` and ``[joy]`` tables (``docs/ros.md``);
+        defaults without.
     scene : callable(mujoco.MjSpec) -> None, optional
         Task scene added to the simulation (``--robot sim`` only).
 
@@ -58,4 +61,12 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
         from .rosbridge import RosbridgeRobot, load_rosbridge_config
 
         return RosbridgeRobot(load_rosbridge_config(config_path, url=url))
+    if kind == "ros2":
+        if scene is not None or url is not None:
+            raise ConfigError(
+                "--url and simulated task scenes are not for a ROS 2 robot", "--robot ros2", "Drop --url / --scene"
+            )
+        from .ros2 import Ros2Robot, load_ros2_config
+
+        return Ros2Robot(load_ros2_config(config_path))
     raise ConfigError(f"unknown robot {kind!r}", "--robot", f"Use one of {', '.join(ROBOT_KINDS)}")

@@ -71,7 +71,7 @@ XPAD_BUTTONS = {
     "rightstick": 10,
 }
 
-_TABLES = ("rosbridge", "joy")
+_TABLES = ("rosbridge", "ros2", "joy")  # [ros2] is read by the ROS 2 robot
 
 
 @dataclass(frozen=True)

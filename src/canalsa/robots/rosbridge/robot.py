@@ -146,7 +146,7 @@ class RosbridgeRobot:
         if not self._first_pose.wait(config.connect_timeout):
             raise ConfigError(
                 f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
-                config.url,
+                self.where,
                 "Check that the robot driver publishes it (rostopic echo / ros2 topic echo), or set pose_topic "
                 "and pose_type in the [rosbridge] table of --config",
             )
@@ -231,6 +231,11 @@ class RosbridgeRobot:
     # --- health -----------------------------------------------------------------------------
 
     @property
+    def where(self) -> str:
+        """The robot's address, for messages: the rosbridge URL (or the transport's description)."""
+        return getattr(self.client, "description", self.config.url)
+
+    @property
     def connected(self) -> bool:
         """Whether the rosbridge connection is open."""
         return self.client.connected
@@ -247,7 +252,7 @@ class RosbridgeRobot:
         config = self.config
         resume = "the controller pauses; press start to resume once it is back"
         if not self.client.connected:
-            return f"rosbridge connection to {config.url} lost, reconnecting automatically ({resume})"
+            return f"connection to {self.where} lost, reconnecting automatically ({resume})"
         age = self.pose_age
         if age > config.stale_after:
             with self._lock:
