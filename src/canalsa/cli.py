@@ -31,10 +31,12 @@ def _mount_sub_apps() -> None:
 
     from .evaluation.cli import eval_command
     from .recording.cli import record_command
+    from .robots.place_cli import place_command
 
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
     app.command("record")(record_command)
     app.command("eval")(eval_command)
+    app.command("place")(place_command)
 
 
 
@@ -55,6 +57,11 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     table.add_row("radius", f"{canal.radii.min() * 1000:.1f} – {canal.radii.max() * 1000:.1f} mm")
     table.add_row("orientation spread", f"up to {canal.orientation_spread.max() * 57.29578:.1f}°")
     table.add_row("gripper", "from demonstrations" if canal.gripper is not None else "none demonstrated")
+    if "placement" in provenance:
+        from .placement import Placement
+
+        placed = provenance["placement"]
+        table.add_row("placed", Placement(tuple(placed["translation"]), placed["yaw"]).describe() + " (x y z m, yaw)")
     if "disk_intersections" in provenance:
         before, after = provenance["disk_intersections"]
         table.add_row("disk crossings", f"{before} before smoothing, {after} after")
@@ -71,24 +78,50 @@ def build(
     format: Optional[str] = typer.Option(None, "--format", help="Force the file format instead of detecting it."),
     topic: Optional[str] = typer.Option(None, help="ROS bag topic with geometry_msgs/PoseStamped."),
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
+    place: Optional[str] = typer.Option(
+        None, help='Move the canal into another arm\'s frame: "x y z yaw" (metres; radians, or degrees as 90deg).'
+    ),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
     from .build import CanalConfig
     from .formats import load_demonstrations
 
+    placement = None
+    if place is not None:
+        from .placement import Placement
+
+        placement = Placement.parse(place)
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
     canal, seconds = _built_canal(demonstrations, CanalConfig(spacing=spacing), smooth)
+    if placement is not None:
+        from .placement import place_canal
+
+        canal = place_canal(canal, placement)
     canal.save(output)
     console.print(canal_summary(canal, seconds))
     console.print(f"saved [bold]{output}[/bold]")
 
 
 @app.command()
-def info(canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'.")) -> None:
-    """Print the summary of a saved canal."""
+def info(
+    canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
+    robot: Optional[str] = typer.Option(None, help="Also check the canal is within this arm's reach: sim."),
+) -> None:
+    """Print the summary of a saved canal (and, with --robot sim, how much of it the arm reaches)."""
     from .canal import Canal
 
-    console.print(canal_summary(Canal.load(canal_file)))
+    canal = Canal.load(canal_file)
+    console.print(canal_summary(canal))
+    if robot is not None:
+        from .robots.place_cli import PLACE_ROBOTS
+
+        if robot not in PLACE_ROBOTS:
+            from .errors import ConfigError
+
+            raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
+        from .robots.sim.reach import check_reach
+
+        console.print(f"reach ({robot}): {check_reach(canal).describe()}")
 
 
 @app.command()
@@ -215,12 +248,15 @@ def run(
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
+    allow_unreachable: bool = typer.Option(
+        False, "--allow-unreachable", help="Run even if part of the canal is out of the arm's reach (sim check)."
+    ),
 ) -> None:
     """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
-            port=port, headless=headless, duration=duration, out=out)  # fmt: skip
+            port=port, headless=headless, duration=duration, out=out, allow_unreachable=allow_unreachable)  # fmt: skip
 
 
 _mount_sub_apps()

@@ -59,6 +59,8 @@ class LaunchOptions:
         The rosbridge server, ``ws://HOST:9090``.
     robot_config : Path or None
         Robot settings TOML (``docs/ros.md``).
+    allow_unreachable : bool
+        Run even when the reachability check finds part of the canal out of the arm's reach.
     """
 
     task: str | None = None
@@ -75,6 +77,7 @@ class LaunchOptions:
     robot: str = "sim"
     url: str | None = None
     robot_config: Path | None = None
+    allow_unreachable: bool = False
 
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
@@ -188,6 +191,35 @@ class _NoInput:
         return Intent()
 
 
+def check_reachable(canal: Canal, robot, allowed: bool, print_line: Callable[[str], None]) -> None:
+    """Refuse, before the first command, a canal partly out of reach of a robot with a model.
+
+    Robots without a kinematic model (``reach_solver``) are not checked here; the motion
+    envelope's workspace bounds still apply to them.
+
+    Raises
+    ------
+    ConfigError
+        Naming the stretches of arc length out of reach and how far, unless ``allowed``.
+    """
+    solver_for = getattr(robot, "reach_solver", None)
+    if solver_for is None:
+        return
+    from .robots.sim.reach import check_reach
+
+    report = check_reach(canal, solver_for(), step=0.05, boundary_points=4)
+    if report.all_reachable:
+        return
+    if allowed:
+        print_line(f"warning: part of the canal is out of reach ({report.describe()}); running anyway")
+        return
+    raise ConfigError(
+        f"part of the canal is out of the arm's reach: {report.describe()}",
+        "reachability check",
+        "Place it with 'canalsa place CANAL --robot sim -o placed.npz', or pass --allow-unreachable",
+    )
+
+
 def launch(
     canal: Canal,
     options: LaunchOptions,
@@ -209,6 +241,7 @@ def launch(
     with contextlib.ExitStack() as stack:
         robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook)
         stack.callback(robot.close)
+        check_reachable(canal, robot, options.allow_unreachable, print_line)
         if episode is not None:
             episode.attach(robot)
         user_inputs = open_inputs(options, stack, canal, robot)

@@ -183,6 +183,17 @@ class SimRobot:
             self._advance(float(dt))
         return self.state()
 
+    def reach_solver(self):
+        """A static IK solver of this arm in this scene, for reachability checks before moving.
+
+        Returns
+        -------
+        canalsa.robots.sim.reach.ReachSolver
+        """
+        from .reach import ReachSolver
+
+        return ReachSolver(self.description, self.model)
+
     def render(self, camera: str = "front", width: int = 640, height: int = 480) -> np.ndarray:
         """Camera image of the current state, shape (height, width, 3), uint8; see :class:`Cameras`."""
         return self.cameras.render(camera, width, height)

@@ -1,0 +1,53 @@
+"""``canalsa place``: move a canal into an arm's reach, found by IK along the canal."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.console import Console
+
+from ..errors import ConfigError
+
+console = Console()
+
+#: Robots with a kinematic model canalsa can search placements for.
+PLACE_ROBOTS = ("sim",)
+
+
+def place_command(
+    canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
+    output: Path = typer.Option(..., "-o", "--output", help="Where to write the placed canal (.npz)."),
+    robot: str = typer.Option("sim", help="The arm whose reach counts: sim (the simulated Panda)."),
+    force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
+) -> None:
+    """Find a turn about the vertical and a shift that put the whole canal in the arm's reach.
+
+    Prints the placement (reusable as 'canalsa build --place "x y z yaw"') and writes the placed
+    canal; exits with status 1 if no placement makes every disk reachable.
+    """
+    from ..canal import Canal
+    from ..placement import place_canal
+
+    if robot not in PLACE_ROBOTS:
+        raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
+    if output.exists() and not force:
+        raise ConfigError(f"{output} exists", "-o", "Choose another name, or pass --force to replace it")
+    if output.resolve() == canal_file.resolve():
+        raise ConfigError("the output is the input canal", "-o", "Write the placed canal to a new file")
+    canal = Canal.load(canal_file)
+    from .sim.place import find_placement
+    from .sim.reach import ReachSolver
+
+    console.print("searching placements (IK along the canal)…")
+    placement, report = find_placement(canal, ReachSolver())
+    console.print(f"placement: [bold]{placement.describe()}[/bold] (x y z metres, yaw)")
+    console.print(f"reach: {report.describe()}")
+    if not report.all_reachable:
+        raise ConfigError(
+            "no placement puts the whole canal in the arm's reach",
+            str(canal_file),
+            "Record the demonstrations closer together, or run with --allow-unreachable at your own risk",
+        )
+    place_canal(canal, placement).save(output)
+    console.print(f"saved [bold]{output}[/bold]")
