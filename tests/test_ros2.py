@@ -370,3 +370,42 @@ def test_canalsa_record_from_a_ros2_arm_gives_demonstrations_that_build(domain, 
         recorder.join(GUARD * 2)
         assert recorded[-1] == 0 and output.is_file()
     assert main(["build", str(tmp_path / "demo0.csv"), str(tmp_path / "demo1.csv"), "-o", str(tmp_path / "c.npz")]) == 0
+
+
+def test_joy_and_camera_topics_reach_the_input_and_the_viewer(domain, arms, robots):
+    import io
+
+    from PIL import Image
+
+    from canalsa.devices import load_profile
+    from canalsa.robots.rosbridge import JoyInput
+
+    arms(domain)
+    topics = RosbridgeConfig(ros_version=2, connect_timeout=GUARD, gripper_type="none", camera_topic="/camera")
+    robot = robots(Ros2Config(topics, Ros2Options(domain_id=domain)))
+    joy = JoyInput.subscribed(robot.client, load_profile("xbox"), topics.joy, topics.joy_topic)
+    publisher = Ros2Client(domain_id=domain).connect()
+    try:
+        publisher.advertise("/joy", "sensor_msgs/Joy")
+        publisher.advertise("/camera", "sensor_msgs/CompressedImage")
+        buffer = io.BytesIO()
+        Image.new("RGB", (8, 6), (255, 0, 0)).save(buffer, format="PNG")
+        pressed = {"axes": [0.0] * 8, "buttons": [0] * 7 + [1] + [0] * 3}  # start
+        seen = []
+
+        def start_arrived() -> bool:
+            publisher.publish("/joy", pressed)
+            seen.append(joy.poll(time.monotonic()))
+            return any(intent.start for intent in seen)
+
+        wait_until(start_arrived, "the start button over /joy")
+
+        def image_arrived() -> bool:
+            publisher.publish("/camera", {"format": "png", "data": buffer.getvalue()})
+            return robot.render(width=4, height=3) is not None
+
+        wait_until(image_arrived, "a camera image")
+        image = robot.render(width=4, height=3)
+        assert image.shape == (3, 4, 3) and tuple(image[0, 0]) == (255, 0, 0)
+    finally:
+        publisher.close()
