@@ -12,7 +12,10 @@ import numpy as np  # noqa: E402
 
 from .canal import Canal  # noqa: E402
 
-__all__ = ["plot_canal"]
+__all__ = ["plot_canal", "fit_box", "view_facing", "DEMONSTRATION_COLOURS"]
+
+#: Line colours of the demonstrations (distinct from the directrix, the disks and the axes).
+DEMONSTRATION_COLOURS = ("tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
 
 
 def _disk_outline(canal: Canal, i: int, samples: int = 48) -> np.ndarray:
@@ -43,19 +46,23 @@ def plot_canal(canal: Canal, path: str | Path, disks: int = 20, title: str | Non
     """
     path = Path(path)
     figure = plt.figure(figsize=(8, 7), dpi=110)
-    axes = figure.add_subplot(projection="3d")
-    if canal.demonstrations is not None:
-        for k, demo in enumerate(canal.demonstrations):
-            axes.plot(*demo.T, lw=1.0, color="0.55", label="demonstrations" if k == 0 else None)
-    axes.plot(*canal.centers.T, lw=2.0, color="black", label="directrix")
-    arrow = 0.6 * float(np.median(canal.radii))
+    # Draw in the order given (matplotlib's depth sorting would bury the axes under the line).
+    axes = figure.add_subplot(projection="3d", computed_zorder=False)
+    axes.plot(*canal.centers.T, lw=1.0, color="black", label="directrix", zorder=1)
     for n, i in enumerate(np.linspace(0, canal.n_disks - 1, max(disks, 2)).round().astype(int)):
         outline = _disk_outline(canal, i)
-        axes.plot(*outline.T, lw=0.8, color="tab:blue", alpha=0.7)
-        c = canal.centers[i]
-        axes.quiver(*c, *(arrow * canal.x_axes[i]), color="tab:red", lw=1.2, label="x_s" if n == 0 else None)
-        axes.quiver(*c, *(arrow * canal.y_axes[i]), color="tab:green", lw=1.2, label="y_s" if n == 0 else None)
-    _equal_aspect(axes, np.vstack([canal.centers + canal.radii[:, None], canal.centers - canal.radii[:, None]]))
+        axes.plot(*outline.T, lw=0.7, color="tab:blue", alpha=0.45, label="disks" if n == 0 else None, zorder=2)
+    if canal.demonstrations is not None:
+        for k, demo in enumerate(canal.demonstrations):
+            colour = DEMONSTRATION_COLOURS[k % len(DEMONSTRATION_COLOURS)]
+            axes.plot(*demo.T, lw=1.4, color=colour, alpha=0.9, label=f"demonstration {k + 1}", zorder=3)
+    for n, i in enumerate(np.linspace(0, canal.n_disks - 1, max(disks, 2)).round().astype(int)):
+        c, arrow = canal.centers[i], float(canal.radii[i])
+        for vector, colour, name in ((canal.x_axes[i], "tab:red", "x_s"), (canal.y_axes[i], "tab:green", "y_s")):
+            axes.quiver(*c, *(arrow * vector), color=colour, lw=1.6, arrow_length_ratio=0.25,
+                        label=name if n == 0 else None, zorder=4)  # fmt: skip
+    fit_box(axes, np.vstack([canal.centers + canal.radii[:, None], canal.centers - canal.radii[:, None]]))
+    axes.view_init(*view_facing(canal.centers))
     axes.set_xlabel("x [m]")
     axes.set_ylabel("y [m]")
     axes.set_zlabel("z [m]")
@@ -67,9 +74,35 @@ def plot_canal(canal: Canal, path: str | Path, disks: int = 20, title: str | Non
     return path
 
 
-def _equal_aspect(axes, points: np.ndarray) -> None:
+def fit_box(axes, points: np.ndarray, margin: float = 0.05) -> None:
+    """Limits hugging ``points`` (shape (N, 3)) with true proportions: the canal fills its box.
+
+    A flat canal gets a flat box (each side at least 30 % of the longest, so nothing collapses
+    and the tick labels of a short side stay readable).
+    """
+    from matplotlib.ticker import MaxNLocator
+
     low, high = points.min(axis=0), points.max(axis=0)
-    centre, half = 0.5 * (low + high), 0.5 * float((high - low).max())
-    axes.set_xlim(centre[0] - half, centre[0] + half)
-    axes.set_ylim(centre[1] - half, centre[1] + half)
-    axes.set_zlim(centre[2] - half, centre[2] + half)
+    span = np.maximum(high - low, 0.3 * float((high - low).max()) + 1e-9) * (1.0 + 2.0 * margin)
+    centre = 0.5 * (low + high)
+    axes.set_xlim(centre[0] - span[0] / 2, centre[0] + span[0] / 2)
+    axes.set_ylim(centre[1] - span[1] / 2, centre[1] + span[1] / 2)
+    axes.set_zlim(centre[2] - span[2] / 2, centre[2] + span[2] / 2)
+    axes.set_box_aspect(tuple(span / span.max()), zoom=0.95)
+    for axis, side in zip((axes.xaxis, axes.yaxis, axes.zaxis), span / span.max()):
+        axis.set_major_locator(MaxNLocator(max(2, int(6 * side))))
+
+
+def view_facing(points: np.ndarray) -> tuple[float, float]:
+    """Elevation and azimuth (degrees) looking at the canal's best-fit plane, turned a little.
+
+    Seen square-on the canal's shape is clearest; 25° of azimuth and 20° of elevation off the
+    plane's normal keep the third dimension readable.
+    """
+    centred = points - points.mean(axis=0)
+    normal = np.linalg.svd(centred, full_matrices=False)[2][-1]
+    if normal[2] < 0 or (abs(normal[2]) < 1e-9 and normal[0] < 0):
+        normal = -normal
+    elevation = float(np.clip(np.degrees(np.arcsin(np.clip(normal[2], -1.0, 1.0))) + 20.0, 10.0, 60.0))
+    azimuth = float(np.degrees(np.arctan2(normal[1], normal[0]))) + 25.0
+    return elevation, azimuth

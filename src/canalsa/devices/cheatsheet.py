@@ -9,6 +9,7 @@ with the assignment we recommend for its nine buttons (``docs/devices.md``).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
@@ -16,9 +17,10 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 
 from ..errors import ConfigError
+from .label_layout import LabelSlot, Part, place_labels
 from .profile import ACTION_LABELS, ButtonBinding, Profile, button_label
 
-__all__ = ["ACCESS_RING", "ACCESS_CENTRE", "cheat_sheet_figure", "render_cheat_sheet"]
+__all__ = ["ACCESS_RING", "ACCESS_CENTRE", "LabelPlan", "cheat_sheet_figure", "label_plan", "render_cheat_sheet"]
 
 #: Recommended DualSense button for each ring position of the Access Controller, clockwise from
 #: the top (the stick towards the user).
@@ -31,6 +33,8 @@ _COLOURS = {"stop": "#d62728", "start": "#2ca02c"}
 _BOUND = "#1f77b4"
 _UNBOUND = "#e6e6e6"
 _OUTLINE = "#404040"
+#: Approximate width of one character of a label (fontsize 11), drawing units.
+_LABEL_CHAR_WIDTH = 0.115
 
 # Button centres on a two-handed pad (units: roughly centimetres), per layout family.
 _FACE = {"a": (0.0, -0.55), "b": (0.55, 0.0), "x": (-0.55, 0.0), "y": (0.0, 0.55)}
@@ -126,7 +130,20 @@ def _draw_two_handed(ax, profile: Profile) -> None:
             continue
         _draw_button(ax, profile, name, x, y)
     _draw_stick_arrows(ax, positions[f"{profile.stick.side}stick"])
-    _annotate(ax, profile, positions, left_x=-9.3, right_x=9.3)
+    _annotate(ax, profile, positions, label_plan(profile))
+
+
+def _two_handed_circles(name: str, x: float, y: float) -> tuple[tuple[float, float, float], ...]:
+    """A two-handed pad's button as circles, for keeping leader lines off it (centre first)."""
+    if name.endswith("stick"):
+        return ((x, y, 0.62),)
+    if name in _TOP:
+        return tuple((x + dx, y, 0.22) for dx in (0.0, -0.55, 0.55))
+    if name == "touchpad":
+        return tuple((x + dx, y, 0.36) for dx in (0.0, -0.65, 0.65))
+    if name.startswith("dp"):
+        return ((x, y, 0.31),)
+    return ((x, y, 0.3 if name in _FACE else 0.2),)
 
 
 def _draw_button(ax, profile: Profile, name: str, x: float, y: float) -> None:
@@ -179,27 +196,59 @@ def _draw_stick_arrows(ax, centre: tuple[float, float]) -> None:
     ax.add_patch(FancyArrowPatch((x, y), (x, y + 1.3), **style))
 
 
-def _annotate(ax, profile: Profile, positions, left_x: float, right_x: float) -> None:
-    """Label every bound button at the side of the drawing, spread so labels never overlap."""
-    bound = [b for b in profile.buttons if b.button in positions]
-    for side, x_text in ((-1, left_x), (1, right_x)):
-        group = sorted((b for b in bound if (positions[b.button][0] >= 0) == (side > 0)),
-                       key=lambda b: -positions[b.button][1])
-        top, bottom = 3.3, -3.3
-        step = (top - bottom) / max(len(group) - 1, 1)
-        for i, binding in enumerate(group):
-            y_text = top - i * step if len(group) > 1 else positions[binding.button][1]
-            ax.annotate(
-                _binding_text(profile, binding),
-                xy=positions[binding.button],
-                xytext=(x_text, y_text),
-                ha="left" if side < 0 else "right",
-                va="center",
-                fontsize=11,
-                color=_COLOURS.get(binding.action, "#111111"),
-                weight="bold" if binding.action in _COLOURS else "normal",
-                arrowprops=dict(arrowstyle="-", color="#888888", lw=0.8, shrinkA=2, shrinkB=6),
-            )
+@dataclass(frozen=True)
+class LabelPlan:
+    """Where the cheat sheet puts each bound button's label.
+
+    Attributes
+    ----------
+    parts : list of Part
+        Every button (and the Access Controller's stick) as circles: the obstacles.
+    texts : dict of str to str
+        Label of each bound button placed on the drawing.
+    slots : dict of str to LabelSlot
+        Where each label goes.
+    """
+
+    parts: list[Part]
+    texts: dict[str, str]
+    slots: dict[str, LabelSlot]
+
+
+def label_plan(profile: Profile) -> LabelPlan:
+    """The labels of ``profile``'s cheat sheet, leader lines clear of other buttons where possible."""
+    if profile.layout == "access":
+        positions = _access_positions()
+        shapes = {name: ((x, y, 1.05 if name == ACCESS_CENTRE else 0.55),) for name, (x, y) in positions.items()}
+        x, y = _ACCESS_STICK
+        extra = [Part("stick", ((x, y, 0.45), (x + 0.8, y, 0.3), (x, y + 0.8, 0.3)), 0.0)]
+    else:
+        positions = _positions(profile.layout)
+        if profile.layout != "playstation":
+            positions.pop("touchpad", None)  # only PlayStation pads have one (it is not drawn)
+        shapes = {name: _two_handed_circles(name, x, y) for name, (x, y) in positions.items()}
+        extra = []
+    texts = {b.button: _binding_text(profile, b) for b in profile.buttons if b.button in positions}
+    parts = [Part(name, shapes[name], _LABEL_CHAR_WIDTH * len(texts.get(name, ""))) for name in positions] + extra
+    slots = place_labels(parts, list(texts), left_x=-9.3, right_x=9.3, top=3.3, bottom=-3.3)
+    return LabelPlan(parts, texts, slots)
+
+
+def _annotate(ax, profile: Profile, positions, plan: LabelPlan) -> None:
+    """Label every bound button at the side of the drawing, as planned."""
+    for binding in (b for b in profile.buttons if b.button in plan.slots):
+        slot = plan.slots[binding.button]
+        ax.annotate(
+            plan.texts[binding.button],
+            xy=positions[binding.button],
+            xytext=(slot.x, slot.y),
+            ha="left" if slot.side < 0 else "right",
+            va="center",
+            fontsize=11,
+            color=_COLOURS.get(binding.action, "#111111"),
+            weight="bold" if binding.action in _COLOURS else "normal",
+            arrowprops=dict(arrowstyle="-", color="#888888", lw=0.8, shrinkA=2, shrinkB=6),
+        )
 
 
 def _binding_text(profile: Profile, binding: ButtonBinding) -> str:
@@ -217,16 +266,25 @@ def _colour(binding: ButtonBinding | None) -> str:
 # -- the Access Controller ---------------------------------------------------------------------
 
 
-def _draw_access(ax, profile: Profile) -> None:
-    ax.set_xlim(-9.5, 9.5)
-    ax.set_ylim(-3.6, 3.6)
-    centre_y = 0.5
-    ax.add_patch(Circle((0, centre_y), 2.8, facecolor="#f7f7f7", edgecolor=_OUTLINE, lw=2))
+_ACCESS_CENTRE_Y = 0.5
+_ACCESS_STICK = (0.0, -2.95)
+
+
+def _access_positions() -> dict[str, tuple[float, float]]:
+    """Centres of the Access Controller's ring buttons and its big centre button."""
     positions: dict[str, tuple[float, float]] = {}
     for i, name in enumerate(ACCESS_RING):
         angle = math.pi / 2 - i * 2 * math.pi / len(ACCESS_RING)
-        positions[name] = (2.0 * math.cos(angle), centre_y + 2.0 * math.sin(angle))
-    positions[ACCESS_CENTRE] = (0.0, centre_y)
+        positions[name] = (2.0 * math.cos(angle), _ACCESS_CENTRE_Y + 2.0 * math.sin(angle))
+    positions[ACCESS_CENTRE] = (0.0, _ACCESS_CENTRE_Y)
+    return positions
+
+
+def _draw_access(ax, profile: Profile) -> None:
+    ax.set_xlim(-9.5, 9.5)
+    ax.set_ylim(-3.6, 3.6)
+    ax.add_patch(Circle((0, _ACCESS_CENTRE_Y), 2.8, facecolor="#f7f7f7", edgecolor=_OUTLINE, lw=2))
+    positions = _access_positions()
     for name, (x, y) in positions.items():
         binding = profile.binding(name)
         radius = 1.05 if name == ACCESS_CENTRE else 0.55
@@ -234,11 +292,10 @@ def _draw_access(ax, profile: Profile) -> None:
         label = button_label(name, "playstation").replace("D-pad ", "D-pad\n")
         ax.text(x, y, label, ha="center", va="center", fontsize=10 if name == ACCESS_CENTRE else 7.5,
                 color="white" if binding else "#555555", weight="bold")
-    stick = (0.0, -2.95)
-    ax.add_patch(Circle(stick, 0.45, facecolor="#cfe3f5", edgecolor=_OUTLINE, lw=1.5))
-    _draw_stick_arrows(ax, stick)
-    ax.text(stick[0] - 0.7, stick[1], "stick", ha="right", va="center", fontsize=9)
-    _annotate(ax, profile, positions, left_x=-9.3, right_x=9.3)
+    ax.add_patch(Circle(_ACCESS_STICK, 0.45, facecolor="#cfe3f5", edgecolor=_OUTLINE, lw=1.5))
+    _draw_stick_arrows(ax, _ACCESS_STICK)
+    ax.text(_ACCESS_STICK[0] - 0.7, _ACCESS_STICK[1], "stick", ha="right", va="center", fontsize=9)
+    _annotate(ax, profile, positions, label_plan(profile))
 
 
 # -- footer: stick meaning, unplaced buttons, settings ----------------------------------------
