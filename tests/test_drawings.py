@@ -45,7 +45,8 @@ def test_the_plot_box_hugs_the_canal_with_true_proportions():
     x_span, z_span = np.ptp(axes.get_xlim()), np.ptp(axes.get_zlim())
     assert x_span == pytest.approx(0.3 * 0.8 * 1.1)  # a thin side grows to 30 % of the longest
     assert z_span == pytest.approx(0.4 * 1.1)
-    assert axes.get_box_aspect() == pytest.approx(np.array([x_span, 0.88, z_span]) / 0.88)
+    aspect = np.asarray(axes.get_box_aspect())
+    assert aspect / aspect.max() == pytest.approx(np.array([x_span, 0.88, z_span]) / 0.88)
 
 
 def test_the_view_looks_at_the_canal_plane():
