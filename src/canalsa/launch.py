@@ -121,7 +121,7 @@ def open_inputs(
 
         return ScriptedInput(Path(kind.removeprefix("script:")))
     if kind == "autopilot":
-        return _autopilot(canal)
+        return _autopilot(canal, options.task)
     if kind == "joy":
         from .devices import load_profile
         from .robots.rosbridge import JoyInput
@@ -144,14 +144,14 @@ def open_inputs(
 
         sources.append(_register(stack, TerminalKeyboard()))
     if options.headless and not sources:
-        return _autopilot(canal)
+        return _autopilot(canal, options.task)
     if not sources:
         return None
     return sources[0] if len(sources) == 1 else MergedInput(sources)
 
 
-def _autopilot(canal: Canal | None) -> AutoPilot:
-    return AutoPilot() if canal is None else AutoPilot.for_canal(canal)
+def _autopilot(canal: Canal | None, task: str | None) -> AutoPilot:
+    return AutoPilot() if canal is None else AutoPilot.for_canal(canal, task)
 
 
 def _register(stack: contextlib.ExitStack, source):

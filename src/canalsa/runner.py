@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import json
+import math
 import signal
 import threading
 import time
@@ -47,20 +48,30 @@ class AutoPilot:
         Whether to close the gripper for the way out and open it at the far end.
     gripper_wait : float
         Seconds to wait after a gripper toggle, s.
+    end_stroke : float
+        Seconds spent at the far end tracing a circle with the stick before releasing, as a user
+        painting on the board would; 0 for none.
     """
 
-    def __init__(self, carries: bool = False, gripper_wait: float = 1.0) -> None:
+    #: Stick deflection while tracing the end stroke.
+    STROKE_DEFLECTION = 0.8
+
+    def __init__(self, carries: bool = False, gripper_wait: float = 1.0, end_stroke: float = 0.0) -> None:
         self.carries = carries
         self.gripper_wait = gripper_wait
+        self.end_stroke = end_stroke
         self._phase = "grasp" if carries else "start"
         self._since = 0.0
         self._command: Command | None = None
 
     @classmethod
-    def for_canal(cls, canal) -> "AutoPilot":
-        """An autopilot that carries where the canal's demonstrations held the gripper closed."""
+    def for_canal(cls, canal, task: str | None = None) -> "AutoPilot":
+        """An autopilot that carries where the canal's demonstrations held the gripper closed.
+
+        For the painting task it also paints: a circle traced with the stick on the board.
+        """
         carries = canal.gripper is not None and bool(canal.gripper[canal.n_disks // 2] > 0.5)
-        return cls(carries=carries)
+        return cls(carries=carries, end_stroke=6.0 if task == "painting" else 0.0)
 
     @property
     def finished(self) -> bool:
@@ -73,11 +84,28 @@ class AutoPilot:
         if command.state != ControllerState.AT_END:
             return
         if self._phase == "forward" and command.direction > 0:
-            self._phase = "release" if self.carries else "reverse"
+            self._phase = "stroke" if self.end_stroke > 0 else self._after_far_end()
         elif self._phase == "backward" and command.direction < 0:
             self._phase = "done"
 
+    def _after_far_end(self) -> str:
+        return "release" if self.carries else "reverse"
+
+    def _stroke(self, now: float) -> Intent:
+        """The stick turning once around the circle over ``end_stroke`` seconds, then released."""
+        if self._phase == "stroke":
+            self._phase, self._since = "stroking", now
+        elapsed = now - self._since
+        if elapsed >= self.end_stroke:
+            self._phase = self._after_far_end()
+            return Intent()
+        angle = 2.0 * math.pi * elapsed / self.end_stroke
+        deflection = self.STROKE_DEFLECTION
+        return Intent(stick=(deflection * math.cos(angle), deflection * math.sin(angle)))
+
     def poll(self, now: float) -> Intent:
+        if self._phase in ("stroke", "stroking"):
+            return self._stroke(now)
         phase, command = self._phase, self._command
         if phase == "grasp" and command is not None:
             self._phase, self._since = "grasping", now

@@ -1,0 +1,43 @@
+"""The autopilot of headless demos does the task as a user would: painting paints a circle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from canalsa.build import build_canal
+from canalsa.control import ControllerState, SharedController
+from canalsa.mapping import ViewFrame, mapping_from_name
+from canalsa.runner import AutoPilot
+from canalsa.tasks import bundled_demonstrations
+
+
+@pytest.fixture(scope="module")
+def painting_canal():
+    return build_canal(bundled_demonstrations("painting"))
+
+
+def test_painting_autopilot_traces_a_circle_on_the_end_disk_then_comes_back(painting_canal):
+    pilot = AutoPilot.for_canal(painting_canal, task="painting")
+    assert pilot.carries and pilot.end_stroke > 0
+    controller = SharedController(painting_canal, mapping_from_name("dynamic"), ViewFrame.front())
+    dt, t, stroke = 0.01, 0.0, []
+    while not pilot.finished and t < 200.0:
+        command = controller.tick(dt, pilot.poll(t))
+        pilot.observe(command)
+        if pilot._phase == "stroking":
+            stroke.append(command.position)
+        t += dt
+    assert pilot.finished and controller.state is ControllerState.AT_END
+    end = painting_canal.disk_at(painting_canal.length)
+    offsets = np.array(stroke) - np.asarray(end.center)
+    # Every stroke point is on the end disk's plane (the board), and together they go round it.
+    assert np.max(np.abs(offsets @ np.asarray(end.tangent))) < 1e-4  # 0.1 mm: the brush stays on the board
+    angles = np.unwrap(np.arctan2(offsets @ np.asarray(end.y_axis), offsets @ np.asarray(end.x_axis)))
+    assert np.ptp(np.linalg.norm(offsets, axis=1)) > 0.02
+    assert np.ptp(angles[np.linalg.norm(offsets, axis=1) > 0.005]) > np.pi
+
+
+def test_other_tasks_keep_the_plain_round_trip(painting_canal):
+    assert AutoPilot.for_canal(painting_canal, task="relocation").end_stroke == 0.0
+    assert AutoPilot.for_canal(painting_canal).end_stroke == 0.0
