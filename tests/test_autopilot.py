@@ -33,9 +33,12 @@ def test_painting_autopilot_traces_a_circle_on_the_end_disk_then_comes_back(pain
     offsets = np.array(stroke) - np.asarray(end.center)
     # Every stroke point is on the end disk's plane (the board), and together they go round it.
     assert np.max(np.abs(offsets @ np.asarray(end.tangent))) < 1e-4  # 0.1 mm: the brush stays on the board
-    angles = np.unwrap(np.arctan2(offsets @ np.asarray(end.y_axis), offsets @ np.asarray(end.x_axis)))
-    assert np.ptp(np.linalg.norm(offsets, axis=1)) > 0.02
-    assert np.ptp(angles[np.linalg.norm(offsets, axis=1) > 0.005]) > np.pi
+    on_disk = np.column_stack([offsets @ np.asarray(end.x_axis), offsets @ np.asarray(end.y_axis)])
+    middle = on_disk.mean(axis=0)
+    radii = np.linalg.norm(on_disk - middle, axis=1)
+    assert radii.mean() > 0.01 and radii.std() < 0.15 * radii.mean()  # a circle, not a dot or a line
+    angles = np.unwrap(np.arctan2(*(on_disk - middle).T[::-1]))
+    assert np.ptp(angles) > 1.8 * np.pi  # all the way round
 
 
 def test_other_tasks_keep_the_plain_round_trip(painting_canal):
