@@ -25,7 +25,7 @@ def test_painting_autopilot_traces_a_circle_on_the_end_disk_then_comes_back(pain
     while not pilot.finished and t < 200.0:
         command = controller.tick(dt, pilot.poll(t))
         pilot.observe(command)
-        if pilot._phase == "stroking":
+        if pilot.phase == "stroking":
             stroke.append(command.position)
         t += dt
     assert pilot.finished and controller.state is ControllerState.AT_END

@@ -74,6 +74,12 @@ class AutoPilot:
         return cls(carries=carries, end_stroke=6.0 if task == "painting" else 0.0)
 
     @property
+    def phase(self) -> str:
+        """What it is doing: grasp(ing), start, forward, stroke/stroking, release/releasing,
+        reverse, backward or done."""
+        return self._phase
+
+    @property
     def finished(self) -> bool:
         """True once the robot is back at the start."""
         return self._phase == "done"
