@@ -34,7 +34,8 @@ def test_build_info_plot_from_csv(tmp_path, csv_demos):
     canal_path = tmp_path / "canal.npz"
     result = run("build", *map(str, csv_demos), "-o", str(canal_path), "--spacing", "0.01")
     assert result.returncode == 0, result.stderr
-    for expected in ("samples in", "500 + 450", "DTW cost", "disks", "length", "radius", "time taken"):
+    for expected in ("read 2 demonstrations", "(canalsa CSV)", "samples in", "500 + 450", "aligned",
+                     "mm apart on average", "disks", "length", "radius", "computed in"):  # fmt: skip
         assert expected in result.stdout
     canal = Canal.load(canal_path)
     assert canal.spacing == pytest.approx(0.01, rel=0.02)

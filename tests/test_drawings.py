@@ -1,4 +1,4 @@
-"""Pictures a user reads: the canal plot and the cheat sheet's labels."""
+"""What a user reads: the canal plot, the cheat sheet's labels and the build summary."""
 
 from __future__ import annotations
 
@@ -56,3 +56,16 @@ def test_the_view_looks_at_the_canal_plane():
     assert elevation == pytest.approx(20.0) and azimuth % 180.0 == pytest.approx(25.0)
     horizontal = np.column_stack([0.4 + 0.2 * np.cos(t), 0.3 * np.sin(t), np.full_like(t, 0.1)])
     assert view_facing(horizontal)[0] == pytest.approx(60.0)
+
+
+def test_build_output_says_how_far_apart_the_demonstrations_are():
+    from canalsa.build import canal_from_directrix
+    from canalsa.cli import demonstration_agreement
+
+    line = np.column_stack([np.linspace(0.0, 0.5, 100), np.zeros(100), np.zeros(100)])
+    canal = canal_from_directrix(line, 0.02)
+    import dataclasses
+
+    shifted = dataclasses.replace(canal, demonstrations=np.stack([line, line + [0.0, 0.01, 0.0]]))
+    assert demonstration_agreement(shifted) == pytest.approx((0.01, 0.01))
+    assert demonstration_agreement(dataclasses.replace(canal, demonstrations=None)) is None

@@ -38,6 +38,55 @@ def _mount_sub_apps() -> None:
 
 
 
+#: Readable names of the demonstration formats.
+FORMAT_NAMES = {
+    "geosacs-npz": "GeoSACS .npz",
+    "npz": "canalsa .npz",
+    "csv": "canalsa CSV",
+    "tlgc-mat": "TLGC .mat",
+    "rosbag": "ROS bag",
+}
+
+
+def _read_line(paths, forced: str | None, demonstrations) -> str:
+    """``read 2 demonstrations: a.csv (canalsa CSV), b.csv (canalsa CSV)``: what was detected."""
+    from .formats import detect_format
+
+    described = []
+    for path in paths:
+        kind = forced or detect_format(path)
+        described.append(f"{Path(path).name} ({FORMAT_NAMES.get(kind, kind)}{', forced' if forced else ''})")
+    return f"read {len(demonstrations)} demonstrations: " + ", ".join(described)
+
+
+def demonstration_agreement(canal) -> tuple[float, float] | None:
+    """Mean and largest distance between the aligned demonstrations at the disks, metres.
+
+    None when the canal keeps fewer than two demonstrations.
+    """
+    demos = canal.demonstrations
+    if demos is None or len(demos) < 2:
+        return None
+    import numpy as np
+
+    gaps = [np.linalg.norm(demos[i] - demos[j], axis=1) for i in range(len(demos)) for j in range(i + 1, len(demos))]
+    gaps = np.concatenate(gaps)
+    return float(gaps.mean()), float(gaps.max())
+
+
+def _agreement_text(canal) -> str | None:
+    agreement = demonstration_agreement(canal)
+    if agreement is None:
+        return None
+    mean, largest = agreement
+    text = f"{mean * 1000:.1f} mm apart on average, {largest * 1000:.1f} mm at most"
+    if mean > 0.1:
+        text += " (far apart: check that they show the same task, in the same units and frame)"
+    elif mean < 0.002:
+        text += " (almost identical: the canal will be narrow; demonstrate the room you want to allow)"
+    return text
+
+
 def canal_summary(canal, seconds: float | None = None) -> Table:
     """A one-screen table describing a canal."""
     table = Table(show_header=False, box=None, pad_edge=False)
@@ -47,9 +96,9 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     if provenance.get("sources"):
         table.add_row("demonstrations", ", ".join(provenance["sources"]))
         table.add_row("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))
-    if provenance.get("dtw_costs"):
-        costs = [c for i, c in enumerate(provenance["dtw_costs"]) if i != provenance.get("reference_demonstration")]
-        table.add_row("DTW cost", ", ".join(f"{c:.3f} m" for c in costs) + f" (reference: demo {provenance['reference_demonstration']})")
+    agreement = _agreement_text(canal)
+    if agreement is not None:
+        table.add_row("aligned" if provenance.get("sources") else "demonstrations", agreement)
     table.add_row("disks", f"{canal.n_disks} ({canal.spacing * 1000:.2f} mm apart)")
     table.add_row("length", f"{canal.length:.3f} m")
     table.add_row("radius", f"{canal.radii.min() * 1000:.1f} – {canal.radii.max() * 1000:.1f} mm")
@@ -59,7 +108,7 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
         before, after = provenance["disk_intersections"]
         table.add_row("disk crossings", f"{before} before smoothing, {after} after")
     if seconds is not None:
-        table.add_row("time taken", f"{seconds * 1000:.1f} ms")
+        table.add_row("computed in", f"{seconds * 1000:.1f} ms (alignment, disks and smoothing; file reading excluded)")
     return table
 
 
@@ -77,6 +126,7 @@ def build(
     from .formats import load_demonstrations
 
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
+    console.print(_read_line(demos, format, demonstrations))
     canal, seconds = _built_canal(demonstrations, CanalConfig(spacing=spacing), smooth)
     canal.save(output)
     console.print(canal_summary(canal, seconds))
