@@ -202,6 +202,7 @@ def _bundled_canal(task: str):
 
 _INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
+_SPEECH_HELP = "Speak the run's events (espeak-ng); the profile's [speech] table sets voice, rate and events."
 
 
 def _launch(canal, task: str | None, **choices) -> None:
@@ -242,11 +243,12 @@ def demo(
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log, summary and painting."),
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed)  # fmt: skip
+            headless=headless, duration=duration, out=out, seed=seed, speech=speech)  # fmt: skip
 
 
 @app.command()
@@ -265,12 +267,13 @@ def run(
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
+    speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run your own canal on the simulated robot or a real one through rosbridge."""
     from .canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
-            port=port, headless=headless, duration=duration, out=out)  # fmt: skip
+            port=port, headless=headless, duration=duration, out=out, speech=speech)  # fmt: skip
 
 
 _mount_sub_apps()

@@ -58,6 +58,9 @@ class LaunchOptions:
         The rosbridge server, ``ws://HOST:9090``.
     robot_config : Path or None
         Robot settings TOML (``docs/ros.md``).
+    speech : bool
+        Speak the run's events, whatever the profile's ``[speech]`` table says about
+        ``enabled`` (its voice, rate and events still apply).
     """
 
     task: str | None = None
@@ -74,6 +77,7 @@ class LaunchOptions:
     robot: str = "sim"
     url: str | None = None
     robot_config: Path | None = None
+    speech: bool = False
 
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
@@ -183,6 +187,25 @@ class _NoInput:
         return Intent()
 
 
+def _speaker(options: LaunchOptions, stack: contextlib.ExitStack, print_line: Callable[[str], None]):
+    """The spoken-feedback speaker the profile or ``--speech`` asks for, or None."""
+    from .devices import load_profile
+
+    settings = load_profile(options.profile or "xbox").speech
+    if options.speech:
+        settings = dataclasses.replace(settings, enabled=True)
+    if not settings.enabled:
+        return None
+    from .feedback import Speaker
+    from .feedback.speech import espeak_program
+
+    espeak_program()  # a clear error now rather than silence later
+    speaker = Speaker(settings)
+    stack.callback(speaker.close)
+    print_line(f"spoken feedback on (voice {settings.voice}, {settings.rate} words a minute)")
+    return speaker
+
+
 def launch(
     canal: Canal,
     options: LaunchOptions,
@@ -233,10 +256,12 @@ def launch(
             print_line(f"viewer: open {viewer.url} in a browser (Ctrl-C to end)")
             if viewer.token is not None:
                 print_line(f"access token: {viewer.token} (enter it in the page to control the robot)")
+        speaker = _speaker(options, stack, print_line)
         runner = Runner(
             controller,
             robot,
             inputs,
+            speaker=speaker,
             episode=episode,
             viewer=viewer,
             config=RunConfig(

@@ -219,6 +219,8 @@ class Runner:
     config : RunConfig, optional
     clock : callable() -> float
         Wall clock, seconds (``time.monotonic``).
+    speaker : optional
+        A :class:`canalsa.feedback.Speaker`: the run's events are spoken (it never blocks).
     """
 
     def __init__(
@@ -230,6 +232,7 @@ class Runner:
         viewer: Any = None,
         config: RunConfig | None = None,
         clock: Callable[[], float] = time.monotonic,
+        speaker: Any = None,
     ):
         self.controller = controller
         self.robot = robot
@@ -245,6 +248,12 @@ class Runner:
         self.max_tracking_error = 0.0
         self.robot_state = robot.reset()
         self.command: Command | None = None
+        self.speaker = speaker
+        self._events = None
+        if speaker is not None:
+            from .feedback import FeedbackEvents
+
+            self._events = FeedbackEvents()
 
     @property
     def dt(self) -> float:
@@ -258,10 +267,14 @@ class Runner:
     def tick(self, now: float) -> Command:
         """One control period: input, controller, robot, task, viewer."""
         intent = self.inputs.poll(now)
+        device_connected = intent.connected
         if not self.robot_state.ok and intent.connected:
             # A robot that reports a problem pauses the run, like a disconnected device.
             intent = dataclasses.replace(intent, connected=False)
         command = self.controller.tick(self.dt, intent)
+        if self._events is not None:
+            for event in self._events.observe(command, connected=device_connected):
+                self.speaker.say(event)
         observe = getattr(self.inputs, "observe", None)
         if observe is not None:
             observe(command)

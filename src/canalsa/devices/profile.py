@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import re
 import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal, Mapping
@@ -27,6 +27,7 @@ from typing import Any, Literal, Mapping
 from ..control.config import ControllerConfig
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS
 from ..errors import ConfigError
+from ..feedback.speech import SpeechSettings
 
 __all__ = [
     "ACTIONS",
@@ -239,6 +240,8 @@ class Profile:
     speeds : SpeedLimits
     buttons : tuple of ButtonBinding
         At most one binding per button; ``start`` and ``stop`` are always bound.
+    speech : SpeechSettings
+        Spoken feedback for this user (the ``[speech]`` table; off unless enabled).
     source : str
         Where the profile came from (a path or ``bundled:NAME``), for messages.
     """
@@ -250,6 +253,7 @@ class Profile:
     speeds: SpeedLimits
     buttons: tuple[ButtonBinding, ...]
     source: str = "<memory>"
+    speech: SpeechSettings = field(default_factory=SpeechSettings)
 
     def buttons_for(self, action: str) -> tuple[str, ...]:
         """SDL names of the buttons bound to ``action`` (empty if none)."""
@@ -393,11 +397,12 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
         where = f"{source}:{line.group(1)}" if line else source
         raise ConfigError(f"not valid TOML ({exc})", where, "Fix the syntax on that line") from None
     reader = _Reader(text, source)
-    reader.check_keys(None, data, {"name", "description", "layout", "stick", "speeds", "buttons"})
+    reader.check_keys(None, data, {"name", "description", "layout", "stick", "speeds", "buttons", "speech"})
     layout = reader.choice(None, data, "layout", LAYOUTS, "generic")
     stick = _parse_stick(reader, reader.table(data, "stick"))
     speeds = _parse_speeds(reader, reader.table(data, "speeds"))
     buttons = _parse_buttons(reader, reader.table(data, "buttons"))
+    speech = _parse_speech(reader, reader.table(data, "speech"))
     return Profile(
         name=reader.string(None, data, "name", Path(source).stem),
         description=reader.string(None, data, "description", ""),
@@ -406,7 +411,27 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
         speeds=speeds,
         buttons=buttons,
         source=source,
+        speech=speech,
     )
+
+
+def _parse_speech(reader: "_Reader", table: Mapping[str, Any]) -> SpeechSettings:
+    from ..feedback.events import EVENTS
+
+    reader.check_keys("speech", table, {"enabled", "voice", "rate", "events", "phrases"})
+    events = table.get("events", list(EVENTS))
+    if not isinstance(events, list) or not all(isinstance(e, str) and e in EVENTS for e in events):
+        raise reader.error("speech", "events", f"{events!r} is not a list of events", f"Use some of {list(EVENTS)}")
+    phrases = table.get("phrases", {})
+    if not isinstance(phrases, Mapping) or not all(k in EVENTS and isinstance(v, str) for k, v in phrases.items()):
+        raise reader.error("speech", "phrases", "expected a table of event = \"text\"", f"Events: {list(EVENTS)}")
+    voice = reader.string("speech", table, "voice", "en")
+    enabled = reader.boolean("speech", table, "enabled", False)
+    rate = int(reader.number("speech", table, "rate", 170, 80, 450))
+    try:
+        return SpeechSettings(enabled=enabled, voice=voice, rate=rate, events=tuple(events), phrases=dict(phrases))
+    except ConfigError as exc:  # the voice name is the only check left to the settings
+        raise reader.error("speech", "voice", exc.what, exc.fix) from None
 
 
 def _parse_stick(reader: "_Reader", table: Mapping[str, Any]) -> StickSettings:
