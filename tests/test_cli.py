@@ -104,3 +104,10 @@ def test_help_lists_commands():
     assert result.returncode == 0
     for command in ("build", "info", "plot", "demo"):
         assert command in result.stdout
+
+
+def test_version_prints_the_installed_version():
+    from canalsa._version import __version__
+
+    result = run("--version")
+    assert result.returncode == 0 and result.stdout.strip() == f"canalsa {__version__}"

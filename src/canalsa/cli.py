@@ -26,6 +26,23 @@ console = Console()
 errors = Console(stderr=True)
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        from ._version import __version__
+
+        console.print(f"canalsa {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True, help="Print canalsa's version and exit."
+    ),
+) -> None:
+    """canalsa: shared-autonomy control of assistive robot arms with canal surfaces."""
+
+
 def _mount_sub_apps() -> None:
     from .study.cli import study_app
 
