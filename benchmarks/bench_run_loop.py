@@ -45,7 +45,7 @@ def run() -> dict:
     """Run the episode once without timers (the real-time factor), once with; JSON-ready."""
     from canalsa.control import SharedController
     from canalsa.runner import Runner
-    from canalsa.tasks.episode import TaskEpisode
+    from canalsa.sim_tasks.episode import TaskEpisode
     from canalsa.users import SimulatedUser
 
     config = StudyConfig(tasks=("relocation",), participants=1, time_limit=SIMULATED_SECONDS)

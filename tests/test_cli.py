@@ -12,7 +12,7 @@ import scipy.io
 
 from canalsa import Canal, save_demonstration
 from canalsa.cli import main
-from canalsa.geometry import quaternions_xyzw_to_wxyz
+from canalsa.core.geometry import quaternions_xyzw_to_wxyz
 
 from test_build import human_demo
 
@@ -34,7 +34,8 @@ def test_build_info_plot_from_csv(tmp_path, csv_demos):
     canal_path = tmp_path / "canal.npz"
     result = run("build", *map(str, csv_demos), "-o", str(canal_path), "--spacing", "0.01")
     assert result.returncode == 0, result.stderr
-    for expected in ("samples in", "500 + 450", "DTW cost", "disks", "length", "radius", "time taken"):
+    for expected in ("read 2 demonstrations", "(canalsa CSV)", "samples in", "500 + 450", "aligned",
+                     "mm apart on average", "disks", "length", "radius", "computed in"):  # fmt: skip
         assert expected in result.stdout
     canal = Canal.load(canal_path)
     assert canal.spacing == pytest.approx(0.01, rel=0.02)
@@ -103,3 +104,10 @@ def test_help_lists_commands():
     assert result.returncode == 0
     for command in ("build", "info", "plot", "demo"):
         assert command in result.stdout
+
+
+def test_version_prints_the_installed_version():
+    from canalsa._version import __version__
+
+    result = run("--version")
+    assert result.returncode == 0 and result.stdout.strip() == f"canalsa {__version__}"

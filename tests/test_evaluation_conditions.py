@@ -13,8 +13,8 @@ from canalsa.errors import ConfigError
 from canalsa.evaluation import StudyConfig, study_design
 from canalsa.evaluation.conditions import CONDITIONS, PAPER_CONDITIONS, StudyCondition, condition_named
 from canalsa.evaluation.paper import PAPER_TABLE_I, paper_table
-from canalsa.evaluation.study import PAPER_SEATS, task_canal
-from canalsa.smoothing import classify_end, disk_intersections
+from canalsa.evaluation.simulated_study import PAPER_SEATS, task_canal
+from canalsa.core.smoothing import classify_end, disk_intersections
 
 
 def test_the_conditions_table_is_the_papers_design():

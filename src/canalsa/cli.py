@@ -26,17 +26,85 @@ console = Console()
 errors = Console(stderr=True)
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        from ._version import __version__
+
+        console.print(f"canalsa {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True, help="Print canalsa's version and exit."
+    ),
+) -> None:
+    """canalsa: shared-autonomy control of assistive robot arms with canal surfaces."""
+
+
 def _mount_sub_apps() -> None:
     from .study.cli import study_app
 
     from .evaluation.cli import calibrate_command, eval_command
     from .recording.cli import record_command
+    from .robots.place_cli import place_command
 
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
     app.command("record")(record_command)
     app.command("eval")(eval_command)
     app.command("calibrate")(calibrate_command)
+    app.command("place")(place_command)
 
+
+
+#: Readable names of the demonstration formats.
+FORMAT_NAMES = {
+    "geosacs-npz": "GeoSACS .npz",
+    "npz": "canalsa .npz",
+    "csv": "canalsa CSV",
+    "tlgc-mat": "TLGC .mat",
+    "rosbag": "ROS bag",
+}
+
+
+def _read_line(paths, forced: str | None, demonstrations) -> str:
+    """``read 2 demonstrations: a.csv (canalsa CSV), b.csv (canalsa CSV)``: what was detected."""
+    from .formats import detect_format
+
+    described = []
+    for path in paths:
+        kind = forced or detect_format(path)
+        described.append(f"{Path(path).name} ({FORMAT_NAMES.get(kind, kind)}{', forced' if forced else ''})")
+    return f"read {len(demonstrations)} demonstrations: " + ", ".join(described)
+
+
+def demonstration_agreement(canal) -> tuple[float, float] | None:
+    """Mean and largest distance between the aligned demonstrations at the disks, metres.
+
+    None when the canal keeps fewer than two demonstrations.
+    """
+    demos = canal.demonstrations
+    if demos is None or len(demos) < 2:
+        return None
+    import numpy as np
+
+    gaps = [np.linalg.norm(demos[i] - demos[j], axis=1) for i in range(len(demos)) for j in range(i + 1, len(demos))]
+    gaps = np.concatenate(gaps)
+    return float(gaps.mean()), float(gaps.max())
+
+
+def _agreement_text(canal) -> str | None:
+    agreement = demonstration_agreement(canal)
+    if agreement is None:
+        return None
+    mean, largest = agreement
+    text = f"{mean * 1000:.1f} mm apart on average, {largest * 1000:.1f} mm at most"
+    if mean > 0.1:
+        text += " (far apart: check that they show the same task, in the same units and frame)"
+    elif mean < 0.002:
+        text += " (almost identical: the canal will be narrow; demonstrate the room you want to allow)"
+    return text
 
 
 def canal_summary(canal, seconds: float | None = None) -> Table:
@@ -48,19 +116,24 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     if provenance.get("sources"):
         table.add_row("demonstrations", ", ".join(provenance["sources"]))
         table.add_row("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))
-    if provenance.get("dtw_costs"):
-        costs = [c for i, c in enumerate(provenance["dtw_costs"]) if i != provenance.get("reference_demonstration")]
-        table.add_row("DTW cost", ", ".join(f"{c:.3f} m" for c in costs) + f" (reference: demo {provenance['reference_demonstration']})")
+    agreement = _agreement_text(canal)
+    if agreement is not None:
+        table.add_row("aligned" if provenance.get("sources") else "demonstrations", agreement)
     table.add_row("disks", f"{canal.n_disks} ({canal.spacing * 1000:.2f} mm apart)")
     table.add_row("length", f"{canal.length:.3f} m")
     table.add_row("radius", f"{canal.radii.min() * 1000:.1f} – {canal.radii.max() * 1000:.1f} mm")
     table.add_row("orientation spread", f"up to {canal.orientation_spread.max() * 57.29578:.1f}°")
     table.add_row("gripper", "from demonstrations" if canal.gripper is not None else "none demonstrated")
+    if "placement" in provenance:
+        from .core.placement import Placement
+
+        placed = provenance["placement"]
+        table.add_row("placed", Placement(tuple(placed["translation"]), placed["yaw"]).describe() + " (x y z m, yaw)")
     if "disk_intersections" in provenance:
         before, after = provenance["disk_intersections"]
         table.add_row("disk crossings", f"{before} before smoothing, {after} after")
     if seconds is not None:
-        table.add_row("time taken", f"{seconds * 1000:.1f} ms")
+        table.add_row("computed in", f"{seconds * 1000:.1f} ms (alignment, disks and smoothing; file reading excluded)")
     return table
 
 
@@ -72,24 +145,51 @@ def build(
     format: Optional[str] = typer.Option(None, "--format", help="Force the file format instead of detecting it."),
     topic: Optional[str] = typer.Option(None, help="ROS bag topic with geometry_msgs/PoseStamped."),
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
+    place: Optional[str] = typer.Option(
+        None, help='Move the canal into another arm\'s frame: "x y z yaw" (metres; radians, or degrees as 90deg).'
+    ),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
-    from .build import CanalConfig
+    from .core.canal_config import CanalConfig
     from .formats import load_demonstrations
 
+    placement = None
+    if place is not None:
+        from .core.placement import Placement
+
+        placement = Placement.parse(place)
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
+    console.print(_read_line(demos, format, demonstrations))
     canal, seconds = _built_canal(demonstrations, CanalConfig(spacing=spacing), smooth)
+    if placement is not None:
+        from .core.placement import place_canal
+
+        canal = place_canal(canal, placement)
     canal.save(output)
     console.print(canal_summary(canal, seconds))
     console.print(f"saved [bold]{output}[/bold]")
 
 
 @app.command()
-def info(canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'.")) -> None:
-    """Print the summary of a saved canal."""
-    from .canal import Canal
+def info(
+    canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
+    robot: Optional[str] = typer.Option(None, help="Also check the canal is within this arm's reach: sim."),
+) -> None:
+    """Print the summary of a saved canal (and, with --robot sim, how much of it the arm reaches)."""
+    from .core.canal import Canal
 
-    console.print(canal_summary(Canal.load(canal_file)))
+    canal = Canal.load(canal_file)
+    console.print(canal_summary(canal))
+    if robot is not None:
+        from .robots.place_cli import PLACE_ROBOTS
+
+        if robot not in PLACE_ROBOTS:
+            from .errors import ConfigError
+
+            raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
+        from .robots.sim.reach import check_reach
+
+        console.print(f"reach ({robot}): {check_reach(canal).describe()}")
 
 
 @app.command()
@@ -99,7 +199,7 @@ def plot(
     disks: int = typer.Option(20, help="Number of disks to draw."),
 ) -> None:
     """Draw a canal in 3-D: demonstrations, directrix, disks and correction axes."""
-    from .canal import Canal
+    from .core.canal import Canal
     from .plotting import plot_canal
 
     plot_canal(Canal.load(canal_file), output, disks=disks, title=canal_file.name)
@@ -135,8 +235,8 @@ def tasks(out: Path = typer.Option(Path("out"), help="Folder for canals and plot
 
 def _built_canal(demonstrations, config=None, smooth: bool = True):
     """The canal of ``demonstrations``, smoothed unless asked not to, and the seconds it took."""
-    from .build import build_canal
-    from .smoothing import smooth_canal
+    from .core.build import build_canal
+    from .core.smoothing import smooth_canal
 
     started = time.perf_counter()
     canal = build_canal(demonstrations, config)
@@ -153,6 +253,7 @@ def _bundled_canal(task: str):
 
 _INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
+_SPEECH_HELP = "Speak the run's events (espeak-ng); the profile's [speech] table sets voice, rate and events."
 
 
 def _launch(canal, task: str | None, **choices) -> None:
@@ -193,17 +294,18 @@ def demo(
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log, summary and painting."),
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed)  # fmt: skip
+            headless=headless, duration=duration, out=out, seed=seed, speech=speech)  # fmt: skip
 
 
 @app.command()
 def run(
     canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
-    robot: str = typer.Option("sim", help="The robot: sim or rosbridge."),
+    robot: str = typer.Option("sim", help="The robot: sim, rosbridge or ros2."),
     url: Optional[str] = typer.Option(None, help="rosbridge server ws://HOST:9090 (--robot rosbridge)."),
     config: Optional[Path] = typer.Option(None, help="Robot settings TOML (docs/ros.md)."),
     scene: Optional[str] = typer.Option(None, help="Simulated task scene: relocation, painting or laundry."),
@@ -216,12 +318,17 @@ def run(
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
+    allow_unreachable: bool = typer.Option(
+        False, "--allow-unreachable", help="Run even if part of the canal is out of the arm's reach (sim check)."
+    ),
+    speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
-    """Run your own canal on the simulated robot or a real one through rosbridge."""
-    from .canal import Canal
+    """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
+    from .core.canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
-            port=port, headless=headless, duration=duration, out=out)  # fmt: skip
+            port=port, headless=headless, duration=duration, out=out, allow_unreachable=allow_unreachable,
+            speech=speech)  # fmt: skip
 
 
 _mount_sub_apps()

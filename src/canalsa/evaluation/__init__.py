@@ -2,7 +2,9 @@
 
 * :mod:`~canalsa.evaluation.conditions` -- the conditions as data (``geosacs``, ``ours``, ...);
 * :mod:`~canalsa.evaluation.paper` -- the paper's Table I, held against the simulation;
-* :mod:`~canalsa.evaluation.study` -- design (within subjects, Williams-counterbalanced mapping
+* :mod:`~canalsa.evaluation.calibration` -- fit the participants on the paper's GeoSACS column;
+* :mod:`~canalsa.evaluation.cluster` -- the episodes as Ray tasks;
+* :mod:`~canalsa.evaluation.simulated_study` -- design (within subjects, Williams-counterbalanced condition
   order), episodes on the simulated robot, parallel processes;
 * :mod:`~canalsa.evaluation.measures` -- completion time, correction time and share, success,
   wrong-direction time, excursions;
@@ -14,7 +16,7 @@
 
 from .conditions import CONDITION_NAMES, CONDITIONS, PAPER_CONDITIONS, StudyCondition, condition_named
 from .measures import MEASURES, RECORDED, EpisodeMeasures, WrongDirectionMeter, dice_similarity, episode_measures
-from .study import (
+from .simulated_study import (
     PAPER_SEATS,
     PAPER_TIME_LIMIT,
     USER_MODELS,

@@ -37,7 +37,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..users import Population
 from .paper import PAPER_MEASURES, PAPER_TABLE_I, PaperValue, simulated_value
-from .study import EpisodeResult, StudyConfig, run_study, study_design
+from .simulated_study import EpisodeResult, StudyConfig, run_study, study_design
 
 __all__ = ["SD_WEIGHT", "KNOBS", "Evaluation", "Calibration", "calibration_loss", "calibrate", "predict",
            "prediction_errors"]  # fmt: skip

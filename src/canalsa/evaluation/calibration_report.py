@@ -13,7 +13,7 @@ from pathlib import Path
 
 from .calibration import KNOBS, Calibration, calibration_loss, prediction_errors
 from .report import write_results_csv
-from .study import EpisodeResult
+from .simulated_study import EpisodeResult
 
 __all__ = ["errors_markdown", "write_calibration"]
 

@@ -17,7 +17,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from ..errors import ConfigError
 from ..tasks.scenes import TASKS
 from .conditions import CONDITION_NAMES, PAPER_CONDITIONS
-from .study import PAPER_SEATS, PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
+from .simulated_study import PAPER_SEATS, PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
 
 __all__ = ["eval_command", "calibrate_command"]
 

@@ -2,8 +2,8 @@
 
 ``canalsa eval --cluster ADDRESS`` sends every episode to Ray as one task
 (:func:`run_on_ray`); ``--cluster local`` starts a Ray on this machine with ``--jobs`` CPUs.
-Each task runs :func:`~canalsa.evaluation.study.run_episode` on its
-:class:`~canalsa.evaluation.study.EpisodeSpec`, and an episode is determined by its spec (the
+Each task runs :func:`~canalsa.evaluation.simulated_study.run_episode` on its
+:class:`~canalsa.evaluation.simulated_study.EpisodeSpec`, and an episode is determined by its spec (the
 participant, the layout seed, the noise streams), so the results are those of the process pool
 for the same study seed, in the order of the specs. The workers need canalsa with the ``sim``
 extra installed (on a remote cluster: the same version as the driver); the driver's
@@ -63,7 +63,7 @@ def run_on_ray(specs: Sequence, address: str, jobs: int, notify: Callable) -> li
     notify : callable
         Called with each result as it arrives.
     """
-    from .study import run_episode
+    from .simulated_study import run_episode
 
     ray = _ray()
     started = _connect(ray, address, jobs)

@@ -29,10 +29,10 @@ import dataclasses
 import functools
 from dataclasses import dataclass
 
-from ..canal import Canal
 from ..control import ControllerConfig
+from ..core.canal import Canal
+from ..core.mapping import MAPPING_NAMES
 from ..errors import ConfigError
-from ..mapping import MAPPING_NAMES
 from ..tasks.scenes import TASKS
 
 __all__ = ["StudyCondition", "CONDITIONS", "CONDITION_NAMES", "PAPER_CONDITIONS", "condition_named", "condition_canal"]
@@ -49,13 +49,13 @@ class StudyCondition:
     name : str
         The condition's name in the results.
     mapping : str
-        Input mapping (:data:`canalsa.mapping.MAPPING_NAMES`).
+        Input mapping (:data:`canalsa.core.mapping.MAPPING_NAMES`).
     smoothing : bool
-        Smooth the canal (:func:`canalsa.smoothing.smooth_canal`: ends aligned, crossing disks
+        Smooth the canal (:func:`canalsa.core.smoothing.smooth_canal`: ends aligned, crossing disks
         removed).
     hand_aligned : tuple of (str, str)
         Without smoothing: ``(task, end)`` pairs whose end (``"start"`` or ``"far"``) is aligned
-        as by hand (:func:`canalsa.smoothing.align_ends`), the rest of the canal as built.
+        as by hand (:func:`canalsa.core.smoothing.align_ends`), the rest of the canal as built.
     move_out : bool
         Corrections may leave the canal (elastic boundary and shrink-back); otherwise they
         are clamped at the disk's radius.
@@ -184,12 +184,12 @@ def condition_canal(task: str, smoothing: bool, hand_aligned: tuple[str, ...] = 
     ----------
     task : str
     smoothing : bool
-        Smooth it (:func:`canalsa.smoothing.smooth_canal`).
+        Smooth it (:func:`canalsa.core.smoothing.smooth_canal`).
     hand_aligned : tuple of str
-        Without smoothing, the ends to align as by hand (:func:`canalsa.smoothing.align_ends`).
+        Without smoothing, the ends to align as by hand (:func:`canalsa.core.smoothing.align_ends`).
     """
-    from ..smoothing import align_ends, smooth_canal
-    from .study import task_canal
+    from ..core.smoothing import align_ends, smooth_canal
+    from .simulated_study import task_canal
 
     canal = task_canal(task)
     if smoothing:

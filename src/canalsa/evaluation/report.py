@@ -36,24 +36,24 @@ from pathlib import Path
 
 import numpy as np
 
-from ..mapping import ViewFrame
+from ..core.mapping import ViewFrame
 from ..study import (
     StudyRow,
-    alignment_markdown,
-    alignment_report,
+    agreement_markdown,
+    agreement_report,
     compare_conditions,
     comparison_markdown,
     read_results,
     write_comparison_csv,
     write_results,
 )
-from ..study.plots import plot_alignment, plot_boxplots
+from ..study.plots import plot_agreement, plot_boxplots
 from ..study.statistics import StudyComparison
 from ..study.tables import format_mean_sd, format_p
 from .conditions import condition_named
 from .measures import MEASURES, RECORDED
 from .paper import paper_table
-from .study import EpisodeResult, StudyConfig
+from .simulated_study import EpisodeResult, StudyConfig
 
 __all__ = ["MEASURE_LABELS", "SUCCESS_LABELS", "measure_label", "write_results_csv", "table_i", "write_report"]
 
@@ -190,9 +190,9 @@ def write_report(
     alignment_sections = []
     for task in config.tasks:
         files[f"boxplots_{task}"] = plot_boxplots(table, out / f"boxplots_{task}.png", task, MEASURES, config.conditions)
-        report = condition_alignment(task, ViewFrame.from_name(config.seat_of(task)), config.conditions)
-        files[f"alignment_{task}"] = plot_alignment(report, out / f"alignment_{task}.png", f"{task}: mapping alignment")
-        alignment_sections.append(alignment_markdown(report, f"{task}").replace("# ", "### ", 1))
+        report = condition_agreement(task, ViewFrame.from_name(config.seat_of(task)), config.conditions)
+        files[f"alignment_{task}"] = plot_agreement(report, out / f"alignment_{task}.png", f"{task}: mapping alignment")
+        alignment_sections.append(agreement_markdown(report, f"{task}").replace("# ", "### ", 1))
     files["report"] = out / "report.md"
     files["report"].write_text(_report_text(results, config, comparison, alignment_sections, wall_seconds, jobs))
     return files
@@ -258,13 +258,13 @@ def _order_of(results: Sequence[EpisodeResult], participant: str) -> tuple[str, 
     return tuple(dict.fromkeys(condition for _, condition in episodes))
 
 
-def condition_alignment(task: str, view: ViewFrame, conditions: Sequence[str]):
+def condition_agreement(task: str, view: ViewFrame, conditions: Sequence[str]):
     """Alignment of each condition's mapping along the task's canal as that condition builds it.
 
     The conditions' canals share their disk centres (smoothing turns the disks, it does not move
     them), so the per-condition results are gathered in one report on the first condition's
     canal, each named after its condition.
     """
-    reports = [alignment_report(condition_named(c).canal(task), view, [condition_named(c).mapping]) for c in conditions]
+    reports = [agreement_report(condition_named(c).canal(task), view, [condition_named(c).mapping]) for c in conditions]
     renamed = tuple(dataclasses.replace(r.mappings[0], name=c) for r, c in zip(reports, conditions))
     return dataclasses.replace(reports[0], mappings=renamed)

@@ -14,9 +14,9 @@ import time
 from typing import Callable
 
 from ..control.intent import Intent
-from ..demos import Demonstration
-from ..errors import ConfigError
-from ..mapping import ViewFrame
+from ..core.demos import Demonstration
+from ..errors import ConfigError, RobotConnectionError
+from ..core.mapping import ViewFrame
 from ..robots.rosbridge.client import RosbridgeClient
 from ..runner import InputSource
 from .recorder import DemonstrationRecorder, RecorderState
@@ -71,16 +71,18 @@ def record_from_rosbridge(
 
     Raises
     ------
+    RobotConnectionError
+        If no pose arrives within ``connect_timeout``.
     ConfigError
-        If no pose arrives within ``connect_timeout``, or a script ends before starting.
+        If a script ends before starting.
     DemonstrationError
         If too few usable samples were recorded.
     """
     config = feed.config
     if not feed.wait_for_pose(config.connect_timeout):
-        raise ConfigError(
+        raise RobotConnectionError(
             f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
-            config.url,
+            getattr(client, "description", config.url),
             "Check the topic name (--topic) and that the robot driver publishes it",
         )
     print_line(f"receiving {config.pose_topic}; press start (Enter, or the pad's start button) to record")
@@ -96,7 +98,7 @@ def record_from_rosbridge(
             break
         if client.connected != connected:
             connected = client.connected
-            print_line("rosbridge connection back" if connected else "rosbridge connection lost; reconnecting")
+            print_line("connection to the robot back" if connected else "connection to the robot lost; reconnecting")
         sleep(1.0 / poll_rate)
     return feed.demonstration()
 

@@ -20,7 +20,8 @@ subject to the joint limits and joint velocity limits, with every joint that is 
 - any qpsolvers backend (e.g. ``"daqp"``): mink's quadratic program with the limits as
   inequality constraints (``mink.FrameTask``, ``mink.PostureTask``, ``mink.ConfigurationLimit``,
   ``mink.VelocityLimit``): exact at the limits, slower.
- The IK configuration is integrated by ``v * dt`` and its arm joints are the
+
+The IK configuration is integrated by ``v * dt`` and its arm joints are the
 targets of the position actuators. It is re-seeded from the measured joints when the two drift
 apart by more than :attr:`IKSettings.resync_threshold` (the arm was blocked by a contact), so the
 targets never run away from the real arm.

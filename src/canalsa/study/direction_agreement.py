@@ -1,21 +1,21 @@
 """Mapping quality without users: does each stick axis move the robot where the user expects?
 
-For a canal and a :class:`~canalsa.mapping.ViewFrame`, on every stored disk, in order:
+For a canal and a :class:`~canalsa.core.mapping.ViewFrame`, on every stored disk, in order:
 
 * the **expectation**: stick right should move the robot to the view's right; stick forward
   should move it away from the user (the view's forward) on a near-horizontal disk and up on a
   near-vertical one. A disk is near-vertical when the angle between its tangent and world z is
-  in :data:`VERTICAL_BAND` = (pi/3, 2pi/3), the paper's classification (without hysteresis: it
+  in :data:`~canalsa.core.disk_kinds.VERTICAL_BAND` = (pi/3, 2pi/3), the paper's classification (without hysteresis: it
   is the user's expectation, not a mapping).
 * what each mapping **produces**: the world direction of full stick right and full stick
   forward, ``axes.displacement(1, 0)`` and ``axes.displacement(0, 1)``. Each mapping is reset,
   then run along the canal from the first disk to the last, as the controller meets the disks
-  (:class:`~canalsa.mapping.DynamicMapping` keeps hysteresis state from disk to disk).
+  (:class:`~canalsa.core.mapping.DynamicMapping` keeps hysteresis state from disk to disk).
 
 The robot can only move in the disk plane, so the main error is the angle between the produced
 direction and the expectation **projected on the disk plane** (the best achievable direction);
 the raw angle to the unprojected expectation is reported too. Where an expectation is within
-5 degrees of the disk normal (:data:`MIN_PROJECTION`), no in-plane direction serves it better
+5 degrees of the disk normal (:data:`~canalsa.core.disk_kinds.MIN_PROJECTION`), no in-plane direction serves it better
 than another: the disk is flagged ``degenerate`` for that stick axis and the raw angle is used
 as the projected one. ``docs/study.md`` explains the measures.
 """
@@ -28,14 +28,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..canal import Canal
-from ..errors import ConfigError
-from ..geometry import WORLD_Z, angle_between, normalize, project_onto_plane
-from ..mapping import MAPPING_NAMES, InputMapping, ViewFrame, mapping_from_name
+from ..core.canal import Canal
+from ..core.disk_kinds import MIN_PROJECTION, near_vertical
+from ..errors import ConfigError, type_error
+from ..core.geometry import WORLD_Z, angle_between, normalize, project_onto_plane, read_only
+from ..core.mapping import MAPPING_NAMES, InputMapping, ViewFrame, mapping_from_name
 
 __all__ = [
-    "VERTICAL_BAND",
-    "MIN_PROJECTION",
     "WITHIN_ANGLE",
     "JUMP_ANGLE",
     "MEANING_MARGIN",
@@ -43,18 +42,11 @@ __all__ = [
     "DUPLICATE_COSINE",
     "MEANINGS",
     "AngleSummary",
-    "MappingAlignment",
-    "AlignmentReport",
+    "MappingAgreement",
+    "AgreementReport",
     "expected_directions",
-    "alignment_report",
+    "agreement_report",
 ]
-
-#: Angles (radians) between the tangent and world z inside which a disk is near-vertical.
-VERTICAL_BAND = (math.pi / 3.0, 2.0 * math.pi / 3.0)
-
-#: Shortest projection of a unit expectation on the disk plane with a usable direction
-#: (``sin 5 deg``: the expectation is more than 5 degrees away from the disk normal).
-MIN_PROJECTION = math.sin(math.radians(5.0))
 
 #: A produced direction within this angle (radians) of the expectation counts as aligned.
 WITHIN_ANGLE = math.pi / 4.0
@@ -77,12 +69,6 @@ MEANINGS = ("right", "left", "forward", "back", "up", "down")
 
 #: Error assigned to a dead direction: it makes no progress, like a perpendicular one.
 _DEAD_ERROR = math.pi / 2.0
-
-
-def _read_only(array: np.ndarray, dtype: type = float) -> np.ndarray:
-    array = np.array(array, dtype=dtype, copy=True)
-    array.flags.writeable = False
-    return array
 
 
 @dataclass(frozen=True)
@@ -117,7 +103,7 @@ class AngleSummary:
 
 
 @dataclass(frozen=True, eq=False)
-class MappingAlignment:
+class MappingAgreement:
     """How one mapping's stick directions compare with the user's expectation along a canal.
 
     Attributes
@@ -217,7 +203,7 @@ class MappingAlignment:
 
 
 @dataclass(frozen=True, eq=False)
-class AlignmentReport:
+class AgreementReport:
     """Expectation and every mapping's stick directions on each disk of a canal.
 
     Attributes
@@ -227,7 +213,7 @@ class AlignmentReport:
     s : ndarray, shape (N,)
         Arc length of each disk, metres.
     vertical : ndarray of bool, shape (N,)
-        Near-vertical disks (tangent at an angle in :data:`VERTICAL_BAND` from world z).
+        Near-vertical disks (tangent at an angle in :data:`~canalsa.core.disk_kinds.VERTICAL_BAND` from world z).
     expected_right, expected_forward : ndarray, shape (N, 3)
         The user's expectation, unit: the view's right; the view's forward or world up.
     achievable_right, achievable_forward : ndarray, shape (N, 3)
@@ -235,7 +221,7 @@ class AlignmentReport:
         degenerate disks).
     right_degenerate, forward_degenerate : ndarray of bool, shape (N,)
         Disks whose expectation is within 5 degrees of the disk normal.
-    mappings : tuple of MappingAlignment
+    mappings : tuple of MappingAgreement
         One per mapping, in the order asked.
     """
 
@@ -248,9 +234,9 @@ class AlignmentReport:
     achievable_forward: np.ndarray
     right_degenerate: np.ndarray
     forward_degenerate: np.ndarray
-    mappings: tuple[MappingAlignment, ...]
+    mappings: tuple[MappingAgreement, ...]
 
-    def __getitem__(self, name: str) -> MappingAlignment:
+    def __getitem__(self, name: str) -> MappingAgreement:
         """The result of the mapping called ``name``."""
         for result in self.mappings:
             if result.name == name:
@@ -302,25 +288,24 @@ def expected_directions(canal: Canal, view: ViewFrame) -> tuple[np.ndarray, np.n
     Returns
     -------
     vertical : ndarray of bool, shape (N,)
-        Near-vertical disks (tangent at an angle in :data:`VERTICAL_BAND` from world z).
+        Near-vertical disks (tangent at an angle in :data:`~canalsa.core.disk_kinds.VERTICAL_BAND` from world z).
     right : ndarray, shape (N, 3)
         The view's right on every disk.
     forward : ndarray, shape (N, 3)
         World up on near-vertical disks, the view's forward on the others.
     """
-    theta = np.arccos(np.clip(canal.tangents[:, 2], -1.0, 1.0))
-    vertical = (theta > VERTICAL_BAND[0]) & (theta < VERTICAL_BAND[1])
+    vertical = near_vertical(canal.tangents[:, 2])
     n = canal.n_disks
     right = np.tile(np.asarray(view.right, dtype=float), (n, 1))
     forward = np.where(vertical[:, None], WORLD_Z, np.asarray(view.forward, dtype=float))
     return vertical, right, forward
 
 
-def alignment_report(
+def agreement_report(
     canal: Canal,
     view: ViewFrame,
     mappings: Sequence[str | InputMapping] = MAPPING_NAMES,
-) -> AlignmentReport:
+) -> AgreementReport:
     """Compare each mapping's stick directions with the user's expectation on every disk.
 
     Parameters
@@ -329,12 +314,12 @@ def alignment_report(
     view : ViewFrame
         Where the user is and which way they face.
     mappings : sequence of str or InputMapping
-        Mapping names (see :func:`canalsa.mapping.mapping_from_name`) or mapping objects; each
+        Mapping names (see :func:`canalsa.core.mapping.mapping_from_name`) or mapping objects; each
         is reset and run along the canal in order. Default: fixed, dynamic, view-aligned.
 
     Returns
     -------
-    AlignmentReport
+    AgreementReport
 
     Raises
     ------
@@ -343,11 +328,11 @@ def alignment_report(
         :class:`ViewFrame`.
     """
     if not isinstance(view, ViewFrame):
-        raise ConfigError(f"view is a {type(view).__name__}", "alignment_report", "Pass a ViewFrame")
+        raise type_error(f"view is a {type(view).__name__}", "agreement_report", "Pass a ViewFrame")
     objects = [mapping_from_name(m) if isinstance(m, str) else m for m in mappings]
     names = [getattr(m, "name", type(m).__name__) for m in objects]
     if not objects or len(set(names)) != len(names):
-        raise ConfigError(f"mappings {names} are empty or repeated", "alignment_report", "Name each mapping once")
+        raise ConfigError(f"mappings {names} are empty or repeated", "agreement_report", "Name each mapping once")
     vertical, expected_right, expected_forward = expected_directions(canal, view)
     achievable_right, right_degenerate = _achievable(expected_right, canal.tangents)
     achievable_forward, forward_degenerate = _achievable(expected_forward, canal.tangents)
@@ -356,16 +341,16 @@ def alignment_report(
     for name, mapping in zip(names, objects):
         right, forward, cases = _run_mapping(mapping, canal, view)
         results.append(_assess(name, right, forward, cases, view, *expectations))
-    return AlignmentReport(
+    return AgreementReport(
         view=view,
-        s=_read_only(canal.s),
-        vertical=_read_only(vertical, bool),
-        expected_right=_read_only(expected_right),
-        expected_forward=_read_only(expected_forward),
-        achievable_right=_read_only(achievable_right),
-        achievable_forward=_read_only(achievable_forward),
-        right_degenerate=_read_only(right_degenerate, bool),
-        forward_degenerate=_read_only(forward_degenerate, bool),
+        s=read_only(canal.s),
+        vertical=read_only(vertical, bool),
+        expected_right=read_only(expected_right),
+        expected_forward=read_only(expected_forward),
+        achievable_right=read_only(achievable_right),
+        achievable_forward=read_only(achievable_forward),
+        right_degenerate=read_only(right_degenerate, bool),
+        forward_degenerate=read_only(forward_degenerate, bool),
         mappings=tuple(results),
     )
 
@@ -401,7 +386,7 @@ def _assess(
     expected_forward: np.ndarray,
     achievable_right: np.ndarray,
     achievable_forward: np.ndarray,
-) -> MappingAlignment:
+) -> MappingAgreement:
     right_norm = np.linalg.norm(right, axis=1)
     forward_norm = np.linalg.norm(forward, axis=1)
     right_dead, forward_dead = right_norm < DEAD_NORM, forward_norm < DEAD_NORM
@@ -409,21 +394,21 @@ def _assess(
     cosine = np.abs(np.sum(right * forward, axis=1))
     turned = angle_between(right[1:], right[:-1]) > JUMP_ANGLE
     changed = np.array([a != b for a, b in zip(cases[1:], cases[:-1])], dtype=bool)
-    return MappingAlignment(
+    return MappingAgreement(
         name=name,
-        right=_read_only(right),
-        forward=_read_only(forward),
+        right=read_only(right),
+        forward=read_only(forward),
         cases=cases,
-        right_error=_read_only(_errors(right, achievable_right, right_dead)),
-        forward_error=_read_only(_errors(forward, achievable_forward, forward_dead)),
-        right_raw_error=_read_only(_errors(right, expected_right, right_dead)),
-        forward_raw_error=_read_only(_errors(forward, expected_forward, forward_dead)),
+        right_error=read_only(_errors(right, achievable_right, right_dead)),
+        forward_error=read_only(_errors(forward, achievable_forward, forward_dead)),
+        right_raw_error=read_only(_errors(right, expected_right, right_dead)),
+        forward_raw_error=read_only(_errors(forward, expected_forward, forward_dead)),
         right_meaning=_meanings(right, right_dead, view),
         forward_meaning=_meanings(forward, forward_dead, view),
-        dead=_read_only(right_dead | forward_dead, bool),
-        duplicated=_read_only(cosine > DUPLICATE_COSINE, bool),
-        jumps=_read_only(np.concatenate(([False], turned)), bool),
-        case_changes=_read_only(np.concatenate(([False], changed)), bool),
+        dead=read_only(right_dead | forward_dead, bool),
+        duplicated=read_only(cosine > DUPLICATE_COSINE, bool),
+        jumps=read_only(np.concatenate(([False], turned)), bool),
+        case_changes=read_only(np.concatenate(([False], changed)), bool),
     )
 
 

@@ -35,9 +35,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..canal import Canal
+from ..core.canal import Canal
+from ..core.mapping import VIEW_NAMES, ViewFrame, mapping_from_name
 from ..errors import ConfigError
-from ..mapping import VIEW_NAMES, ViewFrame, mapping_from_name
 from ..tasks.scenes import TASKS, check_task
 from ..users import MODEL_NAMES, Participant, Population, sample_participants
 from .conditions import CONDITION_NAMES, PAPER_CONDITIONS, condition_named
@@ -64,7 +64,7 @@ USER_MODELS = (*MODEL_NAMES, "mixed")
 #: The paper's limit per task, s.
 PAPER_TIME_LIMIT = 480.0
 
-#: Where the paper's participants sat, per task (:data:`canalsa.mapping.VIEW_NAMES`).
+#: Where the paper's participants sat, per task (:data:`canalsa.core.mapping.VIEW_NAMES`).
 PAPER_SEATS: dict[str, str] = {"relocation": "front", "painting": "rear", "laundry": "left"}
 
 
@@ -87,7 +87,7 @@ class StudyConfig:
     user_model : str
         "expectation", "adaptive" or "mixed" (:data:`USER_MODELS`).
     seats : dict of str to str, optional
-        Where the participants sit per task (:data:`canalsa.mapping.VIEW_NAMES`); tasks not
+        Where the participants sit per task (:data:`canalsa.core.mapping.VIEW_NAMES`); tasks not
         named sit as in the paper (:data:`PAPER_SEATS`).
     view : str, optional
         One seat for every task, overriding ``seats``.
@@ -297,7 +297,7 @@ def study_design(config: StudyConfig) -> list[EpisodeSpec]:
 @functools.lru_cache(maxsize=None)
 def task_canal(task: str) -> Canal:
     """The canal of a study task, built from its bundled demonstrations (once per process)."""
-    from ..build import build_canal
+    from ..core.build import build_canal
     from ..tasks import bundled_demonstrations
 
     return build_canal(bundled_demonstrations(task))
@@ -326,7 +326,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
     from ..robots.sim import SimRobot  # first: chooses the OpenGL backend before mujoco loads
     from ..control import SharedController
     from ..runner import RunConfig, Runner
-    from ..tasks.episode import make_episode
+    from ..sim_tasks.episode import make_episode
     from ..users import Perception, SimulatedUser, make_model, task_plan
     from ..users.goals import intended_labels
     from .measures import WrongDirectionMeter, dice_similarity, episode_measures
