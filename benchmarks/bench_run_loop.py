@@ -65,13 +65,16 @@ def run() -> dict:
     try:
         for owner, name in originals:
             _timed(owner, name, totals)
+        _timed(Runner, "run", totals)
         timed = run_episode(spec)
     finally:
+        Runner.run = run_loop
         for (owner, name), original in originals.items():
             setattr(owner, name, original)
+    timed_loop = totals.pop("run")
     ticks = round(timed.simulated_seconds * spec.control_rate)
     parts = {name: round(1e6 * seconds / ticks, 1) for name, seconds in totals.items()}
-    parts["other"] = round(1e6 * loop["run"] / ticks - sum(parts.values()), 1)
+    parts["other"] = round(1e6 * timed_loop / ticks - sum(parts.values()), 1)
     return {
         "task": spec.task,
         "condition": spec.condition,
