@@ -125,11 +125,15 @@ class Calibration:
         Every evaluation, in the order run.
     config : StudyConfig
         The study the loss was evaluated on (``population`` is the default's).
+    method : str
+        How the evaluations were chosen (Nelder-Mead or a grid).
     """
 
     best: Evaluation
     evaluations: tuple[Evaluation, ...]
     config: StudyConfig
+    method: str = "Nelder–Mead over the log of the knobs"
+    """How the evaluations were chosen."""
 
     @property
     def population(self) -> Population:
@@ -208,7 +212,7 @@ def calibrate(
     if candidates:
         for candidate in candidates:
             loss(np.log([getattr(candidate, k) for k in KNOBS]))
-        return Calibration(min(done, key=lambda e: e.loss), tuple(done), config)
+        return Calibration(min(done, key=lambda e: e.loss), tuple(done), config, f"a grid of {len(done)} candidates")
     first = start or Population(name)
     x0 = np.log([getattr(first, k) for k in KNOBS])
     simplex = np.vstack([x0] + [x0 + math.log(2.0) * np.eye(len(KNOBS))[k] for k in range(len(KNOBS))])

@@ -54,7 +54,7 @@ def write_calibration(fit: Calibration, prediction: Sequence[EpisodeResult], out
         "",
         f"{config.participants} simulated participants ({config.user_model} user model, seed {config.seed}), "
         f"tasks {', '.join(config.tasks)}, the paper's seats and 480 s limit; {len(fit.evaluations)} loss "
-        f"evaluations of the `geosacs` condition (Nelder–Mead over the log of the knobs), {seconds:.0f} s in all.",
+        f"evaluations of the `geosacs` condition ({fit.method}), {seconds:.0f} s in all.",
         "",
         "## Search",
         "",

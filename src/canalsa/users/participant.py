@@ -231,7 +231,7 @@ POPULATIONS: dict[str, Population] = {
         Population("default", description="healthy adults with a gamepad thumbstick (the ranges above)"),
         Population(
             "paper-geosacs-fit", reaction=2.0, noise=1.0, trial_and_error=0.5, learning=1.0,
-            description="fitted by canalsa calibrate on the paper's GeoSACS column (a coarse grid of 7 points, "
+            description="fitted by canalsa calibrate on the paper's GeoSACS column (6 points of a coarse search, "
             "2 participants, relocation and laundry; docs/evaluation.md)",
         ),  # fmt: skip
     )
