@@ -103,12 +103,12 @@ def test_the_fake_robot_is_a_robot():
 # ------------------------------------------------------------------------------------ gamepad
 def test_gamepad_unplugged_mid_correction_pauses_holds_and_resumes_only_on_start():
     sdl2 = pytest.importorskip("sdl2")
-    from test_gamepad_sdl import FULL, SUBSYSTEMS, XBOX, VirtualPad
+    from test_gamepad_sdl import FULL, XBOX, VirtualPad
 
     from canalsa.devices import Gamepad, load_profile
+    from canalsa.devices.gamepad import start_sdl, stop_sdl
 
-    sdl2.SDL_SetHint(b"SDL_JOYSTICK_ALLOW_BACKGROUND_EVENTS", b"1")
-    assert sdl2.SDL_InitSubSystem(SUBSYSTEMS) == 0
+    start_sdl(sdl2)
     pads = [VirtualPad(*XBOX)]
     try:
         with Gamepad(load_profile("xbox")) as gamepad:
@@ -152,7 +152,7 @@ def test_gamepad_unplugged_mid_correction_pauses_holds_and_resumes_only_on_start
         for pad in pads:
             if pad.attached:
                 pad.unplug()
-        sdl2.SDL_QuitSubSystem(SUBSYSTEMS)
+        stop_sdl(sdl2)
 
 
 # -------------------------------------------------------------------- bursts, gaps, late input

@@ -17,7 +17,14 @@ with warnings.catch_warnings():
     warnings.simplefilter("ignore")
     sdl2 = pytest.importorskip("sdl2")
 
-from canalsa.devices.gamepad import Gamepad, list_gamepads, sdl_version, suggest_profile  # noqa: E402
+from canalsa.devices.gamepad import (  # noqa: E402
+    Gamepad,
+    list_gamepads,
+    sdl_version,
+    start_sdl,
+    stop_sdl,
+    suggest_profile,
+)
 from canalsa.devices.profile import BUTTONS, TRIGGER_BUTTONS, load_profile, parse_profile  # noqa: E402
 
 XBOX = (0x045E, 0x0B12, b"Test Xbox Series Controller")
@@ -74,8 +81,7 @@ class VirtualPad:
 @pytest.fixture
 def pads():
     """Attach virtual pads with ``pads(vendor, product, name)``; SDL is shut down afterwards."""
-    sdl2.SDL_SetHint(b"SDL_JOYSTICK_ALLOW_BACKGROUND_EVENTS", b"1")
-    assert sdl2.SDL_InitSubSystem(SUBSYSTEMS) == 0
+    start_sdl(sdl2)  # as canalsa starts it: without SDL's signal handlers
     attached: list[VirtualPad] = []
 
     def attach(vendor: int, product: int, name: bytes) -> VirtualPad:
@@ -87,7 +93,7 @@ def pads():
     for pad in attached:
         if pad.attached:
             pad.unplug()
-    sdl2.SDL_QuitSubSystem(SUBSYSTEMS)
+    stop_sdl(sdl2)
     assert sdl2.SDL_WasInit(SUBSYSTEMS) == 0, "a Gamepad was left open"
 
 
@@ -301,3 +307,47 @@ def test_the_pad_can_be_chosen_by_name_or_guid(pads, by):
         assert not gamepad.poll(0.0).stop
         second.button("b", True)
         assert gamepad.poll(0.1).stop
+
+
+# --------------------------------------------------------------------------------- signals
+PROBING = """
+import sys
+sys.path.insert(0, {tests!r})
+from test_gamepad_sdl import XBOX, VirtualPad, sdl2
+from canalsa.devices import Gamepad, list_gamepads, load_profile
+if {with_pad!r}:
+    gamepad = Gamepad(load_profile("xbox"))  # starts SDL: the virtual pad needs it
+    VirtualPad(*XBOX)
+    print("probing", flush=True)
+    while True:
+        gamepad.poll(0.0)
+        list_gamepads()
+else:
+    print("probing", flush=True)
+    while True:
+        list_gamepads()
+"""
+
+
+@pytest.mark.parametrize("with_pad", [False, True], ids=["probing", "polling-a-pad"])
+def test_sigterm_during_pad_probing_is_not_swallowed_by_sdl(with_pad):
+    """SDL installs its own SIGTERM handler (which only queues SDL_QUIT) unless told not to."""
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = PROBING.format(tests=str(Path(__file__).parent), with_pad=with_pad)
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline() == "probing\n", child.stderr.read()
+        child.send_signal(signal.SIGTERM)  # Python has no SIGTERM handler: the default ends it
+        try:
+            child.wait(timeout=60.0)
+        except subprocess.TimeoutExpired:
+            pass
+        assert child.poll() == -signal.SIGTERM, "SIGTERM was swallowed while SDL probed the pads"
+    finally:
+        if child.poll() is None:
+            child.kill()
+        child.communicate()

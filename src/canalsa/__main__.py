@@ -1,7 +1,25 @@
-"""``python -m canalsa`` runs the command line."""
+"""``python -m canalsa`` and the ``canalsa`` console script.
+
+The SIGINT and SIGTERM handlers (:mod:`canalsa.stop_signals`) are installed before the command
+line's imports, so a signal during them also ends the command with one line and status 130/143.
+"""
 
 import sys
 
-from .cli import main
+from .stop_signals import Interrupted, StopSignals
 
-sys.exit(main())
+
+def console_main() -> int:
+    """Install the stop signals, import the command line and run it; returns the exit status."""
+    signals = StopSignals(ends_command=True).install()
+    try:
+        from .cli import main
+    except Interrupted as exc:
+        signals.restore()
+        print(exc.message, file=sys.stderr)
+        return exc.exit_status
+    return main(signals=signals)
+
+
+if __name__ == "__main__":
+    sys.exit(console_main())

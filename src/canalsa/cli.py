@@ -1,7 +1,9 @@
 """The ``canalsa`` command.
 
 User mistakes (a missing file, a bad demonstration, a wrong option) print one clear line and
-exit with status 1; they never show a traceback.
+exit with status 1; they never show a traceback. SIGINT and SIGTERM end a command with one line
+and status 130 or 143, after holding the arm and writing the log where a run had begun
+(:mod:`canalsa.stop_signals`).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from rich.console import Console
 from rich.table import Table
 
 from .errors import CanalsaError
+from .stop_signals import Interrupted, StopSignals, current_stop_signals
 
 app = typer.Typer(
     add_completion=False,
@@ -158,11 +161,11 @@ def _launch(canal, task: str | None, **choices) -> None:
     from .launch import LaunchOptions, launch
 
     options = LaunchOptions(task=task, **choices)
-    result, files = launch(canal, options, print_line=console.print)
-    summary = canal_run_summary(result)
-    console.print(summary)
-    for name, path in files.items():
-        console.print(f"wrote {name}: {path}")
+    with current_stop_signals().deferred():  # a signal in the run ends the command after these lines
+        result, files = launch(canal, options, print_line=console.print)
+        console.print(canal_run_summary(result))
+        for name, path in files.items():
+            console.print(f"wrote {name}: {path}")
 
 
 def canal_run_summary(result) -> Table:
@@ -226,12 +229,34 @@ def run(
 _mount_sub_apps()
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, signals: StopSignals | None = None) -> int:
     """Entry point of the console script; returns the exit status.
 
     Usage errors are reported by typer (status 2); canalsa's own errors print one line
-    (status 1).
+    (status 1); SIGINT and SIGTERM print one line (status 130 and 143).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments; by default the process's.
+    signals : StopSignals, optional
+        Handlers the entry point installed before its imports; by default installed here.
     """
+    signals = signals or StopSignals(ends_command=True)
+    with signals:
+        try:
+            status = _run_app(argv)
+        except Interrupted as exc:
+            errors.print(exc.message, highlight=False, soft_wrap=True)
+            return exc.exit_status
+    if signals.requested:  # a signal the command did not end on (it was already ending)
+        interrupted = Interrupted(signals.signum, during_startup=False)
+        errors.print(interrupted.message, highlight=False, soft_wrap=True)
+        return interrupted.exit_status
+    return status
+
+
+def _run_app(argv: list[str] | None) -> int:
     try:
         app(args=argv, prog_name="canalsa")
     except SystemExit as exc:
@@ -239,9 +264,6 @@ def main(argv: list[str] | None = None) -> int:
     except CanalsaError as exc:
         errors.print(f"[bold red]error:[/bold red] {exc}", highlight=False, soft_wrap=True)
         return 1
-    except KeyboardInterrupt:  # Ctrl-C before the run loop took over the signal
-        errors.print("interrupted")
-        return 130
     return 0
 
 

@@ -19,6 +19,7 @@ from .control import ControllerConfig, SharedController
 from .errors import ConfigError
 from .mapping import ViewFrame, mapping_from_name
 from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, Runner
+from .stop_signals import current_stop_signals
 
 __all__ = ["LaunchOptions", "INPUT_KINDS", "open_inputs", "launch"]
 
@@ -189,7 +190,14 @@ def launch(
     print_line: Callable[[str], None] = print,
     controller_config: ControllerConfig | None = None,
 ) -> tuple[RunResult, dict[str, str]]:
-    """Run the canal on the simulated robot with the chosen inputs; returns the result and files."""
+    """Run the canal on the chosen robot with the chosen inputs; returns the result and files.
+
+    SIGINT and SIGTERM (:mod:`canalsa.stop_signals`) are deferred from before the robot is
+    created until the log is written: during the start-up (devices, viewer) they end the launch
+    before anything is commanded; during the approach and the run they stop the arm, hold it
+    and write the log. Progress lines go to ``print_line``: ``approaching the canal's start``
+    before the first command, ``running: ...`` after the run loop's first tick.
+    """
     from .robots.factory import make_robot
 
     view = ViewFrame.from_name(options.user)
@@ -201,7 +209,8 @@ def launch(
 
         episode = make_episode(options.task, seed=options.seed)
         scene_hook = episode.add_to_spec
-    with contextlib.ExitStack() as stack:
+    signals = current_stop_signals()
+    with contextlib.ExitStack() as stack, signals.deferred():
         robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook)
         stack.callback(robot.close)
         if episode is not None:
@@ -242,16 +251,22 @@ def launch(
             config=RunConfig(
                 realtime=not options.headless, camera=_camera_for(options.task), web_only=user_inputs is None
             ),
+            signals=signals,
         )
         if options.duration is None and until is None and options.headless:
             raise ConfigError(
                 "a headless run with this input never ends by itself", "--duration", "Give --duration SECONDS"
             )
+        signals.check()  # a signal during the start-up: nothing was commanded, nothing to write
+        print_line("approaching the canal's start")
         if episode is not None:
             # The task knows a way to its start that clears its furniture (the basket's wall).
-            runner.robot_state = episode.approach_start(canal, dt=runner.dt)
+            runner.robot_state = episode.approach_start(
+                canal, dt=runner.dt, should_stop=lambda: runner.stop_requested
+            )
         else:
             runner.approach()
-        result = runner.run(duration=options.duration, until=until)
+        running = "running: Ctrl-C (SIGINT) or SIGTERM stops the arm and writes the log"
+        result = runner.run(duration=options.duration, until=until, on_first_tick=lambda: print_line(running))
         files = runner.write_outputs(options.out, result)
     return result, files

@@ -7,11 +7,8 @@ the command to the robot and lets the task, the viewer and the log see the resul
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
-import signal
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +19,7 @@ import numpy as np
 from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Intent, SharedController
 from .errors import ConfigError
 from .robots import Robot, RobotState
+from .stop_signals import StopSignals, current_stop_signals
 
 __all__ = ["InputSource", "AutoPilot", "MergedInput", "RunConfig", "RunResult", "Runner"]
 
@@ -185,6 +183,9 @@ class Runner:
     config : RunConfig, optional
     clock : callable() -> float
         Wall clock, seconds (``time.monotonic``).
+    signals : StopSignals, optional
+        SIGINT and SIGTERM handling (:mod:`canalsa.stop_signals`); by default the command
+        line's, or the runner's own, installed only while it commands the robot.
     """
 
     def __init__(
@@ -196,6 +197,7 @@ class Runner:
         viewer: Any = None,
         config: RunConfig | None = None,
         clock: Callable[[], float] = time.monotonic,
+        signals: StopSignals | None = None,
     ):
         self.controller = controller
         self.robot = robot
@@ -206,6 +208,7 @@ class Runner:
         self.episode = episode
         self.viewer = viewer
         self._clock = clock
+        self.signals = signals if signals is not None else current_stop_signals()
         self._stop_requested = False
         self.ticks = 0
         self.max_tracking_error = 0.0
@@ -218,8 +221,13 @@ class Runner:
         return 1.0 / self.config.control_rate
 
     def request_stop(self, *_: object) -> None:
-        """Ask the loop to end after the current tick (used by SIGINT/SIGTERM handlers)."""
+        """Ask the loop to end after the current tick, as SIGINT and SIGTERM do."""
         self._stop_requested = True
+
+    @property
+    def stop_requested(self) -> bool:
+        """Whether :meth:`request_stop` was called or a stop signal arrived."""
+        return self._stop_requested or self.signals.requested
 
     def tick(self, now: float) -> Command:
         """One control period: input, controller, robot, task, viewer."""
@@ -258,28 +266,15 @@ class Runner:
         steps = max(1, int(round(seconds / self.dt)))
         rotations = Slerp([0.0, 1.0], Rotation.from_quat([start.orientation, target.orientation]))
         p0, p1 = np.asarray(start.position, dtype=float), np.asarray(target.position, dtype=float)
-        with self._stop_signals():
+        with self.signals.deferred():
             for k in range(1, steps + int(round(settle / self.dt)) + 1):
-                if self._stop_requested:  # SIGINT/SIGTERM: stop where the robot is; run() logs it
+                if self.stop_requested:  # SIGINT/SIGTERM: stop where the robot is; run() logs it
                     break
                 u = min(k / steps, 1.0)
                 u = u**3 * (10 - 15 * u + 6 * u**2)
                 position = p0 + u * (p1 - p0)
                 self.robot_state = self.robot.command(position, rotations(u).as_quat(), target.gripper, self.dt)
         return self.robot_state
-
-    @contextlib.contextmanager
-    def _stop_signals(self):
-        """SIGINT and SIGTERM request a clean stop while inside (main thread only)."""
-        if threading.current_thread() is not threading.main_thread():
-            yield
-            return
-        previous = {sig: signal.signal(sig, self.request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            yield
-        finally:
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
 
     def _show(self, command: Command, now: float) -> None:
         render = getattr(self.robot, "render", None)
@@ -288,40 +283,56 @@ class Runner:
         objects = self.episode.object_poses() if hasattr(self.episode, "object_poses") else None
         self.viewer.update(command, self.robot_state, objects, score, self.controller.time, image)
 
-    def run(self, duration: float | None = None, until: Callable[[], bool] | None = None) -> RunResult:
+    def run(
+        self,
+        duration: float | None = None,
+        until: Callable[[], bool] | None = None,
+        on_first_tick: Callable[[], None] | None = None,
+    ) -> RunResult:
         """Tick until ``duration`` simulated seconds, ``until()`` is true, or a stop is requested.
 
-        SIGINT and SIGTERM end the loop cleanly: the robot is told to hold where it is.
+        SIGINT and SIGTERM end the loop cleanly after the current tick: the controller's stop
+        latches and the robot is told to hold where it is (:mod:`canalsa.stop_signals`).
+        ``on_first_tick`` is called once the first tick is done (the command line prints its
+        "running" line there).
         """
         started = self._clock()
-        try:
-            with self._stop_signals():
-                self._loop(duration, until, started)
-        finally:
-            if self._stop_requested:
-                # A signal ends the run as the stop button would: latched and in the log.
-                self.command = self.controller.tick(self.dt, Intent(stop=True))
-            self._hold()
-        return RunResult(
-            ticks=self.ticks,
-            simulated_seconds=self.controller.time,
-            wall_seconds=self._clock() - started,
-            last_command=self.command if self.command is not None else self.controller.tick(0.0, Intent()),
-            robot_state=self.robot_state,
-            score=self.episode.score() if self.episode is not None else None,
-            max_tracking_error=self.max_tracking_error,
-        )
+        with self.signals.deferred():
+            try:
+                self._loop(duration, until, started, on_first_tick)
+            finally:
+                if self.stop_requested:
+                    # A signal ends the run as the stop button would: latched and in the log.
+                    self.command = self.controller.tick(self.dt, Intent(stop=True))
+                self._hold()
+            return RunResult(
+                ticks=self.ticks,
+                simulated_seconds=self.controller.time,
+                wall_seconds=self._clock() - started,
+                last_command=self.command if self.command is not None else self.controller.tick(0.0, Intent()),
+                robot_state=self.robot_state,
+                score=self.episode.score() if self.episode is not None else None,
+                max_tracking_error=self.max_tracking_error,
+            )
 
-    def _loop(self, duration: float | None, until: Callable[[], bool] | None, started: float) -> None:
+    def _loop(
+        self,
+        duration: float | None,
+        until: Callable[[], bool] | None,
+        started: float,
+        on_first_tick: Callable[[], None] | None,
+    ) -> None:
         """Tick at the control rate (paced to the wall clock when real time) until told to end."""
         next_tick = started
-        while not self._stop_requested:
+        while not self.stop_requested:
             if duration is not None and self.controller.time >= duration - 1e-9:
                 break
             if until is not None and until():
                 break
             now = self._clock() if self.config.realtime else started + self.ticks * self.dt
             self.tick(now)
+            if self.ticks == 1 and on_first_tick is not None:
+                on_first_tick()
             if self.config.realtime:
                 next_tick += self.dt
                 delay = next_tick - self._clock()

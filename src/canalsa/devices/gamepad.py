@@ -12,8 +12,11 @@ button names. :class:`Gamepad` follows one controller:
   controller pause the robot.
 
 Only the ``GAMECONTROLLER``, ``JOYSTICK`` and ``EVENTS`` subsystems are started (no window, no
-audio), with ``SDL_JOYSTICK_ALLOW_BACKGROUND_EVENTS=1`` so that pads work while the browser has the
-focus. :meth:`Gamepad.poll` consumes SDL's event queue: use one Gamepad per process.
+audio), by :func:`start_sdl` and nowhere else, with ``SDL_JOYSTICK_ALLOW_BACKGROUND_EVENTS=1`` so
+that pads work while the browser has the focus, and ``SDL_NO_SIGNAL_HANDLERS=1`` (at override
+priority, before any SDL init): SDL's own SIGINT/SIGTERM handlers would otherwise swallow the
+signals that stop the robot (:mod:`canalsa.stop_signals`). :meth:`Gamepad.poll` consumes SDL's
+event queue: use one Gamepad per process.
 """
 
 from __future__ import annotations
@@ -35,6 +38,8 @@ __all__ = [
     "GamepadInfo",
     "Gamepad",
     "sdl_version",
+    "start_sdl",
+    "stop_sdl",
     "list_gamepads",
     "suggest_profile",
 ]
@@ -51,6 +56,7 @@ _AXIS_FULL_SCALE = 32767.0
 _SONY = 0x054C
 _ACCESS_CONTROLLER = 0x0E5F
 _BACKGROUND_HINT = b"SDL_JOYSTICK_ALLOW_BACKGROUND_EVENTS"
+_NO_SIGNAL_HANDLERS_HINT = b"SDL_NO_SIGNAL_HANDLERS"  # SDL_HINT_NO_SIGNAL_HANDLERS
 
 
 def _sdl() -> ModuleType:
@@ -87,10 +93,26 @@ def _subsystems(sdl2: ModuleType) -> int:
     return sdl2.SDL_INIT_GAMECONTROLLER | sdl2.SDL_INIT_JOYSTICK | sdl2.SDL_INIT_EVENTS
 
 
-def _start_sdl(sdl2: ModuleType) -> None:
+def start_sdl(sdl2: ModuleType) -> None:
+    """Start SDL's game controller support, without SDL's signal handlers (see the module notes).
+
+    Every start of SDL in canalsa (and in its tests) goes through here; :func:`stop_sdl` undoes
+    one call.
+
+    Raises
+    ------
+    ConfigError
+        If SDL cannot start its controller subsystems.
+    """
+    sdl2.SDL_SetHintWithPriority(_NO_SIGNAL_HANDLERS_HINT, b"1", sdl2.SDL_HINT_OVERRIDE)
     sdl2.SDL_SetHint(_BACKGROUND_HINT, b"1")
     if sdl2.SDL_InitSubSystem(_subsystems(sdl2)) != 0:
         raise ConfigError(f"SDL could not start its game controller support ({sdl2.SDL_GetError().decode()})", "gamepad input")
+
+
+def stop_sdl(sdl2: ModuleType) -> None:
+    """Stop what one :func:`start_sdl` started (SDL counts the starts of each subsystem)."""
+    sdl2.SDL_QuitSubSystem(_subsystems(sdl2))
 
 
 @dataclass(frozen=True)
@@ -146,11 +168,11 @@ def _device_info(sdl2: ModuleType, index: int) -> GamepadInfo:
 def list_gamepads() -> list[GamepadInfo]:
     """The game controllers connected now (starts and stops SDL's controller support)."""
     sdl2 = _sdl()
-    _start_sdl(sdl2)
+    start_sdl(sdl2)
     try:
         return [_device_info(sdl2, i) for i in range(sdl2.SDL_NumJoysticks()) if sdl2.SDL_IsGameController(i)]
     finally:
-        sdl2.SDL_QuitSubSystem(_subsystems(sdl2))
+        stop_sdl(sdl2)
 
 
 def suggest_profile(info: GamepadInfo) -> str:
@@ -182,7 +204,7 @@ class Gamepad:
 
     def __init__(self, profile: Profile, device: str | None = None):
         self._sdl2 = _sdl()
-        _start_sdl(self._sdl2)
+        start_sdl(self._sdl2)
         self.profile = profile
         self._wanted = device
         self.info: GamepadInfo | None = None
@@ -240,7 +262,7 @@ class Gamepad:
         if self._controller is not None:
             self._sdl2.SDL_GameControllerClose(self._controller)
             self._controller = None
-        self._sdl2.SDL_QuitSubSystem(_subsystems(self._sdl2))
+        stop_sdl(self._sdl2)
         self._closed = True
 
     def __enter__(self) -> "Gamepad":

@@ -16,6 +16,7 @@ import typer
 from rich.console import Console
 
 from ..errors import ConfigError
+from ..stop_signals import current_stop_signals
 
 __all__ = ["RECORD_INPUTS", "record_command", "check_output"]
 
@@ -92,20 +93,25 @@ def record_command(
     --robot sim: the stick (W A S D) moves the simulated arm right/left and away/towards you.
 
     Hold rotate-right, or press change-direction (R) once, to move it up/down instead; G: gripper.
+
+    Ctrl-C (SIGINT) or SIGTERM stops a recording in progress and saves it (exit status 130/143).
     """
     check_output(output, force)
-    with contextlib.ExitStack() as stack:
-        if robot == "rosbridge":
-            demo = _record_rosbridge(output, url, config, topic, gripper_topic, input, profile, stack)
-        elif robot == "sim":
-            if url is not None or config is not None or topic is not None or gripper_topic is not None:
-                raise ConfigError(
-                    "--url, --config, --topic and --gripper-topic are for --robot rosbridge", "--robot sim"
-                )
-            demo = _record_sim(output, input, profile, user, stack)
-        else:
-            raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim or --robot rosbridge")
-    _save(demo, output)
+    signals = current_stop_signals()
+    with signals.deferred():  # from before the robot is reached until the file is written
+        with contextlib.ExitStack() as stack:
+            if robot == "rosbridge":
+                demo = _record_rosbridge(output, url, config, topic, gripper_topic, input, profile, stack)
+            elif robot == "sim":
+                if url is not None or config is not None or topic is not None or gripper_topic is not None:
+                    raise ConfigError(
+                        "--url, --config, --topic and --gripper-topic are for --robot rosbridge", "--robot sim"
+                    )
+                demo = _record_sim(output, input, profile, user, stack)
+            else:
+                raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim or --robot rosbridge")
+        if demo is not None:  # None: a stop signal came before the recording started
+            _save(demo, output)
 
 
 def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, profile, stack):
@@ -128,7 +134,9 @@ def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, pro
     console.print(f"connected to {config.url}")
     feed = RosbridgeFeed(client, config, source=str(output), record_gripper=gripper_topic is not None)
     inputs = _open_inputs(input, profile, stack, client, config)
-    return record_from_rosbridge(feed, client, inputs, print_line=console.print)
+    signals = current_stop_signals()
+    signals.check()  # a signal while connecting: nothing recorded
+    return record_from_rosbridge(feed, client, inputs, print_line=console.print, should_stop=lambda: signals.requested)
 
 
 def _record_sim(output, input, profile, user, stack):
@@ -142,4 +150,9 @@ def _record_sim(output, input, profile, user, stack):
     robot = SimRobot()
     stack.callback(robot.close)
     realtime = not input.startswith("script:")
-    return record_from_sim(robot, inputs, view, source=str(output), print_line=console.print, realtime=realtime)
+    signals = current_stop_signals()
+    signals.check()  # a signal during the start-up: nothing commanded
+    return record_from_sim(
+        robot, inputs, view, source=str(output), print_line=console.print, realtime=realtime,
+        should_stop=lambda: signals.requested,
+    )  # fmt: skip

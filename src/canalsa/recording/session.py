@@ -3,9 +3,10 @@
 * :func:`record_from_rosbridge`: a kinesthetic demonstration on a real robot, poses from a topic.
 * :func:`record_from_sim`: teleoperating the simulated arm (:class:`~canalsa.recording.teleop.Teleop`).
 
-Both end when the user stops the recording (``start`` again, or ``stop``), or when a scripted
-input has played its last step (the recording then stops there). Both print what happens
-through ``print_line``.
+Both end when the user stops the recording (``start`` again, or ``stop``), when a scripted
+input has played its last step (the recording then stops there), or when ``should_stop()`` says
+so (SIGINT and SIGTERM, :mod:`canalsa.stop_signals`): a recording in progress then stops and is
+returned, one not started yet returns None. Both print what happens through ``print_line``.
 """
 
 from __future__ import annotations
@@ -41,6 +42,15 @@ def _script_ended(inputs: InputSource, state: RecorderState) -> bool:
     return True
 
 
+def _signalled(should_stop: Callable[[], bool] | None, stop: Callable[[], None], state: RecorderState) -> bool:
+    """Whether a stop signal ends the loop; a recording in progress is stopped first."""
+    if should_stop is None or not should_stop():
+        return False
+    if state is RecorderState.RECORDING:
+        stop()
+    return True
+
+
 def _report(state: RecorderState, samples: int, print_line: Callable[[str], None]) -> None:
     if state is RecorderState.RECORDING:
         print_line(_STARTED)
@@ -56,7 +66,8 @@ def record_from_rosbridge(
     poll_rate: float = 50.0,
     clock: Callable[[], float] = time.monotonic,
     sleep: Callable[[float], None] = time.sleep,
-) -> Demonstration:
+    should_stop: Callable[[], bool] | None = None,
+) -> Demonstration | None:
     """Record until the user stops, polling ``inputs`` ``poll_rate`` times a second.
 
     Parameters
@@ -68,6 +79,13 @@ def record_from_rosbridge(
         the connection is back).
     inputs : InputSource
         Start and stop come from its ``start`` and ``stop`` actions.
+    should_stop : callable() -> bool, optional
+        Polled every loop: a stop signal (see the module notes).
+
+    Returns
+    -------
+    Demonstration or None
+        None if a stop signal came before the recording started.
 
     Raises
     ------
@@ -90,6 +108,11 @@ def record_from_rosbridge(
             _report(feed.state, feed.n_samples, print_line)
         if feed.state is RecorderState.STOPPED:
             break
+        if _signalled(should_stop, feed.stop, feed.state):
+            if feed.state is not RecorderState.STOPPED:
+                return None
+            _report(feed.state, feed.n_samples, print_line)
+            break
         if _script_ended(inputs, feed.state):
             feed.stop()
             _report(feed.state, feed.n_samples, print_line)
@@ -110,7 +133,8 @@ def record_from_sim(
     realtime: bool = True,
     control_rate: float = 100.0,
     teleop: TeleopConfig = TeleopConfig(),
-) -> Demonstration:
+    should_stop: Callable[[], bool] | None = None,
+) -> Demonstration | None:
     """Teleoperate the simulated arm and record its measured poses and the gripper.
 
     Parameters
@@ -130,6 +154,14 @@ def record_from_sim(
     control_rate : float
         Commands per simulated second, Hz.
     teleop : TeleopConfig
+    should_stop : callable() -> bool, optional
+        Polled every tick: a stop signal (see the module notes). The arm is then told to hold
+        where it is.
+
+    Returns
+    -------
+    Demonstration or None
+        None if a stop signal came before the recording started.
 
     Raises
     ------
@@ -149,6 +181,12 @@ def record_from_sim(
         if recorder.handle(intent):
             _report(recorder.state, recorder.n_samples, print_line)
         if recorder.state is RecorderState.STOPPED:
+            break
+        if _signalled(should_stop, recorder.stop, recorder.state):
+            robot.command(state.position, state.orientation, state.gripper, 0.0)  # hold
+            if recorder.state is not RecorderState.STOPPED:
+                return None
+            _report(recorder.state, recorder.n_samples, print_line)
             break
         if _script_ended(inputs, recorder.state):
             recorder.stop()

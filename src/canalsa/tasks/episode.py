@@ -23,6 +23,7 @@ the fingers close through them. The rule is deterministic: the same motion gives
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 from ..robots.sim import PANDA, SimRobot  # first: chooses MUJOCO_GL before mujoco loads
 
@@ -184,7 +185,13 @@ class TaskEpisode:
         self._held = None
         return state
 
-    def approach_start(self, canal: Canal, speed: float = APPROACH_SPEED, dt: float = 0.01) -> RobotState:
+    def approach_start(
+        self,
+        canal: Canal,
+        speed: float = APPROACH_SPEED,
+        dt: float = 0.01,
+        should_stop: Callable[[], bool] | None = None,
+    ) -> RobotState:
         """Drive the robot, gripper open, to the canal's start by a path that clears the furniture.
 
         A straight move from the home pose to the start can sweep the hand through furniture
@@ -200,11 +207,14 @@ class TaskEpisode:
             Tool speed, m/s.
         dt : float
             Command period, seconds.
+        should_stop : callable() -> bool, optional
+            Polled before each command; when it is true the approach ends where the robot is
+            (SIGINT and SIGTERM, :mod:`canalsa.stop_signals`).
 
         Returns
         -------
         RobotState
-            At the start, gripper open.
+            At the start, gripper open (where the robot stopped, if it was stopped).
         """
         robot = self._robot()
         top = canal.disk_at(min(self.rules.scene.start.clearance, canal.length))
@@ -217,6 +227,8 @@ class TaskEpisode:
             poses.append((np.asarray(disk.center), np.asarray(disk.orientation)))
         poses += [poses[-1]] * int(round(SETTLE_TIME / dt))
         for position, orientation in poses:
+            if should_stop is not None and should_stop():
+                break
             state = robot.command(position, orientation, 0.0, dt)
             self.step(state, 0.0)
         return state
