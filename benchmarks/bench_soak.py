@@ -137,7 +137,12 @@ class RandomUser:
         if self._state is ControllerState.AT_END and self._episode(0.5, dt):
             pressed += ("reverse",)
         self.counts.update(pressed)
-        return Intent.from_actions(stick, frozenset(pressed), self._held, stick_age=age)
+        intent = Intent.from_actions((0.0, 0.0), frozenset(pressed), self._held)
+        # A broken device behind the Intent's own checks (which refuse these values): the
+        # controller's checks must still hold.
+        object.__setattr__(intent, "stick", stick)
+        object.__setattr__(intent, "stick_age", age)
+        return intent
 
 
 class TickChecker:

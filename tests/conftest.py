@@ -27,6 +27,20 @@ def arch_points(n: int = 200, radius: float = 0.4, height: float = 0.3) -> np.nd
     return np.c_[0.45 + 0.0 * u, -radius * np.cos(u), 0.4 + height * np.sin(u)]
 
 
+def raw_intent(**values):
+    """An Intent whose values skip its checks: what a broken device could hand the controller
+    by another way (the controller must still never command NaN)."""
+    import dataclasses
+
+    from canalsa.control import Intent
+
+    intent = object.__new__(Intent)
+    for field in dataclasses.fields(Intent):
+        object.__setattr__(intent, field.name, values.pop(field.name, field.default))
+    assert not values, f"unknown fields {values}"
+    return intent
+
+
 @pytest.fixture
 def arch_canal():
     """A canal of constant radius 3 cm around :func:`arch_points`."""

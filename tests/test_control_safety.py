@@ -11,6 +11,7 @@ from canalsa.control import Intent
 from canalsa.control.safety import MotionLimiter, clamp_to_disk
 
 from test_controller import ARCH, PLAIN, make, run
+from conftest import raw_intent
 
 
 def running(**settings_):
@@ -27,7 +28,7 @@ def running(**settings_):
 def test_broken_stick_input_is_rejected_and_counted(stick, age):
     controller = running()
     before = controller.tick(0.01)
-    command = run(controller, 0.5, 100, Intent(stick=stick, stick_age=age))
+    command = run(controller, 0.5, 100, raw_intent(stick=stick, stick_age=age))
     assert command.state == "running" and command.rho == before.rho == 0.0
     assert command.s == pytest.approx(before.s + 0.06 * 0.5)
     assert controller.safety_counts().nonfinite_inputs == 50
@@ -37,7 +38,7 @@ def test_broken_stick_input_is_rejected_and_counted(stick, age):
 def test_stick_beyond_full_deflection_is_clipped():
     controller = running(max_acceleration=math.inf)
     before = controller.tick(0.01)
-    command = run(controller, 0.2, 100, Intent(stick=(5.0, -3.0)))
+    command = run(controller, 0.2, 100, raw_intent(stick=(5.0, -3.0)))
     offset = np.subtract(command.target, before.target)
     axes = command.mapped_axes
     np.testing.assert_allclose(offset, 0.033 * 0.2 * (axes.right_direction - axes.forward_direction), atol=1e-12)

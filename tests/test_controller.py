@@ -14,7 +14,7 @@ from canalsa.control import Command, ControllerConfig, ControllerState, Intent, 
 from canalsa.errors import ConfigError
 from canalsa.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
 
-from conftest import arch_points
+from conftest import arch_points, raw_intent
 
 #: No slow zones and no motion limits: progress and corrections are exactly proportional to time.
 PLAIN = dict(end_zone_factor=1.0, wide_zone_factor=1.0, spread_zone_factor=1.0)
@@ -415,7 +415,7 @@ rare = st.integers(0, 14).map(lambda k: k == 0)
 stick_value = st.one_of(st.just(0.0), st.floats(-1.5, 1.5), st.sampled_from([math.nan, math.inf]))
 sticks = st.one_of(st.just((0.0, 0.0)), st.tuples(stick_value, stick_value))
 intents = st.builds(
-    Intent,
+    raw_intent,  # the controller's own checks, behind the Intent's
     stick=sticks,
     stick_age=st.sampled_from([0.0, 0.0, 0.0, 0.1, 0.3, math.nan]),
     connected=st.integers(0, 30).map(lambda k: k != 0),

@@ -23,11 +23,12 @@ from canalsa.devices import ScriptedInput, ScriptStep
 from canalsa.robots import Robot, RobotState
 from canalsa.runner import RunConfig, Runner
 
-from conftest import REPO_ROOT
+from conftest import REPO_ROOT, raw_intent
 from test_controller import ARCH, PLAIN, make, plane_distance
 
 DT = 0.01  # the run loop's control period, s (100 Hz)
 OVERSHOOT = 0.03  # the default elastic overshoot, m
+
 
 
 class FakeRobot:
@@ -264,13 +265,13 @@ def test_late_stick_values_never_move_the_robot():
 
 # --------------------------------------------------------------------------- broken values
 BROKEN_INTENTS = [
-    Intent(stick=(math.nan, 0.5)),
-    Intent(stick=(math.inf, -math.inf)),
-    Intent(stick=(0.5, 0.5), stick_age=math.nan),
-    Intent(stick=(0.5, 0.5), stick_age=math.inf),
-    Intent(stick="left"),  # type: ignore[arg-type]
-    Intent(stick=None),  # type: ignore[arg-type]
-    Intent(stick=(1.0, 2.0, 3.0)),  # type: ignore[arg-type]
+    raw_intent(stick=(math.nan, 0.5)),
+    raw_intent(stick=(math.inf, -math.inf)),
+    raw_intent(stick=(0.5, 0.5), stick_age=math.nan),
+    raw_intent(stick=(0.5, 0.5), stick_age=math.inf),
+    raw_intent(stick="left"),  # type: ignore[arg-type]
+    raw_intent(stick=None),  # type: ignore[arg-type]
+    raw_intent(stick=(1.0, 2.0, 3.0)),  # type: ignore[arg-type]
 ]
 
 
@@ -303,7 +304,7 @@ def test_broken_device_values_are_rejected_counted_and_never_commanded():
 
 
 def test_huge_stick_values_count_as_full_deflection():
-    huge = loop(Feed(lambda now: Intent(start=now < DT / 2, stick=(1e308, -1e308) if now >= 0.2 else (0.0, 0.0))))
+    huge = loop(Feed(lambda now: raw_intent(start=now < DT / 2, stick=(1e308, -1e308) if now >= 0.2 else (0.0, 0.0))))
     full = loop(Feed(lambda now: Intent(start=now < DT / 2, stick=(1.0, -1.0) if now >= 0.2 else (0.0, 0.0))))
     a, b = tick_for(huge, 0.5), tick_for(full, 0.5)
     assert a[-1].target == b[-1].target
@@ -313,7 +314,7 @@ def test_huge_stick_values_count_as_full_deflection():
 numbers = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from((0.0, -0.0, 1e308, -1e308, 5e-324))
 rarely = st.integers(0, 24).map(lambda k: k == 0)
 intents = st.builds(
-    Intent,
+    raw_intent,
     stick=st.tuples(numbers, numbers)
     | st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5))
     | st.sampled_from((None, "x", (1.0,))),

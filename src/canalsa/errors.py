@@ -13,6 +13,8 @@ __all__ = [
     "FormatError",
     "CanalFileError",
     "ConfigError",
+    "InputError",
+    "InputTypeError",
 ]
 
 
@@ -58,3 +60,11 @@ class CanalFileError(CanalsaError):
 
 class ConfigError(CanalsaError):
     """A configuration value is out of range or of the wrong type."""
+
+
+class InputError(CanalsaError, ValueError):
+    """A value from an input device or an input script is not finite or out of range."""
+
+
+class InputTypeError(CanalsaError, TypeError):
+    """A value from an input device or an input script has the wrong type."""

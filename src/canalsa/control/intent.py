@@ -6,17 +6,31 @@ Devices (gamepad, keyboard, browser joystick, simulated users) turn their button
 
 from __future__ import annotations
 
+import math
+import numbers
+import operator
 from dataclasses import dataclass
 
-from ..errors import ConfigError
+import numpy as np
 
-__all__ = ["Intent", "PRESS_ACTIONS", "HELD_ACTIONS"]
+from ..errors import ConfigError, InputError, InputTypeError
+
+__all__ = ["Intent", "PRESS_ACTIONS", "HELD_ACTIONS", "STICK_TOLERANCE"]
 
 #: Actions that fire once, on the tick they are pressed.
 PRESS_ACTIONS = ("start", "stop", "pause_toggle", "reverse", "gripper_toggle", "speed_up", "speed_down", "home")
 
 #: Actions that last as long as they are held.
 HELD_ACTIONS = ("rotate_cw", "rotate_ccw")
+
+#: How far beyond ±1 a stick value may be (rounding in a device's shaping); it is clipped to ±1.
+STICK_TOLERANCE = 1e-6
+
+_FLAGS = ("connected",) + PRESS_ACTIONS + HELD_ACTIONS
+_RELEASED = (0.0, 0.0)  # the default stick (checked once, here)
+_flags = operator.attrgetter(*_FLAGS)
+_BOOL_SET = {bool}
+_WHERE = "Intent"
 
 
 @dataclass(frozen=True, slots=True)
@@ -25,14 +39,16 @@ class Intent:
 
     Parameters
     ----------
-    stick : tuple of 2 floats
+    stick : pair of real numbers
         ``(jx, jy)``: stick right and stick forward (or up), after the device's deadzone and
-        response curve, each in [-1, 1] (the controller clips larger values). ``(0, 0)`` means
-        released; any other value means the user is correcting.
+        response curve, each in [-1, 1] (up to :data:`STICK_TOLERANCE` beyond is clipped).
+        ``(0, 0)`` means released; any other value means the user is correcting. Stored as a
+        tuple of two floats.
     stick_age : float
-        How long ago the device reported this stick value, seconds, in the controller's time
-        (the caller's clock). A value older than ``ControllerConfig.stick_timeout`` counts as
-        released. Devices that report every tick leave it at 0.
+        How long ago the device reported this stick value, seconds (finite, >= 0), in the
+        controller's time (the caller's clock). A value older than
+        ``ControllerConfig.stick_timeout`` counts as released. Devices that report every tick
+        leave it at 0.
     connected : bool
         False when the device reports it is disconnected: the controller pauses the robot.
     start, stop, pause_toggle, reverse, gripper_toggle, speed_up, speed_down, home : bool
@@ -40,13 +56,24 @@ class Intent:
     rotate_cw, rotate_ccw : bool
         Held actions: rotate the tool about its approach axis while true.
 
+    Raises
+    ------
+    InputTypeError
+        (a ``TypeError``) A button or ``connected`` that is not a bool (numpy bools are taken),
+        a stick that is not two real numbers, an age that is not a real number.
+    InputError
+        (a ``ValueError``) A stick value or an age that is not finite, a stick value beyond
+        ±1 (plus :data:`STICK_TOLERANCE`), a negative age.
+
     Notes
     -----
-    Values are not checked here: the controller rejects (and counts) a non-finite stick or age,
-    so a broken device can never crash the control loop.
+    Every value is checked here, at the device's call, so a broken device fails where it is,
+    never inside ``tick``. Devices clamp what their hardware may overshoot before building an
+    Intent. The controller still rejects (and counts) a non-finite stick or age that reaches it
+    by another way, so the control loop never commands NaN.
     """
 
-    stick: tuple[float, float] = (0.0, 0.0)
+    stick: tuple[float, float] = _RELEASED
     stick_age: float = 0.0
     connected: bool = True
     start: bool = False
@@ -59,6 +86,20 @@ class Intent:
     home: bool = False
     rotate_cw: bool = False
     rotate_ccw: bool = False
+
+    def __post_init__(self) -> None:
+        if _BOOL_SET != set(map(type, _flags(self))):  # fast path: all of them bools
+            for name in _FLAGS:
+                object.__setattr__(self, name, _checked_flag(name, getattr(self, name)))
+        stick = self.stick
+        if stick is not _RELEASED and not (
+            type(stick) is tuple and len(stick) == 2 and type(stick[0]) is float and type(stick[1]) is float
+            and -1.0 <= stick[0] <= 1.0 and -1.0 <= stick[1] <= 1.0
+        ):  # fmt: skip
+            object.__setattr__(self, "stick", _checked_stick(stick))
+        age = self.stick_age
+        if not (type(age) is float and 0.0 <= age < math.inf):
+            object.__setattr__(self, "stick_age", _checked_age(age))
 
     @classmethod
     def from_actions(
@@ -95,3 +136,53 @@ class Intent:
                     )
                 flags[name] = True
         return cls(stick=stick, stick_age=stick_age, connected=connected, **flags)
+
+
+def _checked_flag(name: str, value: object) -> bool:
+    if value is True or value is False:
+        return value
+    if isinstance(value, np.bool_):
+        return bool(value)
+    raise InputTypeError(
+        f"{name} = {_shown(value)} is not a bool", _WHERE, "A button (and connected) is True or False"
+    )
+
+
+def _checked_stick(stick: object) -> tuple[float, float]:
+    fix = "Give the stick as two numbers (jx, jy), each in [-1, 1]"
+    if isinstance(stick, (str, bytes)) or not hasattr(stick, "__len__") or len(stick) != 2:
+        raise InputTypeError(f"stick = {_shown(stick)} is not a pair of numbers", _WHERE, fix)
+    checked = []
+    for axis, value in zip(("jx", "jy"), stick):
+        number = _real(f"stick {axis}", value, fix)
+        if not abs(number) <= 1.0 + STICK_TOLERANCE:
+            raise InputError(f"stick {axis} = {_shown(value)} is beyond full deflection (±1)", _WHERE, fix)
+        checked.append(min(max(number, -1.0), 1.0))
+    return checked[0], checked[1]
+
+
+def _checked_age(age: object) -> float:
+    fix = "Give the seconds since the device reported the stick, >= 0 (0 for a fresh value)"
+    number = _real("stick_age", age, fix)
+    if number < 0.0:
+        raise InputError(f"stick_age = {_shown(age)} s is negative", _WHERE, fix)
+    return number
+
+
+def _real(name: str, value: object, fix: str) -> float:
+    """``value`` as a finite float, or a clear error."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InputTypeError(f"{name} = {_shown(value)} is not a number", _WHERE, fix)
+    try:
+        number = float(value)
+    except OverflowError:
+        raise InputError(f"{name} = {_shown(value)} is too large", _WHERE, fix) from None
+    if not math.isfinite(number):
+        raise InputError(f"{name} = {_shown(value)} is not finite", _WHERE, fix)
+    return number
+
+
+def _shown(value: object) -> str:
+    """A short repr (a 400-digit number is cut)."""
+    text = repr(value) if not isinstance(value, int) or abs(value) < 10**30 else f"an integer of {len(str(abs(value)))} digits"
+    return text if len(text) <= 60 else text[:57] + "..."
