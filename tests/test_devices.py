@@ -35,7 +35,7 @@ from canalsa.devices import (
 )
 from canalsa.devices.keyboard import ACTION_KEYS, TerminalKeyDecoder
 from canalsa.devices.profile import BUTTON_ALIASES, BUTTONS, TRIGGER_BUTTONS
-from canalsa.errors import ConfigError
+from canalsa.errors import CanalsaError, ConfigError
 
 MINIMAL = '[buttons]\nstart = "start"\nb = "stop"\n'
 
@@ -342,6 +342,19 @@ SCRIPT_ERRORS = [
     ('{"t": 0, "connected": 1}\n', 1, "true or false"),
     ('{"t": 0,}\n', 1, "not valid JSON"),
     ("[1, 2]\n", 1, "JSON object"),
+    ('{"t": 0}\n{"t": 1, "stick": [1' + "0" * 400 + ', 0]}\n', 2, "stick jx = an integer of 401 digits is too large"),
+    ('{"t": 1' + "0" * 400 + "}\n", 1, "an integer of 401 digits is not a finite number"),
+    ('{"t": 0, "stick": [0.5, NaN]}\n', 1, "stick jy = nan is not finite"),
+    ('{"t": 0, "stick": [Infinity, 0]}\n', 1, "stick jx = inf is not finite"),
+    ('{"t": NaN}\n', 1, "not a finite number"),
+    ('{"t": 0}\n{"t": 2, "stick": [5, 0]}\n', 2, "stick jx = 5 is beyond full deflection"),
+    ('{"t": 0, "stick": [true, 0]}\n', 1, "stick jx = True is not a number"),
+    ('{"t": 0, "stick": ["0.5", 0]}\n', 1, "is not a number"),
+    ('{"t": 0, "stick": [0.5]}\n', 1, "is not a list of two numbers"),
+    ('{"t": 0, "press": [0.5]}\n', 1, "unknown action 0.5"),
+    ('{"t": 0, "press": [["start"]]}\n', 1, "unknown action"),
+    ('{"t": 0, "connected": 0.5}\n', 1, "true or false"),
+    ("[" * 100_000 + "]" * 100_000 + "\n", 1, "not a usable JSON line"),
 ]
 
 
@@ -351,6 +364,23 @@ def test_script_errors_name_the_line(text, line, words):
         parse_script(text, "run.jsonl")
     assert error.value.where == f"run.jsonl:{line}"
     assert words in str(error.value)
+
+
+def test_a_bad_script_is_one_line_from_the_command_line_before_the_robot_starts(tmp_path):
+    from canalsa.cli import main
+
+    script = tmp_path / "bad.jsonl"
+    script.write_text('{"t": 0, "press": ["start"]}\n{"t": 1, "stick": [1' + "0" * 400 + ", 0]}\n")
+    canal = tmp_path / "canal.npz"
+    from canalsa.build import canal_from_directrix
+
+    from conftest import arch_points
+
+    canal_from_directrix(arch_points(), 0.03).save(canal)
+    out = tmp_path / "out"
+    argv = ["run", str(canal), "--headless", "--input", f"script:{script}", "--out", str(out)]
+    assert main(argv) == 1
+    assert not out.exists(), "nothing ran"
 
 
 def test_an_empty_or_missing_script_is_an_error(tmp_path):
@@ -399,3 +429,74 @@ def test_cheat_sheet_pdf_and_unsupported_formats(tmp_path):
     assert buffer.getvalue().startswith(b"\x89PNG")
     with pytest.raises(ConfigError, match="cannot write"):
         render_cheat_sheet(load_profile("xbox"), tmp_path / "sheet.bmp")
+
+
+# ------------------------------------------------------------------------------ Intent checks
+BAD_INTENTS = [
+    (dict(speed_up=0.5), TypeError, "speed_up = 0.5 is not a bool"),
+    (dict(start="yes"), TypeError, "start = 'yes' is not a bool"),
+    (dict(connected=1), TypeError, "connected = 1 is not a bool"),
+    (dict(rotate_cw=math.nan), TypeError, "rotate_cw = nan is not a bool"),
+    (dict(stick=(10**400, 0.0)), ValueError, "an integer of 401 digits is too large"),
+    (dict(stick=(math.nan, 0.0)), ValueError, "jx = nan is not finite"),
+    (dict(stick=(0.0, -math.inf)), ValueError, "jy = -inf is not finite"),
+    (dict(stick=(5.0, 0.0)), ValueError, "jx = 5.0 is beyond full deflection"),
+    (dict(stick=(0.0, -1.01)), ValueError, "jy = -1.01 is beyond full deflection"),
+    (dict(stick="left"), TypeError, "is not a pair of numbers"),
+    (dict(stick=None), TypeError, "is not a pair of numbers"),
+    (dict(stick=(1.0, 2.0, 3.0)), TypeError, "is not a pair of numbers"),
+    (dict(stick=(True, 0.0)), TypeError, "jx = True is not a number"),
+    (dict(stick=("0.5", 0.0)), TypeError, "jx = '0.5' is not a number"),
+    (dict(stick_age=math.nan), ValueError, "stick_age = nan is not finite"),
+    (dict(stick_age=math.inf), ValueError, "stick_age = inf is not finite"),
+    (dict(stick_age=-0.1), ValueError, "stick_age = -0.1 s is negative"),
+    (dict(stick_age=None), TypeError, "stick_age = None is not a number"),
+]
+
+
+@pytest.mark.parametrize("values, kind, words", BAD_INTENTS, ids=[w for *_, w in BAD_INTENTS])
+def test_a_bad_intent_is_refused_at_construction_with_a_clear_error(values, kind, words):
+    with pytest.raises(kind) as error:
+        Intent(**values)
+    assert words in str(error.value) and str(error.value).startswith("Intent: ")
+    assert isinstance(error.value, CanalsaError)
+
+
+def test_intent_actions_from_names_are_checked_too():
+    with pytest.raises(ValueError, match="is not finite"):
+        Intent.from_actions((math.nan, 0.0), ("start",))
+
+
+def test_numpy_values_are_taken_as_plain_bools_and_floats():
+    intent = Intent(stick=np.array([0.25, -0.5], dtype=np.float32), start=np.bool_(True), stick_age=np.float64(0.1))
+    assert intent.stick == (0.25, -0.5) and type(intent.stick[0]) is float and type(intent.stick) is tuple
+    assert intent.start is True and intent.stop is False
+    assert type(intent.stick_age) is float
+
+
+finite = st.floats(allow_nan=False, allow_infinity=False)
+
+
+@given(st.tuples(finite | st.integers(-(10**500), 10**500), finite | st.integers(-(10**500), 10**500)))
+def test_a_stick_is_taken_within_full_deflection_and_refused_beyond(stick):
+    within = all(abs(v) <= 1.0 + 1e-6 for v in stick)
+    if within:
+        jx, jy = Intent(stick=stick).stick
+        assert -1.0 <= jx <= 1.0 and -1.0 <= jy <= 1.0
+        assert (jx, jy) == pytest.approx(stick, abs=1e-6)
+    else:
+        with pytest.raises(ValueError, match="beyond full deflection|too large"):
+            Intent(stick=stick)
+
+
+non_finite = st.sampled_from((math.nan, math.inf, -math.inf))
+
+
+@given(st.tuples(non_finite, st.floats()) | st.tuples(st.floats(), non_finite))
+def test_a_non_finite_stick_is_always_refused(stick):
+    with pytest.raises(ValueError, match="not finite|beyond full deflection"):
+        Intent(stick=stick)
+
+
+def test_a_device_rounding_just_past_full_deflection_is_clipped():
+    assert Intent(stick=(1.0 + 1e-12, -1.0 - 1e-9)).stick == (1.0, -1.0)

@@ -15,6 +15,7 @@ __all__ = [
     "ConfigError",
     "InputError",
     "InputTypeError",
+    "brief",
 ]
 
 
@@ -68,3 +69,11 @@ class InputError(CanalsaError, ValueError):
 
 class InputTypeError(CanalsaError, TypeError):
     """A value from an input device or an input script has the wrong type."""
+
+
+def brief(value: object) -> str:
+    """A short ``repr`` of a bad value for a message (a 400-digit number is not printed)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**30:
+        return f"an integer of {len(str(abs(value)))} digits"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."

@@ -209,6 +209,10 @@ def launch(
 
         episode = make_episode(options.task, seed=options.seed)
         scene_hook = episode.add_to_spec
+    if options.input.startswith("script:"):
+        from .devices import load_script
+
+        load_script(options.input.removeprefix("script:"))  # a wrong script fails before the robot starts
     signals = current_stop_signals()
     with contextlib.ExitStack() as stack, signals.deferred():
         robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook)

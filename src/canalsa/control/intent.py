@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConfigError, InputError, InputTypeError
+from ..errors import ConfigError, InputError, InputTypeError, brief
 
 __all__ = ["Intent", "PRESS_ACTIONS", "HELD_ACTIONS", "STICK_TOLERANCE"]
 
@@ -144,19 +144,19 @@ def _checked_flag(name: str, value: object) -> bool:
     if isinstance(value, np.bool_):
         return bool(value)
     raise InputTypeError(
-        f"{name} = {_shown(value)} is not a bool", _WHERE, "A button (and connected) is True or False"
+        f"{name} = {brief(value)} is not a bool", _WHERE, "A button (and connected) is True or False"
     )
 
 
 def _checked_stick(stick: object) -> tuple[float, float]:
     fix = "Give the stick as two numbers (jx, jy), each in [-1, 1]"
     if isinstance(stick, (str, bytes)) or not hasattr(stick, "__len__") or len(stick) != 2:
-        raise InputTypeError(f"stick = {_shown(stick)} is not a pair of numbers", _WHERE, fix)
+        raise InputTypeError(f"stick = {brief(stick)} is not a pair of numbers", _WHERE, fix)
     checked = []
     for axis, value in zip(("jx", "jy"), stick):
         number = _real(f"stick {axis}", value, fix)
         if not abs(number) <= 1.0 + STICK_TOLERANCE:
-            raise InputError(f"stick {axis} = {_shown(value)} is beyond full deflection (±1)", _WHERE, fix)
+            raise InputError(f"stick {axis} = {brief(value)} is beyond full deflection (±1)", _WHERE, fix)
         checked.append(min(max(number, -1.0), 1.0))
     return checked[0], checked[1]
 
@@ -165,24 +165,19 @@ def _checked_age(age: object) -> float:
     fix = "Give the seconds since the device reported the stick, >= 0 (0 for a fresh value)"
     number = _real("stick_age", age, fix)
     if number < 0.0:
-        raise InputError(f"stick_age = {_shown(age)} s is negative", _WHERE, fix)
+        raise InputError(f"stick_age = {brief(age)} s is negative", _WHERE, fix)
     return number
 
 
 def _real(name: str, value: object, fix: str) -> float:
     """``value`` as a finite float, or a clear error."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise InputTypeError(f"{name} = {_shown(value)} is not a number", _WHERE, fix)
+        raise InputTypeError(f"{name} = {brief(value)} is not a number", _WHERE, fix)
     try:
         number = float(value)
     except OverflowError:
-        raise InputError(f"{name} = {_shown(value)} is too large", _WHERE, fix) from None
+        raise InputError(f"{name} = {brief(value)} is too large", _WHERE, fix) from None
     if not math.isfinite(number):
-        raise InputError(f"{name} = {_shown(value)} is not finite", _WHERE, fix)
+        raise InputError(f"{name} = {brief(value)} is not finite", _WHERE, fix)
     return number
 
-
-def _shown(value: object) -> str:
-    """A short repr (a 400-digit number is cut)."""
-    text = repr(value) if not isinstance(value, int) or abs(value) < 10**30 else f"an integer of {len(str(abs(value)))} digits"
-    return text if len(text) <= 60 else text[:57] + "..."

@@ -13,14 +13,17 @@ The file is JSON Lines, one step per line, times in seconds from the start of th
 Keys of a step (all but ``t`` optional):
 
 * ``t``: time of the step, s, not before the previous step's;
-* ``stick``: ``[jx, jy]`` from ``t`` on, each in [-1, 1] (already shaped: no deadzone or curve
-  is applied), jx positive right, jy positive forward/up;
+* ``stick``: ``[jx, jy]`` from ``t`` on, each a finite number in [-1, 1] (already shaped: no
+  deadzone or curve is applied), jx positive right, jy positive forward/up;
 * ``press``: press actions fired once, on the first poll at or after ``t``;
 * ``hold``: the held actions from ``t`` on (``[]`` releases them);
 * ``connected``: whether the device is plugged in from ``t`` on.
 
 What a step does not mention stays as it was. Blank lines and lines starting with ``#`` are
-ignored. :class:`ScriptRecorder` writes the same format from a stream of Intents.
+ignored. Every value is checked when the file is read, as an :class:`~canalsa.control.Intent`
+checks it: a wrong one is a :class:`~canalsa.errors.ConfigError` that names ``FILE:LINE``, says
+what is wrong and what to write instead (a 400-digit number, NaN, a stick of 5, a button that
+is not an action name or not a list, ``connected`` that is not true or false). :class:`ScriptRecorder` writes the same format from a stream of Intents.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from pathlib import Path
 from typing import Any, Iterable, TextIO
 
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
-from ..errors import ConfigError
+from ..errors import ConfigError, InputError, InputTypeError, brief
 
 __all__ = ["ScriptStep", "parse_script", "load_script", "ScriptedInput", "ScriptRecorder"]
 
@@ -91,6 +94,8 @@ def parse_script(text: str, source: str = "<script>") -> tuple[ScriptStep, ...]:
             data = json.loads(stripped)
         except json.JSONDecodeError as exc:
             raise ConfigError(f"not valid JSON ({exc.msg} at column {exc.colno})", where, _FIX) from None
+        except (RecursionError, ValueError) as exc:  # nested too deeply, a number too long
+            raise ConfigError(f"not a usable JSON line ({type(exc).__name__})", where, _FIX) from None
         step = _parse_step(data, where, number)
         if steps and step.t < steps[-1].t:
             raise ConfigError(
@@ -109,7 +114,7 @@ _FIX = 'Write one JSON object per line, like {"t": 1.0, "stick": [0.5, 0], "pres
 
 def _parse_step(data: Any, where: str, number: int) -> ScriptStep:
     if not isinstance(data, dict):
-        raise ConfigError(f"expected a JSON object, got {data!r}", where, _FIX)
+        raise ConfigError(f"expected a JSON object, got {brief(data)}", where, _FIX)
     unknown = sorted(set(data) - set(_STEP_KEYS))
     if unknown:
         raise ConfigError(f"unknown key(s) {unknown}", where, f"Use only {list(_STEP_KEYS)}")
@@ -117,15 +122,13 @@ def _parse_step(data: Any, where: str, number: int) -> ScriptStep:
         raise ConfigError("the step has no time 't'", where, _FIX)
     t = data["t"]
     if not _is_number(t) or t < 0:
-        raise ConfigError(f"time t = {t!r} is not a number >= 0 (seconds)", where)
+        raise ConfigError(f"time t = {brief(t)} is not a finite number >= 0", where, "Give seconds from the start")
     stick = data.get("stick")
     if stick is not None:
-        if not (isinstance(stick, list) and len(stick) == 2 and all(_is_number(v) and -1 <= v <= 1 for v in stick)):
-            raise ConfigError(f"stick {stick!r} is not [jx, jy] with both in [-1, 1]", where)
-        stick = (float(stick[0]), float(stick[1]))
+        stick = _stick(stick, where)
     connected = data.get("connected")
     if connected is not None and not isinstance(connected, bool):
-        raise ConfigError(f"connected = {connected!r} is not true or false", where)
+        raise ConfigError(f"connected = {brief(connected)} is not true or false", where, "Write true or false")
     hold = data.get("hold")
     return ScriptStep(
         t=float(t),
@@ -137,17 +140,34 @@ def _parse_step(data: Any, where: str, number: int) -> ScriptStep:
     )
 
 
+def _stick(value: Any, where: str) -> tuple[float, float]:
+    """The stick of a step, checked as an Intent checks it."""
+    fix = "Write the stick as [jx, jy], two numbers each in [-1, 1]"
+    if not isinstance(value, list) or len(value) != 2:
+        raise ConfigError(f"stick = {brief(value)} is not a list of two numbers", where, fix)
+    try:
+        return Intent(stick=tuple(value)).stick
+    except (InputError, InputTypeError) as exc:
+        raise ConfigError(exc.what, where, fix) from None
+
+
 def _action_list(value: Any, allowed: tuple[str, ...], key: str, where: str) -> tuple[str, ...]:
     if not isinstance(value, list):
-        raise ConfigError(f"{key} = {value!r} is not a list of action names", where, f"Use e.g. [\"{allowed[0]}\"]")
+        raise ConfigError(f"{key} = {brief(value)} is not a list of action names", where, f"Use e.g. [\"{allowed[0]}\"]")
     for name in value:
-        if name not in allowed:
-            raise ConfigError(f"{key}: unknown action {name!r}", where, f"{key} takes {list(allowed)}")
+        if not isinstance(name, str) or name not in allowed:
+            raise ConfigError(f"{key}: unknown action {brief(name)}", where, f"{key} takes {list(allowed)}")
     return tuple(value)
 
 
 def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    """A finite int or float (not a bool); a 400-digit integer is not (it overflows a float)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 class ScriptedInput:
