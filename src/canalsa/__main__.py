@@ -10,15 +10,21 @@ from .stop_signals import Interrupted, StopSignals
 
 
 def console_main() -> int:
-    """Install the stop signals, import the command line and run it; returns the exit status."""
+    """Install the stop signals, import the command line and run it; returns the exit status.
+
+    Once the command has ended, SIGINT and SIGTERM are ignored: a repeated signal on the way
+    out cannot kill the process with another status.
+    """
     signals = StopSignals(ends_command=True).install()
     try:
         from .cli import main
-    except Interrupted as exc:
-        signals.restore()
+
+        return main(signals=signals)
+    except Interrupted as exc:  # during the imports (main() reports the later ones itself)
         print(exc.message, file=sys.stderr)
         return exc.exit_status
-    return main(signals=signals)
+    finally:
+        signals.ignore_from_now()
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ and status 130 or 143, after holding the arm and writing the log where a run had
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from pathlib import Path
@@ -246,26 +247,34 @@ def main(argv: list[str] | None = None, signals: StopSignals | None = None) -> i
     signals = signals or StopSignals(ends_command=True)
     with signals:
         try:
-            status = _run_app(argv)
+            status, error = _run_app(argv)
         except Interrupted as exc:
             errors.print(exc.message, highlight=False, soft_wrap=True)
             return exc.exit_status
-    if signals.requested:  # a signal the command did not end on (it was already ending)
-        interrupted = Interrupted(signals.signum, during_startup=False)
-        errors.print(interrupted.message, highlight=False, soft_wrap=True)
-        return interrupted.exit_status
+        if signals.requested:  # the command also ended on a signal: one line says both
+            name = signal.Signals(signals.signum).name
+            line = Interrupted(signals.signum, during_startup=False).message if error is None else f"{error} (stopped by {name})"
+            _print_error(line, error is not None)
+            return 128 + signals.signum
+    if error is not None:
+        _print_error(error, True)
     return status
 
 
-def _run_app(argv: list[str] | None) -> int:
+def _run_app(argv: list[str] | None) -> tuple[int, str | None]:
+    """The exit status of the command, and canalsa's error message if it ended on one."""
     try:
         app(args=argv, prog_name="canalsa")
     except SystemExit as exc:
-        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        return (exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)), None
     except CanalsaError as exc:
-        errors.print(f"[bold red]error:[/bold red] {escape(str(exc))}", highlight=False, soft_wrap=True)
-        return 1
-    return 0
+        return 1, str(exc)
+    return 0, None
+
+
+def _print_error(line: str, is_error: bool) -> None:
+    prefix = "[bold red]error:[/bold red] " if is_error else ""
+    errors.print(prefix + escape(line), highlight=False, soft_wrap=True)
 
 
 if __name__ == "__main__":

@@ -80,6 +80,7 @@ class StopSignals:
         self.count = 0
         self._depth = 0
         self._previous: dict[int, object] | None = None
+        self._owned: list[bool] = []
 
     @property
     def requested(self) -> bool:
@@ -111,11 +112,26 @@ class StopSignals:
         if _installed is self:
             _installed = None
 
+    def ignore_from_now(self) -> None:
+        """The process is ending: ignore further signals (main thread only).
+
+        Python's finalisation puts the default handlers back, so a late repeated signal would
+        kill the exiting process with another status; ignored signals stay ignored.
+        """
+        if threading.current_thread() is threading.main_thread():
+            for sig in SIGNALS:
+                signal.signal(sig, signal.SIG_IGN)
+
     def __enter__(self) -> "StopSignals":
+        """Install the handlers for the block, unless they are installed already (then they stay
+        installed after it: a process that installed them first keeps them until it exits, so
+        that a late repeated signal cannot kill it on its way out)."""
+        self._owned.append(not self.installed)
         return self.install()
 
     def __exit__(self, *exc: object) -> None:
-        self.restore()
+        if self._owned.pop():
+            self.restore()
 
     @contextlib.contextmanager
     def deferred(self) -> Iterator["StopSignals"]:
