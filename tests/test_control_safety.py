@@ -174,3 +174,12 @@ def test_distance_clamp_counts_when_the_command_cannot_follow():
         t = np.asarray(disk.tangent)
         assert np.linalg.norm(d - (d @ t) * t) <= (disk.radius + 0.03) * (1 + 1e-9)
     assert controller.safety_counts().distance_clamped > 0
+
+
+@pytest.mark.parametrize("dt", [10**400, -(10**400), "0.01", b"0.01", True, None, np.array([0.01, 0.02]), [0.01]])
+def test_a_time_step_that_is_no_float_moves_nothing_and_is_counted(dt):
+    controller = running()
+    before = controller.tick(0.01, Intent(stick=(1.0, 0.0)))
+    command = controller.tick(dt, Intent(stick=(1.0, 0.0)))  # never an exception inside tick
+    assert command.position == before.position and controller.time == before.time
+    assert controller.safety_counts().nonfinite_inputs == 1

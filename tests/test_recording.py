@@ -22,6 +22,7 @@ from canalsa.mapping import ViewFrame
 from canalsa.recording import DemonstrationRecorder, RecorderState, Teleop, TeleopConfig
 from canalsa.recording.cli import check_output, record_command
 
+from conftest import raw_intent
 from rosbridge_server import FakeRosbridge, PoseFeeder, wait_until
 
 Q = (0.0, 0.0, 0.0, 1.0)
@@ -139,7 +140,7 @@ def test_teleop_target_stays_near_the_arm_and_in_the_workspace():
     assert arm[2] == pytest.approx(0.5)
     before = teleop.position.copy()
     for stick, dt in (((math.nan, 0.0), 0.1), ((1.0, 0.0), math.nan), ((1.0, 0.0), -1.0)):
-        np.testing.assert_array_equal(teleop.tick(dt, Intent(stick=stick), arm)[0], before)
+        np.testing.assert_array_equal(teleop.tick(dt, raw_intent(stick=stick), arm)[0], before)
 
 
 # --- the command -------------------------------------------------------------------------------------

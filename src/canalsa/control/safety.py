@@ -101,15 +101,13 @@ class InputGuard:
     def check_dt(self, dt: float, t: float) -> float:
         """The time step to integrate, seconds, in ``[0, max_dt]``.
 
-        ``dt`` that is not a finite number gives 0 (counted as non-finite); ``dt <= 0`` gives 0;
+        ``dt`` that is not a finite number (NaN, inf, ``10**400``, text, an array) gives 0
+        (counted as non-finite); ``dt <= 0`` gives 0;
         ``dt > max_dt`` gives ``max_dt`` (counted).
         """
-        try:
-            ok = 0.0 < dt <= self._max_dt
-        except TypeError:
-            ok = False
-            dt = math.nan
-        if ok:
+        if type(dt) is not float:
+            dt = _real_or_nan(dt)
+        if 0.0 < dt <= self._max_dt:
             if self._episodes:
                 self._episode("nonfinite_dt", False, t)
                 self._episode("nonpositive_dt", False, t)
@@ -277,3 +275,13 @@ def clamp_to_disk(
         center[1] + along * tangent[1] + i1 * scale,
         center[2] + along * tangent[2] + i2 * scale,
     ), True
+
+
+def _real_or_nan(value: object) -> float:
+    """``value`` as a float if it is a real number a float can hold, else NaN."""
+    if isinstance(value, (str, bytes, bool)):
+        return math.nan
+    try:
+        return float(value)
+    except (TypeError, ValueError, OverflowError):
+        return math.nan
