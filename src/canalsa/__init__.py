@@ -1,36 +1,55 @@
-"""canalsa: shared-autonomy control of assistive robot arms with canal surfaces."""
+"""canalsa: shared-autonomy control of assistive robot arms with canal surfaces.
+
+The public names below are imported on first use (PEP 562), so ``import canalsa`` itself is
+cheap: the ``canalsa`` command installs its SIGINT/SIGTERM handlers before any heavy import
+(``canalsa.stop_signals``).
+"""
+
+import importlib
 
 __version__ = "0.1.0"
 
-from .build import CanalConfig, build_canal, canal_from_directrix  # noqa: E402
-from .canal import Canal, Disk  # noqa: E402
-from .control import (  # noqa: E402
-    Command,
-    ControllerConfig,
-    ControllerState,
-    Intent,
-    SessionLog,
-    SessionSummary,
-    SharedController,
-)
-from .demos import Demonstration, check_demonstration_set  # noqa: E402
-from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError  # noqa: E402
-from .formats import FORMATS, load_demonstrations, save_demonstration  # noqa: E402
-from .mapping import (  # noqa: E402
-    DynamicMapping,
-    DynamicMappingConfig,
-    FixedAxesMapping,
-    InputMapping,
-    MappedAxes,
-    ViewAlignedMapping,
-    ViewFrame,
-    carry_mapping,
-    mapping_from_name,
-)
-from .ratio import carry_point  # noqa: E402
-from .robots import Robot, RobotState  # noqa: E402
-from .smoothing import SmoothingConfig, SmoothingResult, disk_intersections, smooth_canal  # noqa: E402
-from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene  # noqa: E402
+#: The public names of each module.
+_MODULES = {
+    "build": ("CanalConfig", "build_canal", "canal_from_directrix"),
+    "canal": ("Canal", "Disk"),
+    "control": (
+        "Command",
+        "ControllerConfig",
+        "ControllerState",
+        "Intent",
+        "SessionLog",
+        "SessionSummary",
+        "SharedController",
+    ),
+    "demos": ("Demonstration", "check_demonstration_set"),
+    "errors": (
+        "CanalFileError",
+        "CanalsaError",
+        "ConfigError",
+        "DemonstrationError",
+        "FormatError",
+        "InputError",
+        "InputTypeError",
+    ),
+    "formats": ("FORMATS", "load_demonstrations", "save_demonstration"),
+    "mapping": (
+        "DynamicMapping",
+        "DynamicMappingConfig",
+        "FixedAxesMapping",
+        "InputMapping",
+        "MappedAxes",
+        "ViewAlignedMapping",
+        "ViewFrame",
+        "carry_mapping",
+        "mapping_from_name",
+    ),
+    "ratio": ("carry_point",),
+    "robots": ("Robot", "RobotState"),
+    "smoothing": ("SmoothingConfig", "SmoothingResult", "disk_intersections", "smooth_canal"),
+    "tasks": ("TASKS", "bundled_demonstrations", "generate_demonstrations", "scene"),
+}
+_EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
 
 __all__ = [
     "FORMATS",
@@ -69,6 +88,8 @@ __all__ = [
     "DemonstrationError",
     "Disk",
     "FormatError",
+    "InputError",
+    "InputTypeError",
     "__version__",
     "build_canal",
     "canal_from_directrix",
@@ -77,3 +98,16 @@ __all__ = [
     "load_demonstrations",
     "save_demonstration",
 ]
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'canalsa' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
