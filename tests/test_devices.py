@@ -383,6 +383,14 @@ def test_a_bad_script_is_one_line_from_the_command_line_before_the_robot_starts(
     assert not out.exists(), "nothing ran"
 
 
+@pytest.mark.parametrize(
+    "step", [ScriptStep(0.0, stick=(5.0, 0.0)), ScriptStep(math.nan), ScriptStep(0.0, press=("jump",)), ScriptStep(0.0, connected=0.5)]
+)
+def test_steps_built_in_code_are_checked_when_the_input_is_made(step):
+    with pytest.raises(ConfigError, match="ScriptedInput step 1"):
+        ScriptedInput([ScriptStep(0.0), step])
+
+
 def test_an_empty_or_missing_script_is_an_error(tmp_path):
     with pytest.raises(ConfigError, match="no steps"):
         parse_script("# nothing\n\n")

@@ -532,6 +532,12 @@ def test_joy_stick_follows_the_layout_signs_and_the_profile():
     assert source.poll(0.0).stick == (0.0, 0.0)
     source.handle_message({"axes": [math.nan], "buttons": []})
     assert source.bad_messages == 1 and source.poll(0.0).stick == (0.0, 0.0)
+    source.handle_message({"axes": [10**400, 0.0], "buttons": []})  # JSON can carry any integer
+    source.handle_message({"axes": [0.0], "buttons": [math.inf]})
+    assert source.bad_messages == 3 and source.poll(0.0).stick == (0.0, 0.0)
+    source.handle_message(joy(axes=(-1e300, 1e300, 0, 0, 0, 0, 0, 0)))  # far beyond full deflection
+    jx, jy = source.poll(0.0).stick  # clipped at the edge into a valid Intent
+    assert jx == pytest.approx(jy) and math.hypot(jx, jy) == pytest.approx(1.0)
     short = JoyInput(profile)
     short.handle_message({"axes": [], "buttons": []})
     assert short.poll(0.0).stick == (0.0, 0.0)

@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any, Iterable, TextIO
 
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
-from ..errors import ConfigError, InputError, InputTypeError, brief
+from ..errors import CanalsaError, ConfigError, InputError, InputTypeError, brief
 
 __all__ = ["ScriptStep", "parse_script", "load_script", "ScriptedInput", "ScriptRecorder"]
 
@@ -183,7 +183,7 @@ class ScriptedInput:
     """
 
     def __init__(self, script: str | Path | Iterable[ScriptStep], t0: float | None = None):
-        self.steps = load_script(script) if isinstance(script, (str, Path)) else tuple(script)
+        self.steps = load_script(script) if isinstance(script, (str, Path)) else _checked_steps(tuple(script))
         if not self.steps:
             raise ConfigError("the script has no steps", "ScriptedInput")
         self.t0 = t0
@@ -221,6 +221,20 @@ class ScriptedInput:
         if not self._connected:
             return Intent.from_actions(connected=False)
         return Intent.from_actions(self._stick, tuple(pressed), self._hold)
+
+
+def _checked_steps(steps: tuple[ScriptStep, ...]) -> tuple[ScriptStep, ...]:
+    """Steps built in code, checked as a file's are (so a wrong one fails here, not mid-run)."""
+    for index, step in enumerate(steps):
+        where = f"ScriptedInput step {index}"
+        if not _is_number(step.t) or step.t < 0 or (index and step.t < steps[index - 1].t):
+            raise ConfigError(f"time t = {brief(step.t)} is not a finite number >= 0 in time order", where)
+        try:
+            Intent.from_actions(step.stick or (0.0, 0.0), step.press, step.hold or ())
+            Intent(connected=True if step.connected is None else step.connected)
+        except CanalsaError as exc:  # an Intent's own check, or an unknown action name
+            raise ConfigError(exc.what, where, exc.fix) from None
+    return steps
 
 
 class ScriptRecorder:

@@ -190,7 +190,7 @@ def read_joy(message: Any) -> tuple[tuple[float, ...], tuple[int, ...]]:
     try:
         axes = tuple(float(a) for a in message["axes"])
         buttons = tuple(int(b) for b in message["buttons"])
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, OverflowError) as exc:  # Overflow: 10**400, 1e400
         raise FormatError(f"not a sensor_msgs/Joy ({type(exc).__name__}: {exc})") from None
     if not all(math.isfinite(a) for a in axes):
         raise FormatError(f"sensor_msgs/Joy with a non-finite axis: {list(axes)}")
