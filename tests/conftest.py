@@ -44,7 +44,7 @@ def raw_intent(**values):
 @pytest.fixture
 def arch_canal():
     """A canal of constant radius 3 cm around :func:`arch_points`."""
-    from canalsa.build import canal_from_directrix
+    from canalsa.core.build import canal_from_directrix
 
     return canal_from_directrix(arch_points(), 0.03)
 

@@ -13,12 +13,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from canalsa.canal import Canal
+from canalsa.core.canal import Canal
 from canalsa.cli import main
 from canalsa.control import Intent
-from canalsa.errors import ConfigError, DemonstrationError
+from canalsa.errors import ConfigError, DemonstrationError, RobotConnectionError
 from canalsa.formats import load_demonstrations
-from canalsa.mapping import ViewFrame
+from canalsa.core.mapping import ViewFrame
 from canalsa.recording import DemonstrationRecorder, RecorderState, Teleop, TeleopConfig
 from canalsa.recording.cli import check_output, record_command
 
@@ -178,7 +178,7 @@ def test_record_refuses_to_overwrite_and_bad_options(tmp_path):
     new = tmp_path / "new.csv"
     for args, message in (
         (["--robot", "ur5"], "unknown robot"),
-        (["--robot", "sim", "--url", "ws://a:9090"], "--robot rosbridge"),
+        (["--robot", "sim", "--url", "ws://a:9090"], "for a real robot"),
         (["--robot", "sim", "--input", "joy"], "rosbridge"),
         (["--robot", "sim", "--input", "web"], "unknown input"),
     ):
@@ -249,7 +249,7 @@ def test_record_from_rosbridge_without_poses_fails_clearly(tmp_path):
                 script,
             ],
         )
-    assert isinstance(result.exception, ConfigError) and "/nobody/pose" in str(result.exception)
+    assert isinstance(result.exception, RobotConnectionError) and "/nobody/pose" in str(result.exception)
     assert not (tmp_path / "d.csv").exists()
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from canalsa.build import build_canal
+from canalsa.core.build import build_canal
 from canalsa.control import Intent, SessionLog
 from canalsa.formats import load_demonstrations
 from canalsa.runner import RunConfig, Runner

@@ -26,7 +26,7 @@
    at the aligned tangent lie coplanar), the radii of the crossing disks are lowered just
    enough, with a bounded slope, and the result says so.
 
-The correction axes are then recomputed (:func:`canalsa.axes.correction_axes`) and snapped on the
+The correction axes are then recomputed (:func:`canalsa.core.axes.correction_axes`) and snapped on the
 aligned ends: on vertical disks one axis is exactly world up and the other horizontal; on
 horizontal disks both are horizontal. The snap is faded into the transition by rotating the axes
 about the tangent, so they stay continuous. See ``docs/smoothing.md`` for the derivations.
@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from dataclasses import dataclass
 from typing import Literal
 
@@ -47,14 +46,14 @@ from scipy.spatial.transform import Rotation
 
 from .axes import correction_axes
 from .canal import Canal
-from .config import config_to_dict
-from .errors import ConfigError
+from ..typed_config import config_to_dict
+from ..errors import ConfigError
 from .frames import initial_normal
 from .geometry import WORLD_Z, normalize
 
 __all__ = [
     "EndKind",
-    "EndAlignment",
+    "SnappedEnd",
     "SmoothingConfig",
     "SmoothingResult",
     "classify_end",
@@ -165,15 +164,15 @@ class SmoothingConfig:
 
 
 @dataclass(frozen=True)
-class EndAlignment:
-    """How one end of the canal is aligned.
+class SnappedEnd:
+    """How one end of the canal is snapped onto a horizontal or vertical disk.
 
     Attributes
     ----------
     kind : {"horizontal-disk", "vertical-disk"}
         ``"horizontal-disk"`` when the mean end tangent is near vertical.
     tangent : tuple of 3 floats
-        The aligned unit tangent: exactly ``(0, 0, ±1)``, or exactly horizontal.
+        The snapped unit tangent: exactly ``(0, 0, ±1)``, or exactly horizontal.
     mean_tangent : tuple of 3 floats
         The normalised mean of the end's tangents that was classified.
     """
@@ -205,8 +204,6 @@ class SmoothingResult:
         Largest angle between an input and an output tangent, radians.
     evaluations : int
         Residual evaluations of the optimiser, all rounds together.
-    seconds : float
-        Wall-clock time of the smoothing.
     """
 
     canal: Canal
@@ -217,7 +214,6 @@ class SmoothingResult:
     radius_reduced: int
     max_tangent_change: float
     evaluations: int
-    seconds: float
 
 
 # --------------------------------------------------------------------------- crossing test
@@ -332,7 +328,7 @@ def _crossing_pairs(s, centers, tangents, radii) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- end alignment
-def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: float = math.pi / 4) -> EndAlignment:
+def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: float = math.pi / 4) -> SnappedEnd:
     """Classify one end of a canal and give its aligned tangent.
 
     Parameters
@@ -347,7 +343,7 @@ def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: 
 
     Returns
     -------
-    EndAlignment
+    SnappedEnd
         ``"horizontal-disk"`` with tangent exactly ``(0, 0, ±1)`` (the sign of the mean's z), or
         ``"vertical-disk"`` with the mean's ground-plane direction, exactly horizontal.
     """
@@ -363,11 +359,11 @@ def classify_end(tangents: np.ndarray, centers: np.ndarray, vertical_threshold: 
     else:
         aligned = normalize(np.array([mean[0], mean[1], 0.0]))
         kind = "vertical-disk"
-    return EndAlignment(kind, tuple(aligned.tolist()), tuple(mean.tolist()))
+    return SnappedEnd(kind, tuple(aligned.tolist()), tuple(mean.tolist()))
 
 
 def _aligned_counts(
-    tangents: np.ndarray, s: np.ndarray, ends: tuple[EndAlignment, EndAlignment], config: SmoothingConfig
+    tangents: np.ndarray, s: np.ndarray, ends: tuple[SnappedEnd, SnappedEnd], config: SmoothingConfig
 ) -> tuple[int, int]:
     """Number of aligned disks at the start and at the end.
 
@@ -399,7 +395,7 @@ def _inward_distances(s: np.ndarray, counts: tuple[int, int]) -> tuple[np.ndarra
 
 
 def _boundary_turns(
-    tangents: np.ndarray, ends: tuple[EndAlignment, EndAlignment], counts: tuple[int, int]
+    tangents: np.ndarray, ends: tuple[SnappedEnd, SnappedEnd], counts: tuple[int, int]
 ) -> np.ndarray:
     """Rotation vectors (2, 3), radians: per end, the smallest rotation taking the tangent (N, 3)
     of the first free disk inward of the aligned part onto the aligned tangent (zero if none)."""
@@ -455,7 +451,7 @@ def _reference_tangents(
     tangents: np.ndarray,
     s: np.ndarray,
     spacing: float,
-    ends: tuple[EndAlignment, EndAlignment],
+    ends: tuple[SnappedEnd, SnappedEnd],
     config: SmoothingConfig,
 ) -> tuple[np.ndarray, np.ndarray, tuple[int, int], tuple[float, float]]:
     """Reference tangents (N, 3), the mask (N,) of the aligned (fixed) disks, the numbers of
@@ -804,7 +800,7 @@ def _slope_limited(bounds: np.ndarray, s: np.ndarray, slope: float) -> np.ndarra
 def _snapped_axes(
     canal: Canal,
     tangents: np.ndarray,
-    ends: tuple[EndAlignment, EndAlignment],
+    ends: tuple[SnappedEnd, SnappedEnd],
     counts: tuple[int, int],
     bands: tuple[float, float],
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -816,8 +812,7 @@ def _snapped_axes(
     rotation about the tangent that the snap applies at the innermost disk fades to zero over
     the transition, so neighbouring axes stay continuous.
     """
-    window = int(canal.config.get("axis_window", 10))
-    x_axes, y_axes, handedness = correction_axes(tangents, window)
+    x_axes, y_axes, handedness = correction_axes(tangents, canal.config.axis_window)
     x_axes, y_axes = x_axes.copy(), y_axes.copy()
     handedness = handedness.copy()
     masks = _end_masks(canal.n_disks, counts)
@@ -878,7 +873,6 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         holds ``"disk_intersections": [before, after]`` and ``"smoothing"``.
     """
     config = config or SmoothingConfig()
-    started = time.perf_counter()
     before = disk_intersections(canal)
     window = min(config.end_window, canal.n_disks)
     ends = (
@@ -895,7 +889,6 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
     after = len(_crossing_pairs(canal.s, canal.centers, tangents, radii))
     reduced = int(np.count_nonzero(radii < canal.radii))
     change = float(np.max(np.arccos(np.clip(np.einsum("ij,ij->i", tangents, canal.tangents), -1.0, 1.0))))
-    seconds = time.perf_counter() - started
     record = {
         "end_kinds": [ends[0].kind, ends[1].kind],
         "aligned_tangents": [list(ends[0].tangent), list(ends[1].tangent)],
@@ -905,7 +898,6 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         "smallest_radius_ratio": float(np.min(radii / canal.radii)),
         "max_tangent_change_rad": change,
         "optimiser_evaluations": evaluations,
-        "seconds": seconds,
         "config": config_to_dict(config),
     }
     smoothed = dataclasses.replace(
@@ -926,5 +918,4 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         radius_reduced=reduced,
         max_tangent_change=change,
         evaluations=evaluations,
-        seconds=seconds,
     )
