@@ -372,7 +372,7 @@ def test_a_bad_script_is_one_line_from_the_command_line_before_the_robot_starts(
     script = tmp_path / "bad.jsonl"
     script.write_text('{"t": 0, "press": ["start"]}\n{"t": 1, "stick": [1' + "0" * 400 + ", 0]}\n")
     canal = tmp_path / "canal.npz"
-    from canalsa.build import canal_from_directrix
+    from canalsa.core.build import canal_from_directrix
 
     from conftest import arch_points
 

@@ -243,7 +243,7 @@ class Commands:
 def test_a_stop_signal_ends_a_sim_recording_holds_the_arm_and_keeps_the_samples(after):
     pytest.importorskip("mujoco", reason="teleoperates the simulated robot")
     from canalsa.devices import ScriptedInput, ScriptStep
-    from canalsa.mapping import ViewFrame
+    from canalsa.core.mapping import ViewFrame
     from canalsa.recording.session import record_from_sim
     from canalsa.robots.sim import SimRobot
 
