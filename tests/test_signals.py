@@ -94,7 +94,8 @@ class CliRun:
 
     def finish(self) -> tuple[int, str, str]:
         """Wait for the end; the exit status, all of stdout and stderr."""
-        _, stderr = self.process.communicate(timeout=STARTUP_LIMIT)
+        self.process.wait(timeout=STARTUP_LIMIT)  # stdout is the reader's; stderr is one line
+        stderr = self.process.stderr.read()
         self._reader.join(timeout=STARTUP_LIMIT)
         while (line := self.lines.get()) is not None:
             self.stdout.append(line)
@@ -104,6 +105,8 @@ class CliRun:
         if self.process.poll() is None:
             self.process.kill()
             self.process.wait()
+        self._reader.join(timeout=STARTUP_LIMIT)
+        self.process.stderr.close()
 
 
 @pytest.fixture
