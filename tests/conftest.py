@@ -18,7 +18,22 @@ if os.environ.get("CI"):
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-TLGC_DIR = REPO_ROOT.parent / "shared" / "data" / "tlgc"
+# The TLGC reference data: next to the repository, or where CANALSA_TLGC_DIR says (a worktree).
+TLGC_DIR = Path(os.environ.get("CANALSA_TLGC_DIR", REPO_ROOT.parent / "shared" / "data" / "tlgc"))
+# The synthetic TLGC sets are in arbitrary units and reach 3.0004 from the origin, beyond an arm
+# (canalsa.demos.MAX_DISTANCE_FROM_BASE); they are scaled by this factor into metres.
+TLGC_SYNTHETIC_SCALE = 0.5
+
+
+def tlgc_demonstrations(path: Path) -> list:
+    """The demonstrations of one TLGC ``.mat`` file, in metres (synthetic sets scaled)."""
+    import scipy.io
+
+    from canalsa import Demonstration
+
+    scale = TLGC_SYNTHETIC_SCALE if path.stem.startswith("synthetic") else 1.0
+    cells = scipy.io.loadmat(path)["smoothData"][0]
+    return [Demonstration(scale * np.asarray(c, dtype=float), source=f"{path.name}[{k}]") for k, c in enumerate(cells)]
 
 
 def arch_points(n: int = 200, radius: float = 0.4, height: float = 0.3) -> np.ndarray:

@@ -1,6 +1,7 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
-import scipy.io
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -8,6 +9,8 @@ from scipy.spatial.transform import Rotation
 from canalsa import Demonstration
 from canalsa.build import CanalConfig, build_canal
 from canalsa.errors import ConfigError, DemonstrationError
+from canalsa.tasks import TASKS, bundled_demonstrations
+from conftest import tlgc_demonstrations
 
 
 def human_demo(seed: int, n: int = 600, lift: float = 0.3, lateral: float = 0.0, with_orientation: bool = True):
@@ -159,10 +162,27 @@ def test_lasa_handwriting_lifted_to_3d():
 
 def test_tlgc_reference_sets(tlgc_dir):
     for path in sorted(tlgc_dir.glob("*.mat")):
-        cells = scipy.io.loadmat(path)["smoothData"][0]
-        demos = [Demonstration(np.asarray(c, dtype=float), source=f"{path.name}[{k}]") for k, c in enumerate(cells)]
+        demos = tlgc_demonstrations(path)
         extent = max(d.extent for d in demos)
         canal = build_canal(demos, CanalConfig(spacing=extent / 200, radius_floor=extent / 500))
         inside = np.linalg.norm(canal.demonstrations - canal.centers[None], axis=2) <= canal.radii + 1e-12
         assert inside.all(), path.name
         assert 50 < canal.n_disks < 1000, path.name
+
+
+#: Canals of the bundled demonstrations as built before the coarse-to-fine DTW (commit 6066afd),
+#: float32: per task s, centers, radii, orientations, gripper.
+BUNDLED_REFERENCE = Path(__file__).parent / "data" / "bundled_canals_reference.npz"
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_bundled_canals_are_unchanged_within_a_millimetre(task):
+    reference = np.load(BUNDLED_REFERENCE)
+    canal = build_canal(bundled_demonstrations(task))
+    assert canal.n_disks == len(reference[f"{task}/s"])
+    np.testing.assert_allclose(canal.s, reference[f"{task}/s"], atol=1e-3)
+    assert np.linalg.norm(canal.centers - reference[f"{task}/centers"], axis=1).max() < 1e-3
+    assert np.abs(canal.radii - reference[f"{task}/radii"]).max() < 1e-3
+    cos_half = np.abs(np.sum(canal.orientations * reference[f"{task}/orientations"], axis=1))
+    assert 2.0 * np.arccos(np.clip(cos_half.min(), 0.0, 1.0)) < np.radians(0.5)
+    np.testing.assert_allclose(canal.gripper, reference[f"{task}/gripper"], atol=0.01)

@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from canalsa import Demonstration, DemonstrationError, check_demonstration_set
-from canalsa.demos import MIN_SAMPLES
+from canalsa.demos import MAX_DISTANCE_FROM_BASE, MAX_PATH_LENGTH, MIN_SAMPLES, check_plausible_scale
 
 
 def line(n=50, scale=1.0):
@@ -107,3 +107,51 @@ def test_trim_still_ends_drops_the_dwell_but_keeps_the_motion():
     assert np.linalg.norm(trimmed.positions[-1] - positions[-1]) <= 0.004
     assert trimmed.source == "dwell.csv" and trimmed.gripper is not None
     assert trim_still_ends(demo, 0.0) is demo
+
+
+def arm_motion(n=400, scale=1.0, offset=(0.0, 0.0, 0.0)):
+    """A reach over a table in front of the robot, metres times ``scale``."""
+    t = np.linspace(0.0, 1.0, n)
+    positions = np.c_[0.45 + 0.0 * t, -0.4 * np.cos(np.pi * t), 0.4 + 0.3 * np.sin(np.pi * t)] + offset
+    return positions * scale
+
+
+@pytest.mark.parametrize("scale, unit, factor", [(1000.0, "millimetres", "1000"), (100.0, "centimetres", "100")])
+def test_demonstrations_in_millimetres_or_centimetres_are_refused_naming_the_unit(scale, unit, factor):
+    demos = [Demonstration(arm_motion(scale=scale), source="a.csv"), Demonstration(arm_motion(scale=1.02 * scale), source="b.csv")]
+    with pytest.raises(DemonstrationError) as info:
+        check_demonstration_set(demos)
+    message = str(info.value)
+    assert "\n" not in message
+    assert "a.csv" in message and unit in message and f"divide them by {factor}" in message
+
+
+def test_a_demonstration_far_from_any_arm_is_refused_without_a_unit_guess():
+    demos = [Demonstration(arm_motion(offset=(5e5, 0.0, 0.0)), source="far.csv"), Demonstration(arm_motion())]
+    with pytest.raises(DemonstrationError, match="from the robot base") as info:
+        check_demonstration_set(demos)
+    assert "metres in the robot base frame" in str(info.value)
+
+
+def test_a_path_longer_than_any_arm_task_is_refused():
+    # Within reach everywhere, but back and forth 60 times: 48 m of path.
+    t = np.linspace(0.0, 60.0, 6000)
+    positions = np.c_[0.5 + 0.2 * np.sin(2 * np.pi * t), 0.2 * np.cos(2 * np.pi * t), 0.4 + 0.0 * t]
+    demos = [Demonstration(positions, source="long.csv"), Demonstration(arm_motion())]
+    with pytest.raises(DemonstrationError, match=r"long\.csv: the path is .* m long") as info:
+        check_demonstration_set(demos)
+    assert f"({MAX_PATH_LENGTH:g} m)" in str(info.value)
+
+
+def test_sensor_noise_of_a_fast_recording_does_not_count_as_path_length():
+    # 100 s at 1 kHz with 0.8 mm of noise per sample: 100 m of polyline, but a 1.3 m motion.
+    rng = np.random.default_rng(0)
+    positions = arm_motion(100_000) + rng.normal(0.0, 0.0008, (100_000, 3))
+    assert Demonstration(positions).path_length > MAX_PATH_LENGTH
+    check_plausible_scale(Demonstration(positions))
+
+
+def test_demonstrations_within_reach_are_accepted():
+    far = np.array([MAX_DISTANCE_FROM_BASE - 1.0, 0.0, 0.0])
+    demos = [Demonstration(arm_motion(offset=far)), Demonstration(arm_motion(offset=far + 0.05))]
+    assert check_demonstration_set(demos) == demos

@@ -2,11 +2,9 @@ import math
 
 import numpy as np
 import pytest
-import scipy.io
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from canalsa import Demonstration
 from canalsa.build import CanalConfig, build_canal, canal_from_directrix
 from canalsa.canal import Canal
 from canalsa.errors import ConfigError
@@ -22,7 +20,7 @@ from canalsa.smoothing import (
 )
 from canalsa.tasks import TASKS, bundled_demonstrations
 
-from conftest import arch_points
+from conftest import arch_points, tlgc_demonstrations
 
 SPACING = 0.005
 
@@ -482,8 +480,7 @@ def test_tlgc_canals_have_no_crossings_after_smoothing(tlgc_dir):
     assert paths
     crossed = 0
     for path in paths:
-        cells = scipy.io.loadmat(path)["smoothData"][0]
-        demos = [Demonstration(np.asarray(c, dtype=float), source=f"{path.name}[{k}]") for k, c in enumerate(cells)]
+        demos = tlgc_demonstrations(path)
         extent = max(d.extent for d in demos)
         canal = build_canal(demos, CanalConfig(spacing=extent / 200, radius_floor=extent / 500))
         result = smooth_canal(canal)

@@ -20,7 +20,11 @@ __all__ = [
     "Demonstration",
     "IDENTITY_ORIENTATION",
     "MIN_SAMPLES",
+    "MAX_DISTANCE_FROM_BASE",
+    "MAX_PATH_LENGTH",
+    "PATH_LENGTH_SAMPLES",
     "check_demonstration_set",
+    "check_plausible_scale",
     "trim_still_ends",
 ]
 
@@ -36,6 +40,26 @@ MAX_COORDINATE = 1e6
 
 #: A demonstration whose positions span less than this (metres) is "not moving".
 MIN_EXTENT = 1e-3
+
+#: Farthest an arm's demonstrated position may be from the robot base, metres: beyond this the
+#: positions are not metres (millimetres, centimetres) and building from them would take minutes
+#: and gigabytes. Every arm canalsa drives reaches far less.
+MAX_DISTANCE_FROM_BASE = 3.0
+
+#: Longest demonstrated path, metres (a demonstration of an arm task is a few metres at most).
+MAX_PATH_LENGTH = 20.0
+
+#: The path length is measured on at most this many samples (evenly spread), so that sensor noise
+#: of a fast recording (1 kHz) does not add up to a long path.
+PATH_LENGTH_SAMPLES = 1000
+
+#: Typical distance of an arm's tool from its base and typical path length of a demonstration,
+#: metres: the unit that brings an implausible demonstration nearest to them is suggested.
+_TYPICAL_DISTANCE = 0.6
+_TYPICAL_PATH_LENGTH = 1.5
+
+#: Units a wrong file may be in, with the factor that converts them to metres.
+_UNIT_GUESSES = (("millimetres", 1000.0), ("centimetres", 100.0))
 
 #: Extents of two demonstrations of one task may differ by at most this factor (mm vs m = 1000).
 MAX_EXTENT_RATIO = 20.0
@@ -239,8 +263,9 @@ def check_demonstration_set(demos: Sequence[Demonstration]) -> list[Demonstratio
     Raises
     ------
     DemonstrationError
-        With fewer than two demonstrations, or when their extents differ by more than a factor
-        of 20 (probably one is in millimetres and the other in metres).
+        With fewer than two demonstrations, one whose scale is implausible for an arm in metres
+        (:func:`check_plausible_scale`), or when their extents differ by more than a factor of 20
+        (probably one is in millimetres and the other in metres).
     """
     demos = list(demos)
     if len(demos) < 2:
@@ -255,6 +280,8 @@ def check_demonstration_set(demos: Sequence[Demonstration]) -> list[Demonstratio
                 f"expected Demonstration, got {type(demo).__name__}",
                 fix="Load files with canalsa.load_demonstrations()",
             )
+    for demo in demos:
+        check_plausible_scale(demo)
     extents = np.array([d.extent for d in demos])
     ratio = extents.max() / extents.min()
     if ratio > MAX_EXTENT_RATIO:
@@ -265,6 +292,57 @@ def check_demonstration_set(demos: Sequence[Demonstration]) -> list[Demonstratio
             fix="Probably one is in millimetres and the other in metres: convert both to metres",
         )
     return demos
+
+
+def check_plausible_scale(demo: Demonstration) -> None:
+    """Refuse a demonstration that cannot be an arm's motion in metres, naming the likely unit.
+
+    A position farther than :data:`MAX_DISTANCE_FROM_BASE` from the robot base, or a path longer
+    than :data:`MAX_PATH_LENGTH` (measured through at most :data:`PATH_LENGTH_SAMPLES` samples),
+    means the file is not in metres. The check costs one pass over the samples and allocates
+    nothing larger than the positions, so a wrong unit is refused at once instead of growing a
+    canal of millions of disks.
+
+    Parameters
+    ----------
+    demo : Demonstration
+
+    Raises
+    ------
+    DemonstrationError
+        One line saying what is implausible and, where millimetres or centimetres fit, which
+        factor converts the file to metres (e.g. ``"looks like millimetres: divide by 1000"``).
+    """
+    distances = np.linalg.norm(demo.positions, axis=1)
+    farthest = int(np.argmax(distances))
+    if distances[farthest] > MAX_DISTANCE_FROM_BASE:
+        raise DemonstrationError(
+            f"a position is {distances[farthest]:.4g} m from the robot base, more than an arm "
+            f"reaches ({MAX_DISTANCE_FROM_BASE:g} m)",
+            f"{demo.source}, sample {farthest}",
+            _unit_hint(distances[farthest], MAX_DISTANCE_FROM_BASE, _TYPICAL_DISTANCE),
+        )
+    step = -(-demo.n_samples // PATH_LENGTH_SAMPLES)  # ceil
+    coarse = np.vstack([demo.positions[::step], demo.positions[-1:]])
+    length = float(np.linalg.norm(np.diff(coarse, axis=0), axis=1).sum())
+    if length > MAX_PATH_LENGTH:
+        raise DemonstrationError(
+            f"the path is {length:.4g} m long, more than a demonstration of an arm task "
+            f"({MAX_PATH_LENGTH:g} m)",
+            demo.source,
+            _unit_hint(length, MAX_PATH_LENGTH, _TYPICAL_PATH_LENGTH),
+        )
+
+
+def _unit_hint(value: float, limit: float, typical: float) -> str:
+    """How to fix a scale: the unit (of :data:`_UNIT_GUESSES`) that brings ``value`` (metres as
+    read) within ``limit`` and nearest to ``typical`` (log scale), or a general hint."""
+    fitting = [(abs(np.log(value / factor / typical)), unit, factor)
+               for unit, factor in _UNIT_GUESSES if value / factor <= limit]  # fmt: skip
+    if not fitting:
+        return "Positions must be metres in the robot base frame; check the file's units and frame"
+    _, unit, factor = min(fitting)
+    return f"The positions look like {unit}: divide them by {factor:g} to get metres"
 
 
 def trim_still_ends(demo: Demonstration, radius: float) -> Demonstration:
