@@ -246,6 +246,63 @@ def test_dtw_rejects_bad_band(band):
 
 
 # --------------------------------------------------------------------------------------------
+# Coarse-to-fine DTW of long sequences
+# --------------------------------------------------------------------------------------------
+
+
+def bundled_position_pairs():
+    from canalsa.demos import trim_still_ends
+    from canalsa.tasks import TASKS, bundled_demonstrations
+
+    for task in TASKS:
+        first, second = (trim_still_ends(d, 0.004).positions for d in bundled_demonstrations(task))
+        yield task, first, second
+
+
+@pytest.mark.parametrize("coarse_samples", [40, 150, 400])
+def test_coarse_to_fine_dtw_finds_the_exact_path_of_the_bundled_demonstrations(coarse_samples):
+    for task, a, b in bundled_position_pairs():
+        exact, fast = dtw(a, b, coarse_samples=None), dtw(a, b, coarse_samples=coarse_samples)
+        np.testing.assert_array_equal(fast.path, exact.path, err_msg=task)
+        assert fast.cost == exact.cost, task
+
+
+@FAST
+@given(st.integers(2, 400), st.integers(2, 400), st.integers(2, 30), st.integers(0, 2**32 - 1))
+def test_coarse_to_fine_path_is_valid_and_never_cheaper_than_the_exact_one(n, m, coarse_samples, seed):
+    rng = np.random.default_rng(seed)
+    a = np.cumsum(rng.normal(size=(n, 3)), axis=0)
+    b = np.cumsum(rng.normal(size=(m, 3)), axis=0)
+    fast = dtw(a, b, coarse_samples=coarse_samples)
+    assert_valid_path(fast.path, n, m)
+    local = np.linalg.norm(a[fast.path[:, 0]] - b[fast.path[:, 1]], axis=1).sum()
+    assert fast.cost == pytest.approx(local, rel=1e-12)
+    assert fast.cost >= dtw(a, b, coarse_samples=None).cost - 1e-9
+
+
+def test_sequences_no_longer_than_the_coarse_size_are_aligned_exactly():
+    rng = np.random.default_rng(4)
+    a, b = rng.normal(size=(60, 3)), rng.normal(size=(45, 3))
+    exact = dtw(a, b, coarse_samples=None)
+    np.testing.assert_array_equal(dtw(a, b, coarse_samples=60).path, exact.path)
+
+
+def test_recordings_at_very_different_rates_align_coarse_to_fine():
+    # The same motion at 50x the rate: each sequence gets its own block size.
+    slow, fast = smooth_curve(np.linspace(0.0, 1.0, 300)), smooth_curve(np.linspace(0.0, 1.0, 15_000))
+    result = dtw(slow, fast, coarse_samples=200)
+    assert_valid_path(result.path, 300, 15_000)
+    offsets = np.linalg.norm(slow[result.path[:, 0]] - fast[result.path[:, 1]], axis=1)
+    assert offsets.max() < 0.003  # 1.5 samples of the slow recording
+
+
+@pytest.mark.parametrize("coarse_samples", [1, 0, 2.5, "100", True])
+def test_dtw_rejects_bad_coarse_size(coarse_samples):
+    with pytest.raises(ConfigError, match="coarse"):
+        dtw(np.zeros((4, 3)), np.zeros((4, 3)), coarse_samples=coarse_samples)
+
+
+# --------------------------------------------------------------------------------------------
 # Alignment of several demonstrations
 # --------------------------------------------------------------------------------------------
 
@@ -523,3 +580,11 @@ def test_resampling_rejects_bad_curves():
         resample_by_arc_length(lambda u: u, 0.01)
     with pytest.raises(DemonstrationError, match="NaN"):
         resample_by_arc_length(lambda u: np.column_stack([u, np.where(u > 0.5, np.nan, u), u]), 0.01)
+
+
+def test_resampling_refuses_more_points_than_a_canal_can_have_before_allocating_them():
+    from canalsa.align import MAX_RESAMPLED_POINTS
+
+    line = CubicSpline([0.0, 1.0], [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0]])  # a kilometre
+    with pytest.raises(DemonstrationError, match=f"more than {MAX_RESAMPLED_POINTS}"):
+        resample_by_arc_length(line, 0.005)

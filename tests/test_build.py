@@ -186,3 +186,27 @@ def test_bundled_canals_are_unchanged_within_a_millimetre(task):
     cos_half = np.abs(np.sum(canal.orientations * reference[f"{task}/orientations"], axis=1))
     assert 2.0 * np.arccos(np.clip(cos_half.min(), 0.0, 1.0)) < np.radians(0.5)
     np.testing.assert_allclose(canal.gripper, reference[f"{task}/gripper"], atol=0.01)
+
+
+def test_two_100k_sample_demonstrations_build_the_canal_of_the_same_motion_at_a_low_rate():
+    # 100 s at 1 kHz (a Franka's rate): aligned coarse to fine, memory linear in the samples.
+    fast = build_canal([human_demo(1, 100_000, 0.30, 0.00), human_demo(2, 80_000, 0.36, 0.04)])
+    slow = build_canal([human_demo(1, 1000, 0.30, 0.00), human_demo(2, 800, 0.36, 0.04)])
+    assert fast.provenance["samples"] == [100_000, 80_000]
+    inside = np.linalg.norm(fast.demonstrations - fast.centers[None], axis=2) <= fast.radii + 1e-12
+    assert inside.all()
+    steps = np.linalg.norm(np.diff(fast.centers, axis=0), axis=1)
+    assert steps.std() / steps.mean() < 0.01
+    assert abs(fast.length - slow.length) < 0.01
+    u = np.linspace(0.0, 1.0, 50)
+    at = lambda canal: np.array([np.interp(u * canal.length, canal.s, canal.centers[:, k]) for k in range(3)]).T
+    assert np.linalg.norm(at(fast) - at(slow), axis=1).max() < 0.005
+    np.testing.assert_allclose(np.linalg.norm(fast.orientations, axis=1), 1.0)
+    assert fast.gripper[0] < 0.5 < fast.gripper[fast.n_disks // 2]
+
+
+@pytest.mark.parametrize("scale, unit", [(1000.0, "millimetres"), (100.0, "centimetres")])
+def test_demonstrations_in_the_wrong_unit_are_refused_before_anything_is_built(scale, unit):
+    demos = [Demonstration(d.positions * scale, d.orientations, d.gripper, source=d.source) for d in DEMOS]
+    with pytest.raises(DemonstrationError, match=f"look like {unit}: divide them by {scale:g}"):
+        build_canal(demos)

@@ -4,7 +4,9 @@ A canal is built from demonstrations recorded at different speeds. This module b
 one time axis and turns the aligned samples into smooth curves:
 
 1. :func:`dtw` warps one point sequence onto another with dynamic time warping (own numba
-   kernel, Euclidean or squared Euclidean local cost, optional Sakoe-Chiba band).
+   kernel, Euclidean or squared Euclidean local cost, optional Sakoe-Chiba band). Sequences
+   longer than :data:`COARSE_SAMPLES` are aligned coarse to fine, so that memory and time grow
+   linearly with the recording rate instead of with its square.
 2. :func:`align_demonstrations` picks the reference demonstration (least total DTW cost to the
    others) and gives, for every demonstration, the sample indices that line it up with the
    reference on a common axis of length L.
@@ -32,6 +34,7 @@ from .errors import ConfigError, DemonstrationError
 from .geometry import arc_length, make_quaternions_continuous
 
 __all__ = [
+    "COARSE_SAMPLES",
     "DTWResult",
     "dtw",
     "Alignment",
@@ -41,11 +44,23 @@ __all__ = [
     "step_filter_spline",
     "RotationCurve",
     "step_filter_rotations",
+    "MAX_RESAMPLED_POINTS",
     "resample_by_arc_length",
 ]
 
+#: Sequences longer than this many samples are aligned coarse to fine: first their block means,
+#: at most this many, then the samples themselves inside a window around the coarse path.
+COARSE_SAMPLES = 2000
+
+#: Half-width of that window, in blocks of the coarse alignment.
+COARSE_RADIUS = 2
+
 #: The step filter keeps every (L // STEP_DIVISOR)-th aligned sample, so about 11 knots.
 STEP_DIVISOR = 10
+
+#: Most points :func:`resample_by_arc_length` gives (a canal of 20 m at 1 mm): more means the
+#: curve is not in metres or the spacing is far too fine, and would only exhaust memory.
+MAX_RESAMPLED_POINTS = 20_000
 
 #: Arc length is measured on at least this many curve samples ...
 _ARC_MIN_SAMPLES = 2049
@@ -207,19 +222,95 @@ def _band_limits(n: int, m: int, band: float | None) -> tuple[np.ndarray, np.nda
     return lo, hi
 
 
-def _dtw_checked(a: np.ndarray, b: np.ndarray, band: float | None, squared: bool) -> DTWResult:
-    lo, hi = _band_limits(len(a), len(b), band)
+def _checked_coarse_samples(coarse_samples) -> int | None:
+    if coarse_samples is None:
+        return None
+    if not _is_integer(coarse_samples) or coarse_samples < 2:
+        raise ConfigError(
+            f"coarse DTW size {coarse_samples!r} is not an integer >= 2",
+            "coarse_samples",
+            f"Give e.g. {COARSE_SAMPLES}, or None for the exact DTW of every cell",
+        )
+    return int(coarse_samples)
+
+
+def _block_means(values: np.ndarray, size: int) -> np.ndarray:
+    """Means (ceil(N / size), D) of consecutive blocks of ``size`` rows of ``values`` (N, D)."""
+    starts = np.arange(0, len(values), size)
+    counts = np.diff(np.append(starts, len(values)))
+    return np.add.reduceat(values, starts, axis=0) / counts[:, None]
+
+
+def _window_limits(
+    n: int, m: int, blocks: tuple[int, int], coarse_path: np.ndarray, radius: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """First and last column of every row of the N x M cost matrix near a coarse path.
+
+    Coarse cell ``(I, J)`` stands for rows ``[I b_a, (I + 1) b_a)`` and columns
+    ``[J b_b, (J + 1) b_b)``; the window is the union of the blocks of every coarse cell within
+    ``radius`` cells of the coarse path (in both directions). The path's cells are ordered, so
+    the blocks covering row r are a run of them, found by binary search; the limits never
+    decrease and neighbouring rows overlap, so a path to the corner always exists.
+    """
+    rows, cols = coarse_path[:, 0], coarse_path[:, 1]
+    block_a, block_b = blocks
+    first_row = np.maximum(rows - radius, 0) * block_a
+    last_row = np.minimum((rows + radius + 1) * block_a, n) - 1
+    first_col = np.maximum(cols - radius, 0) * block_b
+    last_col = np.minimum((cols + radius + 1) * block_b, m) - 1
+    row = np.arange(n)
+    lo = first_col[np.searchsorted(last_row, row, side="left")]
+    hi = last_col[np.searchsorted(first_row, row, side="right") - 1]
+    return lo.astype(np.int64), hi.astype(np.int64)
+
+
+def _coarse_to_fine_limits(
+    a: np.ndarray, b: np.ndarray, squared: bool, coarse_samples: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Row limits of the fine DTW of ``a`` (N, D) and ``b`` (M, D) around their coarse path.
+
+    Each sequence is replaced by the means of blocks of ``ceil(T / coarse_samples)`` samples
+    (its own block size, so recordings at different rates both keep their shape), those are
+    aligned exactly, and the fine DTW searches :data:`COARSE_RADIUS` blocks around that path.
+    Its cells, hence memory and time, grow linearly with the number of samples.
+    """
+    blocks = (-(-len(a) // coarse_samples), -(-len(b) // coarse_samples))  # ceil
+    coarse_a, coarse_b = _block_means(a, blocks[0]), _block_means(b, blocks[1])
+    full = _band_limits(len(coarse_a), len(coarse_b), None)
+    cost, path = _dtw_kernel(coarse_a, coarse_b, full[0], full[1], squared)
+    if not np.isfinite(cost):
+        raise _overflow(cost)
+    return _window_limits(len(a), len(b), blocks, path, COARSE_RADIUS)
+
+
+def _overflow(cost: float) -> DemonstrationError:
+    return DemonstrationError(
+        f"the DTW cost overflowed to {cost}",
+        fix="Positions must be in metres; check the units of the input",
+    )
+
+
+def _dtw_checked(
+    a: np.ndarray, b: np.ndarray, band: float | None, squared: bool, coarse_samples: int | None = COARSE_SAMPLES
+) -> DTWResult:
+    if band is None and coarse_samples is not None and max(len(a), len(b)) > coarse_samples:
+        lo, hi = _coarse_to_fine_limits(a, b, squared, coarse_samples)
+    else:
+        lo, hi = _band_limits(len(a), len(b), band)
     cost, path = _dtw_kernel(a, b, lo, hi, squared)
     if not np.isfinite(cost):
-        raise DemonstrationError(
-            f"the DTW cost overflowed to {cost}",
-            fix="Positions must be in metres; check the units of the input",
-        )
+        raise _overflow(cost)
     path.flags.writeable = False
     return DTWResult(cost=float(cost), path=path)
 
 
-def dtw(a: np.ndarray, b: np.ndarray, band: float | None = None, squared: bool = False) -> DTWResult:
+def dtw(
+    a: np.ndarray,
+    b: np.ndarray,
+    band: float | None = None,
+    squared: bool = False,
+    coarse_samples: int | None = COARSE_SAMPLES,
+) -> DTWResult:
     """Dynamic time warping between two point sequences.
 
     Classic symmetric recursion with unit step weights,
@@ -241,6 +332,14 @@ def dtw(a: np.ndarray, b: np.ndarray, band: float | None = None, squared: bool =
     squared : bool
         Use the squared Euclidean distance as local cost. ``dtaidistance.dtw_ndim`` does this;
         its ``distance`` is the square root of this cost.
+    coarse_samples : int or None
+        Without a band, a sequence longer than this is aligned coarse to fine (as FastDTW
+        does, with one level): the means of blocks of ``ceil(T / coarse_samples)`` samples are
+        aligned first, and the recursion then visits only the cells within
+        :data:`COARSE_RADIUS` blocks of that coarse path. Memory and time are then about
+        ``(N + M) * 5 * T / coarse_samples`` cells instead of ``N * M``; the result is the
+        exact one whenever the exact path stays inside the window (it does on every
+        demonstration set tested, see ``docs/canal.md``). None always visits every cell.
 
     Returns
     -------
@@ -252,7 +351,7 @@ def dtw(a: np.ndarray, b: np.ndarray, band: float | None = None, squared: bool =
     DemonstrationError
         When a sequence is not an (N, D) array of finite numbers with N >= 1, or the two D differ.
     ConfigError
-        When ``band`` is negative or not a number.
+        When ``band`` is negative or not a number, or ``coarse_samples`` is not an integer >= 2.
     """
     a = _checked_sequence(a, "sequence a")
     b = _checked_sequence(b, "sequence b")
@@ -261,7 +360,7 @@ def dtw(a: np.ndarray, b: np.ndarray, band: float | None = None, squared: bool =
             f"sequence a has {a.shape[1]} columns and sequence b has {b.shape[1]}",
             fix="Give both sequences the same coordinates, e.g. x, y, z",
         )
-    return _dtw_checked(a, b, _checked_band(band), bool(squared))
+    return _dtw_checked(a, b, _checked_band(band), bool(squared), _checked_coarse_samples(coarse_samples))
 
 
 # --------------------------------------------------------------------------------------------
@@ -375,7 +474,9 @@ def _read_only(array: np.ndarray) -> np.ndarray:
     return array
 
 
-def align_demonstrations(position_list: Sequence[np.ndarray], band: float | None = None) -> Alignment:
+def align_demonstrations(
+    position_list: Sequence[np.ndarray], band: float | None = None, coarse_samples: int | None = COARSE_SAMPLES
+) -> Alignment:
     """Align two or more demonstrations to a reference with DTW.
 
     The reference is the demonstration with the least total DTW cost to all others (the first
@@ -395,6 +496,8 @@ def align_demonstrations(position_list: Sequence[np.ndarray], band: float | None
         Positions of K >= 2 demonstrations, metres.
     band : float, optional
         Sakoe-Chiba half-width passed to :func:`dtw`.
+    coarse_samples : int or None
+        Size of the coarse alignment of long demonstrations, passed to :func:`dtw`.
 
     Returns
     -------
@@ -405,7 +508,7 @@ def align_demonstrations(position_list: Sequence[np.ndarray], band: float | None
     DemonstrationError
         With fewer than two demonstrations, or one that is not an (T, D) array of finite numbers.
     ConfigError
-        When ``band`` is invalid.
+        When ``band`` or ``coarse_samples`` is invalid.
     """
     sequences = [_checked_sequence(p, f"demonstration {k}") for k, p in enumerate(position_list)]
     if len(sequences) < 2:
@@ -419,12 +522,13 @@ def align_demonstrations(position_list: Sequence[np.ndarray], band: float | None
             fix="Give every demonstration the same coordinates, e.g. x, y, z",
         )
     band = _checked_band(band)
+    coarse_samples = _checked_coarse_samples(coarse_samples)
     count = len(sequences)
     pair_costs = np.zeros((count, count))
     paths = {}
     for k in range(count):
         for other in range(k + 1, count):
-            result = _dtw_checked(sequences[k], sequences[other], band, squared=False)
+            result = _dtw_checked(sequences[k], sequences[other], band, False, coarse_samples)
             pair_costs[k, other] = pair_costs[other, k] = result.cost
             paths[k, other] = result.path
             paths[other, k] = result.path[:, ::-1]
@@ -737,7 +841,8 @@ def resample_by_arc_length(
     ConfigError
         When ``spacing`` is not a finite number > 0.
     DemonstrationError
-        When the curve returns a wrong shape, NaN or inf, or has zero length.
+        When the curve returns a wrong shape, NaN or inf, has zero length, or would need more
+        than :data:`MAX_RESAMPLED_POINTS` points (checked before they are allocated).
     """
     if not _is_real(spacing) or not np.isfinite(spacing) or spacing <= 0:
         raise ConfigError(
@@ -751,6 +856,12 @@ def resample_by_arc_length(
             fix="The demonstrations do not move; record them again",
         )
     n_points = max(2, round(s_uniform[-1] / spacing) + 1)
+    if n_points > MAX_RESAMPLED_POINTS:
+        raise DemonstrationError(
+            f"the curve is {s_uniform[-1]:.4g} m long: {n_points} points {spacing:g} m apart, more than "
+            f"{MAX_RESAMPLED_POINTS}",
+            fix=f"Use a spacing of at least {s_uniform[-1] / (MAX_RESAMPLED_POINTS - 1):.2g} m, or check the units",
+        )
     n_dense = max(_ARC_MIN_SAMPLES, _ARC_OVERSAMPLE * (n_points - 1) + 1)
     u_dense = np.interp(np.linspace(0.0, s_uniform[-1], n_dense), s_uniform, u_uniform)
     u_dense[0], u_dense[-1] = 0.0, 1.0

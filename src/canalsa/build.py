@@ -17,6 +17,7 @@ from scipy.ndimage import maximum_filter1d, uniform_filter1d
 
 from . import __version__
 from .align import (
+    COARSE_SAMPLES,
     Alignment,
     align_demonstrations,
     chord_length_parameters,
@@ -45,6 +46,10 @@ class CanalConfig:
         Distance between neighbouring disks along the directrix, metres.
     dtw_band : int or None
         Sakoe-Chiba band half-width of the DTW alignment in samples; None = no band.
+    dtw_coarse_samples : int or None
+        Without a band, demonstrations longer than this many samples are aligned coarse to
+        fine (:func:`canalsa.align.dtw`), so the build's memory and time grow linearly with the
+        recording rate; None aligns every pair of samples (memory ``T_1 * T_2`` bytes).
     step_fraction : float
         The step filter keeps every ``floor(step_fraction * n)``-th aligned sample.
     radius_method : {"index", "plane"}
@@ -69,6 +74,7 @@ class CanalConfig:
 
     spacing: float = 0.005
     dtw_band: int | None = None
+    dtw_coarse_samples: int | None = COARSE_SAMPLES
     step_fraction: float = 0.1
     radius_method: Literal["index", "plane"] = "index"
     radius_smoothing: float = 0.05
@@ -81,6 +87,11 @@ class CanalConfig:
         checks = [
             (0.0005 <= self.spacing <= 0.1, "spacing", "between 0.0005 and 0.1 m"),
             (self.dtw_band is None or self.dtw_band >= 0, "dtw_band", "None or >= 0 samples"),
+            (
+                self.dtw_coarse_samples is None or self.dtw_coarse_samples >= 2,
+                "dtw_coarse_samples",
+                "None or >= 2 samples",
+            ),
             (0.0 < self.step_fraction <= 0.5, "step_fraction", "in (0, 0.5]"),
             (self.radius_method in ("index", "plane"), "radius_method", "'index' or 'plane'"),
             (self.radius_smoothing >= 0.0, "radius_smoothing", ">= 0 m"),
@@ -118,7 +129,9 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
     started = time.perf_counter()
     sources = check_demonstration_set(demos)
     demos = [trim_still_ends(d, config.still_radius) for d in sources]
-    alignment = align_demonstrations([d.positions for d in demos], band=config.dtw_band)
+    alignment = align_demonstrations(
+        [d.positions for d in demos], band=config.dtw_band, coarse_samples=config.dtw_coarse_samples
+    )
 
     step = max(1, int(config.step_fraction * alignment.length))
     aligned_positions = [alignment.apply(d.positions, k) for k, d in enumerate(demos)]
