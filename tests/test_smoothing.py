@@ -435,7 +435,7 @@ def test_end_fraction_is_configurable():
     assert np.abs(result.canal.tangents[inside, 2]).max() < 0.999
 
 
-def test_optimiser_jacobian_matches_finite_differences():
+def test_optimiser_normal_equations_match_finite_differences():
     from canalsa import smoothing
 
     points = rounded_corner(radius=0.01, leg=0.08)
@@ -452,14 +452,36 @@ def test_optimiser_jacobian_matches_finite_differences():
     tangents, derivative = smoothing._tangents_of(problem, x)
     residuals, separation = smoothing._residuals(problem, tangents)
     assert np.count_nonzero(residuals[-len(problem.pairs):]) > 10  # separation terms are active
-    jacobian = smoothing._jacobian(problem, derivative, separation).toarray()
-    numeric = np.empty_like(jacobian)
+    band, gradient = smoothing._normal_equations(problem, derivative, residuals, separation)
+    numeric = np.empty((len(residuals), len(x)))
     for k in range(len(x)):
         step = np.zeros_like(x)
         step[k] = 1e-7
         moved = smoothing._residuals(problem, smoothing._tangents_of(problem, x + step)[0])[0]
         numeric[:, k] = (moved - residuals) / 1e-7
-    assert np.abs(jacobian - numeric).max() < 1e-5 * np.abs(jacobian).max()
+    normal = np.zeros((len(x), len(x)))
+    for offset in range(len(band)):  # lower band storage: band[r - c, c]
+        columns = np.arange(len(x) - offset)
+        normal[columns + offset, columns] = normal[columns, columns + offset] = band[offset, columns]
+    expected = numeric.T @ numeric
+    assert np.abs(normal - expected).max() < 1e-5 * np.abs(expected).max()
+    assert np.abs(gradient - numeric.T @ residuals).max() < 1e-5 * np.abs(gradient).max()
+
+
+def test_banded_cholesky_solves_like_a_dense_solver():
+    from canalsa.smoothing import _solve_banded_cholesky
+
+    rng = np.random.default_rng(3)
+    n, width = 40, 6
+    lower = np.tril(np.triu(rng.normal(size=(n, n)), -width))
+    matrix = lower @ lower.T + n * np.eye(n)  # banded (2 * width), positive definite
+    band = np.array([np.r_[np.diag(matrix, -k), np.zeros(k)] for k in range(2 * width + 1)])
+    rhs = rng.normal(size=n)
+    x, solved = _solve_banded_cholesky(band, rhs)
+    assert solved
+    np.testing.assert_allclose(x, np.linalg.solve(matrix, rhs), rtol=1e-10)
+    _, solved = _solve_banded_cholesky(np.array([[1.0, -1.0], [0.0, 0.0]]), np.ones(2))
+    assert not solved
 
 
 # ------------------------------------------------------------------ bundled and real canals

@@ -40,9 +40,8 @@ import time
 from dataclasses import dataclass
 from typing import Literal
 
+import numba
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
 from scipy.spatial.transform import Rotation
 
 from .axes import correction_axes
@@ -252,23 +251,51 @@ def disks_intersect(
     -------
     ndarray of bool, shape (P,)
     """
-    d = np.asarray(centers_b, dtype=float) - np.asarray(centers_a, dtype=float)
-    na = np.asarray(normals_a, dtype=float)
-    nb = np.asarray(normals_b, dtype=float)
-    ra = np.asarray(radii_a, dtype=float)
-    rb = np.asarray(radii_b, dtype=float)
-    u = np.cross(na, nb)
-    sine = np.linalg.norm(u, axis=-1)
-    along_nb = np.einsum("...k,...k->...", d, nb)  # S * (distance of c_a to L, signed)
-    along_na = np.einsum("...k,...k->...", d, na)
-    reach_a = (ra * sine) ** 2 - along_nb**2
-    reach_b = (rb * sine) ** 2 - along_na**2
-    chords = np.sqrt(np.maximum(reach_a, 0.0)) + np.sqrt(np.maximum(reach_b, 0.0))
-    crossing = (reach_a >= 0.0) & (reach_b >= 0.0) & (np.abs(np.einsum("...k,...k->...", d, u)) <= chords)
-    parallel = sine < _PARALLEL
-    coplanar = parallel & (np.abs(along_na) <= _PARALLEL * np.maximum(ra, rb))
-    near = np.linalg.norm(d, axis=-1) <= ra + rb
-    return np.where(parallel, coplanar & near, crossing & near)
+    vectors = [np.asarray(v, dtype=float) for v in (centers_a, normals_a, centers_b, normals_b)]
+    radii = [np.asarray(v, dtype=float) for v in (radii_a, radii_b)]
+    shape = np.broadcast_shapes(*(v.shape[:-1] for v in vectors), *(r.shape for r in radii))
+    ca, na, cb, nb = (np.broadcast_to(v, shape + (3,)).reshape(-1, 3).copy() for v in vectors)
+    ra, rb = (np.broadcast_to(r, shape).ravel().copy() for r in radii)
+    return _disks_intersect_kernel(ca, na, ra, cb, nb, rb).reshape(shape)
+
+
+@numba.njit(cache=True)
+def _disk_pair_intersects(ca, na, ra, cb, nb, rb) -> bool:
+    """:func:`disks_intersect` of one pair: centres and unit normals (3,), radii (floats)."""
+    d0, d1, d2 = cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]
+    u0 = na[1] * nb[2] - na[2] * nb[1]
+    u1 = na[2] * nb[0] - na[0] * nb[2]
+    u2 = na[0] * nb[1] - na[1] * nb[0]
+    sine = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+    along_nb = d0 * nb[0] + d1 * nb[1] + d2 * nb[2]  # S * (distance of c_a to L, signed)
+    along_na = d0 * na[0] + d1 * na[1] + d2 * na[2]
+    if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) > ra + rb:
+        return False
+    if sine < _PARALLEL:
+        return abs(along_na) <= _PARALLEL * max(ra, rb)
+    reach_a = (ra * sine) ** 2 - along_nb * along_nb
+    reach_b = (rb * sine) ** 2 - along_na * along_na
+    if reach_a < 0.0 or reach_b < 0.0:
+        return False
+    return abs(d0 * u0 + d1 * u1 + d2 * u2) <= math.sqrt(reach_a) + math.sqrt(reach_b)
+
+
+@numba.njit(cache=True)
+def _disks_intersect_kernel(ca, na, ra, cb, nb, rb):
+    hit = np.empty(ca.shape[0], np.bool_)
+    for p in range(ca.shape[0]):
+        hit[p] = _disk_pair_intersects(ca[p], na[p], ra[p], cb[p], nb[p], rb[p])
+    return hit
+
+
+@numba.njit(cache=True)
+def _pairs_intersect_kernel(pairs, centers, normals, radii):
+    """:func:`disks_intersect` of index pairs (P, 2) of disks, without gathering them first."""
+    hit = np.empty(pairs.shape[0], np.bool_)
+    for p in range(pairs.shape[0]):
+        i, j = pairs[p, 0], pairs[p, 1]
+        hit[p] = _disk_pair_intersects(centers[i], normals[i], radii[i], centers[j], normals[j], radii[j])
+    return hit
 
 
 def reach_pairs(s: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -326,9 +353,8 @@ def disk_intersections(canal: Canal) -> int:
 
 def _crossing_pairs(s, centers, tangents, radii) -> np.ndarray:
     pairs = reach_pairs(s, radii)
-    i, j = pairs[:, 0], pairs[:, 1]
-    hit = disks_intersect(centers[i], tangents[i], radii[i], centers[j], tangents[j], radii[j])
-    return pairs[hit]
+    arrays = (np.ascontiguousarray(v, dtype=float) for v in (centers, tangents, radii))
+    return pairs[_pairs_intersect_kernel(pairs, *arrays)]
 
 
 # ---------------------------------------------------------------------------- end alignment
@@ -524,7 +550,7 @@ def _make_problem(
     middle = np.arange(1, n - 1)
     triples = middle[~(fixed[middle - 1] & fixed[middle] & fixed[middle + 1])]
     pairs = reach_pairs(canal.s, radii)
-    pairs = np.unique(np.vstack([pairs[np.isin(pairs[:, 1] - pairs[:, 0], _OFFSETS)], extra_pairs]), axis=0)
+    pairs = _unique_pairs(np.vstack([pairs[np.isin(pairs[:, 1] - pairs[:, 0], _OFFSETS)], extra_pairs]), n)
     pairs = pairs[~(fixed[pairs[:, 0]] & fixed[pairs[:, 1]])]
     chords = canal.centers[pairs[:, 1]] - canal.centers[pairs[:, 0]]
     spacing = canal.spacing
@@ -546,6 +572,12 @@ def _make_problem(
     )
 
 
+def _unique_pairs(pairs: np.ndarray, n: int) -> np.ndarray:
+    """The distinct rows of index pairs (P, 2) into ``n`` disks, sorted by ``i``, then ``j``."""
+    keys = np.unique(pairs[:, 0].astype(np.int64) * n + pairs[:, 1])
+    return np.column_stack([keys // n, keys % n])
+
+
 def _plane_basis(normals: np.ndarray) -> np.ndarray:
     """Orthonormal bases (K, 3, 2) of the planes orthogonal to unit ``normals`` (K, 3)."""
     helper = np.where(np.abs(normals[:, :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -555,19 +587,32 @@ def _plane_basis(normals: np.ndarray) -> np.ndarray:
 
 def _tangents_of(problem: _Problem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """All tangents (N, 3) for unknowns ``x`` (2F,), and ``dn/da`` (N, 3, 2) (zero if fixed)."""
-    w = problem.start[problem.free] + np.einsum("fkc,fc->fk", problem.basis, x.reshape(-1, 2))
-    norms = np.linalg.norm(w, axis=1)
-    n_free = w / norms[:, None]
-    tangents = problem.start.copy()
-    tangents[problem.free] = n_free
-    derivative = np.zeros((len(tangents), 3, 2))
-    projector = np.eye(3)[None] - n_free[:, :, None] * n_free[:, None, :]
-    derivative[problem.free] = projector @ problem.basis / norms[:, None, None]
+    return _tangents_kernel(x, problem.start, problem.basis, problem.free)
+
+
+@numba.njit(cache=True)
+def _tangents_kernel(x, start, basis, free):
+    tangents = start.copy()
+    derivative = np.zeros((start.shape[0], 3, 2))
+    for f in range(free.shape[0]):
+        disk = free[f]
+        w = np.empty(3)
+        for k in range(3):
+            w[k] = start[disk, k] + basis[f, k, 0] * x[2 * f] + basis[f, k, 1] * x[2 * f + 1]
+        norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        for k in range(3):
+            tangents[disk, k] = w[k] / norm
+        for c in range(2):
+            along = 0.0
+            for k in range(3):
+                along += tangents[disk, k] * basis[f, k, c]
+            for k in range(3):
+                derivative[disk, k, c] = (basis[f, k, c] - tangents[disk, k] * along) / norm
     return tangents, derivative
 
 
-def _separation(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """How well every pair of disks is kept apart by one of their planes, and gradient pieces.
+def _residuals(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, tuple]:
+    """Residuals: fidelity (3F), smoothness (3M), separation (P); and the separation's pieces.
 
     Disk j lies entirely in front of the plane of disk i iff ``a = D . n_i >= r_j sin``, with
     ``D = c_j - c_i`` and ``sin`` the sine of the angle between the disks; disk i lies behind
@@ -576,122 +621,227 @@ def _separation(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, np.ndarra
     ``G_a = (a |a| - r_j^2 (1 - cos^2)) / |D|`` and ``G_b = (b |b| - r_i^2 (1 - cos^2)) / |D|``.
     Either being positive keeps the pair apart; the separation is a smooth maximum that never
     exceeds the larger, ``M = (G_a + G_b)/2 + sqrt(((G_a - G_b)/2)^2 + tau^2) - tau``, with
-    ``tau`` half the pair's margin.
+    ``tau`` half the pair's margin ``m``. Its residual is ``crossing * h(m - M)``, ``h`` the
+    soft hinge: zero below 0, ``t^2 / (2 m)`` up to ``m``, then ``t - m / 2`` (C1, so pairs that
+    meet the margin contribute nothing and the Gauss-Newton model stays good at the corner).
 
     Returns
     -------
-    separation : ndarray, shape (P,)
-        ``M``, metres.
-    grad_i, grad_j : ndarray, shape (P, 3)
-        ``dM / dn_i`` and ``dM / dn_j``.
+    residuals : ndarray, shape (3F + 3M + P,)
+    separation : tuple
+        ``(slope, grad_i, grad_j)``: the hinge's slope ``h'`` (P,) and ``dM / dn_i``,
+        ``dM / dn_j`` (P, 3).
     """
-    i, j = problem.pairs[:, 0], problem.pairs[:, 1]
-    d, length = problem.chords, problem.chord_lengths
-    ni, nj = n[i], n[j]
-    a = np.einsum("ij,ij->i", d, ni)
-    b = np.einsum("ij,ij->i", d, nj)
-    cos = np.einsum("ij,ij->i", ni, nj)
-    sin2 = np.maximum(1.0 - cos * cos, 0.0)
-    ri2, rj2 = problem.radii[i] ** 2, problem.radii[j] ** 2
-    g_a = (a * np.abs(a) - rj2 * sin2) / length
-    g_b = (b * np.abs(b) - ri2 * sin2) / length
-    half = 0.5 * (g_a - g_b)
-    tau = 0.5 * problem.margin
-    root = np.sqrt(half * half + tau * tau)
-    weight_a = 0.5 * (1.0 + half / root)
-    weight_b = 1.0 - weight_a
-    tilt = (2.0 * (weight_a * rj2 + weight_b * ri2) * cos / length)[:, None]
-    grad_i = (2.0 * weight_a * np.abs(a) / length)[:, None] * d + tilt * nj
-    grad_j = (2.0 * weight_b * np.abs(b) / length)[:, None] * d + tilt * ni
-    return 0.5 * (g_a + g_b) + root - tau, grad_i, grad_j
+    residuals, slope, grad_i, grad_j = _residuals_kernel(
+        n, problem.reference, problem.free, problem.triples, problem.pairs, problem.chords,
+        problem.chord_lengths, problem.radii, problem.margin, problem.smoothness, problem.crossing,
+    )  # fmt: skip
+    return residuals, (slope, grad_i, grad_j)
 
 
-def _soft_hinge(t: np.ndarray, width: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``max(t, 0)`` with its corner rounded over ``[0, width]`` (C1), and its derivative.
+@numba.njit(cache=True)
+def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
+    n_free, n_triples, n_pairs = free.shape[0], triples.shape[0], pairs.shape[0]
+    residuals = np.empty(3 * n_free + 3 * n_triples + n_pairs)
+    for f in range(n_free):
+        for k in range(3):
+            residuals[3 * f + k] = n[free[f], k] - reference[free[f], k]
+    row = 3 * n_free
+    for m in range(n_triples):
+        middle = triples[m]
+        for k in range(3):
+            residuals[row + 3 * m + k] = smoothness * (n[middle - 1, k] - 2.0 * n[middle, k] + n[middle + 1, k])
+    row += 3 * n_triples
+    slope = np.empty(n_pairs)
+    grad_i = np.empty((n_pairs, 3))
+    grad_j = np.empty((n_pairs, 3))
+    for p in range(n_pairs):
+        i, j = pairs[p, 0], pairs[p, 1]
+        a = b = cos = 0.0
+        for k in range(3):
+            a += chords[p, k] * n[i, k]
+            b += chords[p, k] * n[j, k]
+            cos += n[i, k] * n[j, k]
+        length = lengths[p]
+        sin2 = max(1.0 - cos * cos, 0.0)
+        ri2, rj2 = radii[i] * radii[i], radii[j] * radii[j]
+        g_a = (a * abs(a) - rj2 * sin2) / length
+        g_b = (b * abs(b) - ri2 * sin2) / length
+        half = 0.5 * (g_a - g_b)
+        tau = 0.5 * margin[p]
+        root = math.sqrt(half * half + tau * tau)
+        weight_a = 0.5 * (1.0 + half / root)
+        weight_b = 1.0 - weight_a
+        tilt = 2.0 * (weight_a * rj2 + weight_b * ri2) * cos / length
+        for k in range(3):
+            grad_i[p, k] = 2.0 * weight_a * abs(a) / length * chords[p, k] + tilt * n[j, k]
+            grad_j[p, k] = 2.0 * weight_b * abs(b) / length * chords[p, k] + tilt * n[i, k]
+        t = margin[p] - (0.5 * (g_a + g_b) + root - tau)
+        inside = min(max(t / margin[p], 0.0), 1.0)
+        value = t - 0.5 * margin[p] if t >= margin[p] else 0.5 * margin[p] * inside * inside
+        residuals[row + p] = crossing * value
+        slope[p] = inside
+    return residuals, slope, grad_i, grad_j
 
-    Zero for ``t <= 0``, ``t^2 / (2 width)`` up to ``width``, then ``t - width / 2``: pairs that
-    meet the margin contribute nothing, and the Gauss-Newton model stays good at the corner.
+
+def _normal_equations(
+    problem: _Problem, derivative: np.ndarray, residuals: np.ndarray, separation: tuple
+) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Newton normal matrix ``J^T J`` (lower banded, (W + 1, 2F)) and gradient ``J^T r`` (2F,).
+
+    ``J`` (R, 2F) is the Jacobian of :func:`_residuals` from ``dn/da`` (N, 3, 2). It is never
+    formed: each residual depends on the unknowns of one (fidelity), three (smoothness) or two
+    disks (separation), so ``J^T J`` is summed block by block, straight into LAPACK's lower band
+    storage (``ab[r - c, c] = (J^T J)[r, c]``). Separation rows with no slope are empty; the
+    bandwidth ``W`` follows the farthest coupled disks, mostly a few neighbours.
     """
-    inside = np.clip(t / width, 0.0, 1.0)
-    value = np.where(t >= width, t - 0.5 * width, 0.5 * width * inside * inside)
-    return value, inside
+    slope, grad_i, grad_j = separation
+    return _normal_kernel(
+        derivative, residuals, slope, grad_i, grad_j, problem.free, problem.column, problem.triples,
+        problem.pairs, problem.smoothness, problem.crossing,
+    )  # fmt: skip
 
 
-def _residuals(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, tuple]:
-    """Residuals: fidelity (3F), smoothness (3M), separation (P); and :func:`_separation`."""
-    error = n - problem.reference
-    k = problem.triples
-    second = n[k - 1] - 2.0 * n[k] + n[k + 1]
-    separation = _separation(problem, n)
-    residuals = np.concatenate(
-        [
-            error[problem.free].ravel(),
-            problem.smoothness * second.ravel(),
-            problem.crossing * _soft_hinge(problem.margin - separation[0], problem.margin)[0],
-        ]
-    )
-    return residuals, separation
+@numba.njit(cache=True)
+def _add_outer(band, c1, v1, c2, v2):
+    """Add the 2 x 2 block ``v1 v2^T`` at columns ``c1``, ``c2`` to the lower band of ``J^T J``."""
+    for p in range(2):
+        for q in range(2):
+            if c1 + p >= c2 + q:
+                band[c1 + p - c2 - q, c2 + q] += v1[p] * v2[q]
 
 
-def _jacobian(problem: _Problem, derivative: np.ndarray, separation: tuple) -> scipy.sparse.csr_matrix:
-    """Sparse Jacobian (R, 2F) of :func:`_residuals` from ``dn/da`` and :func:`_separation`;
-    separation rows with no slope are empty."""
-    rows, cols, vals = [], [], []
+@numba.njit(cache=True)
+def _add_rows(band, gradient, columns, rows, residual):
+    """Add one residual row to ``J^T J`` and ``J^T r``: its 1 x 2 blocks ``rows`` (K, 2) at the
+    unknowns of K disks, first columns ``columns`` (K,) (-1 for a fixed disk)."""
+    for e1 in range(columns.shape[0]):
+        if columns[e1] < 0:
+            continue
+        for c in range(2):
+            gradient[columns[e1] + c] += rows[e1, c] * residual
+        for e2 in range(columns.shape[0]):
+            if columns[e2] >= 0:
+                _add_outer(band, columns[e1], rows[e1], columns[e2], rows[e2])
 
-    def add(first_row: np.ndarray, disks: np.ndarray, blocks: np.ndarray) -> None:
-        """Rows ``first_row + (0..H-1)`` depend on the two unknowns of each disk: (K, H, 2)."""
-        keep = problem.column[disks] >= 0
-        first_row, disks, blocks = first_row[keep], disks[keep], blocks[keep]
-        r = first_row[:, None, None] + np.arange(blocks.shape[1])[None, :, None]
-        c = problem.column[disks][:, None, None] + np.arange(2)[None, None, :]
-        rows.append(np.broadcast_to(r, blocks.shape).ravel())
-        cols.append(np.broadcast_to(c, blocks.shape).ravel())
-        vals.append(blocks.ravel())
 
-    free = problem.free
-    add(3 * np.arange(len(free)), free, derivative[free])
-    row = 3 * len(free)
-    k = problem.triples
-    for offset, coefficient in ((-1, 1.0), (0, -2.0), (1, 1.0)):
-        add(row + 3 * np.arange(len(k)), k + offset, (problem.smoothness * coefficient) * derivative[k + offset])
-    row += 3 * len(k)
-    separation, grad_i, grad_j = separation
-    slope = _soft_hinge(problem.margin - separation, problem.margin)[1]
-    active = np.flatnonzero(slope > 0.0)
-    scale = (-problem.crossing * slope[active])[:, None]
-    for disks, grad in ((problem.pairs[active, 0], grad_i[active]), (problem.pairs[active, 1], grad_j[active])):
-        add(row + active, disks, np.einsum("pk,pkc->pc", scale * grad, derivative[disks])[:, None, :])
-    row += len(problem.pairs)
-    return scipy.sparse.csr_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(row, 2 * len(free))
-    )
+@numba.njit(cache=True)
+def _band_width(column, triples, pairs, slope):
+    """Largest distance between coupled unknowns plus one (the lower bandwidth of ``J^T J``)."""
+    width = 1
+    for m in range(triples.shape[0]):
+        for o1 in range(-1, 2):
+            for o2 in range(-1, 2):
+                c1, c2 = column[triples[m] + o1], column[triples[m] + o2]
+                if c1 >= 0 and c2 >= 0:
+                    width = max(width, abs(c1 - c2) + 1)
+    for p in range(pairs.shape[0]):
+        c1, c2 = column[pairs[p, 0]], column[pairs[p, 1]]
+        if slope[p] > 0.0 and c1 >= 0 and c2 >= 0:
+            width = max(width, abs(c1 - c2) + 1)
+    return width
+
+
+@numba.njit(cache=True)
+def _normal_kernel(derivative, residuals, slope, grad_i, grad_j, free, column, triples, pairs, smoothness, crossing):
+    n_free, n_triples = free.shape[0], triples.shape[0]
+    band = np.zeros((_band_width(column, triples, pairs, slope) + 1, 2 * n_free))
+    gradient = np.zeros(2 * n_free)
+    one = np.empty(1, np.int64)
+    rows1 = np.empty((1, 2))
+    for f in range(n_free):  # fidelity: three rows per free disk
+        one[0] = column[free[f]]
+        for h in range(3):
+            rows1[0] = derivative[free[f], h]
+            _add_rows(band, gradient, one, rows1, residuals[3 * f + h])
+    row = 3 * n_free
+    three = np.empty(3, np.int64)
+    rows3 = np.empty((3, 2))
+    coefficients = np.array([1.0, -2.0, 1.0])
+    for m in range(n_triples):  # smoothness: three rows per triple, three disks each
+        for e in range(3):
+            three[e] = column[triples[m] + e - 1]
+        for h in range(3):
+            for e in range(3):
+                rows3[e] = smoothness * coefficients[e] * derivative[triples[m] + e - 1, h]
+            _add_rows(band, gradient, three, rows3, residuals[row + 3 * m + h])
+    row += 3 * n_triples
+    two = np.empty(2, np.int64)
+    rows2 = np.empty((2, 2))
+    for p in range(pairs.shape[0]):  # separation: one row per active pair, two disks
+        if slope[p] <= 0.0:
+            continue
+        scale = -crossing * slope[p]
+        for e in range(2):
+            disk = pairs[p, e]
+            two[e] = column[disk]
+            for c in range(2):
+                total = 0.0
+                for k in range(3):
+                    total += (grad_i[p, k] if e == 0 else grad_j[p, k]) * derivative[disk, k, c]
+                rows2[e, c] = scale * total
+        _add_rows(band, gradient, two, rows2, residuals[row + p])
+    return band, gradient
+
+
+@numba.njit(cache=True)
+def _solve_banded_cholesky(band, rhs):
+    """Solve ``A x = rhs`` for symmetric positive definite ``A`` in lower band storage
+    (``band[i - j, j] = A[i, j]``, (W + 1, n)); ``band`` is overwritten by the Cholesky factor.
+
+    Returns ``(x, True)``, or ``(rhs, False)`` when ``A`` is not positive definite (or not
+    finite). Single-threaded, ``n W^2 / 2`` operations: for the few hundred unknowns of a canal
+    this is faster than a threaded LAPACK call, whose threads compete for a busy machine's cores.
+    """
+    width, n = band.shape[0] - 1, band.shape[1]
+    for j in range(n):
+        for i in range(j, min(n, j + width + 1)):
+            total = band[i - j, j]
+            for k in range(max(0, i - width), j):
+                total -= band[i - k, k] * band[j - k, k]
+            if i == j:
+                if not total > 0.0:
+                    return rhs, False
+                band[0, j] = math.sqrt(total)
+            else:
+                band[i - j, j] = total / band[0, j]
+    x = rhs.copy()
+    for i in range(n):  # L y = rhs
+        for k in range(max(0, i - width), i):
+            x[i] -= band[i - k, k] * x[k]
+        x[i] /= band[0, i]
+    for i in range(n - 1, -1, -1):  # L^T x = y
+        for k in range(i + 1, min(n, i + width + 1)):
+            x[i] -= band[k - i, i] * x[k]
+        x[i] /= band[0, i]
+    return x, True
 
 
 def _levenberg_marquardt(problem: _Problem, max_evaluations: int) -> tuple[np.ndarray, int]:
     """Minimise the sum of squared residuals over the chart unknowns; tangents (N, 3), evaluations.
 
-    Levenberg-Marquardt with Nielsen's damping update and a sparse direct solve of the normal
-    equations: ``J^T J`` is block-banded (each disk is coupled only to disks within reach), so
-    one sparse factorisation per step is cheap, and unlike an iterative trust-region solver it
-    is unaffected by the stiffness of the second differences.
+    Levenberg-Marquardt with Nielsen's damping update and a banded Cholesky solve of the normal
+    equations: ``J^T J`` is banded (each disk is coupled only to disks within reach, and only
+    pairs near their margin couple at all), so one factorisation per step is cheap, and unlike
+    an iterative solver it is unaffected by the stiffness of the second differences.
     """
     x = np.zeros(2 * len(problem.free))
     n, derivative = _tangents_of(problem, x)
     residuals, separation = _residuals(problem, n)
     cost = float(residuals @ residuals)
-    jacobian = _jacobian(problem, derivative, separation)
+    normal, gradient = _normal_equations(problem, derivative, residuals, separation)
     evaluations, damping, growth = 1, None, 2.0
     history = [cost]
     while evaluations < max_evaluations:
-        gradient = jacobian.T @ residuals
         if np.abs(gradient).max() <= 1e-12 * max(cost, 1.0):
             break
-        normal = (jacobian.T @ jacobian).tocsc()
-        diagonal = normal.diagonal()
         if damping is None:
-            damping = 1e-3 * diagonal.max()
-        normal.setdiag(diagonal + damping)
-        step = scipy.sparse.linalg.spsolve(normal, -gradient)
+            damping = 1e-3 * normal[0].max()
+        damped = normal.copy()
+        damped[0] += damping
+        step, solved = _solve_banded_cholesky(damped, -gradient)
+        if not solved:  # an overflowing damping: no step can be taken
+            break
         trial_n, trial_derivative = _tangents_of(problem, x + step)
         trial_residuals, trial_separation = _residuals(problem, trial_n)
         trial_cost = float(trial_residuals @ trial_residuals)
@@ -711,7 +861,7 @@ def _levenberg_marquardt(problem: _Problem, max_evaluations: int) -> tuple[np.nd
             break  # the last few steps together gained too little: a minimum, closely enough
         damping *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3)
         growth = 2.0
-        jacobian = _jacobian(problem, trial_derivative, trial_separation)
+        normal, gradient = _normal_equations(problem, trial_derivative, residuals, trial_separation)
     return n, evaluations
 
 
@@ -739,7 +889,7 @@ def _optimise_tangents(
             crossing = _crossing_pairs(canal.s, canal.centers, tangents, radii)
             if len(crossing) == 0:
                 break
-            extra = np.unique(np.vstack([extra, crossing]), axis=0)
+            extra = _unique_pairs(np.vstack([extra, crossing]), canal.n_disks)
     return tangents, evaluations
 
 
