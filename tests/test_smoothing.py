@@ -1,3 +1,4 @@
+import itertools
 import math
 
 import numpy as np
@@ -460,9 +461,10 @@ def test_optimiser_normal_equations_match_finite_differences():
         moved = smoothing._residuals(problem, smoothing._tangents_of(problem, x + step)[0])[0]
         numeric[:, k] = (moved - residuals) / 1e-7
     normal = np.zeros((len(x), len(x)))
-    for offset in range(len(band)):  # lower band storage: band[r - c, c]
-        columns = np.arange(len(x) - offset)
-        normal[columns + offset, columns] = normal[columns, columns + offset] = band[offset, columns]
+    width = band.shape[1] - 1
+    for r, c in itertools.product(range(len(x)), repeat=2):  # row band storage: band[r, W - r + c]
+        if 0 <= r - c <= width:
+            normal[r, c] = normal[c, r] = band[r, width - r + c]
     expected = numeric.T @ numeric
     assert np.abs(normal - expected).max() < 1e-5 * np.abs(expected).max()
     assert np.abs(gradient - numeric.T @ residuals).max() < 1e-5 * np.abs(gradient).max()
@@ -475,12 +477,12 @@ def test_banded_cholesky_solves_like_a_dense_solver():
     n, width = 40, 6
     lower = np.tril(np.triu(rng.normal(size=(n, n)), -width))
     matrix = lower @ lower.T + n * np.eye(n)  # banded (2 * width), positive definite
-    band = np.array([np.r_[np.diag(matrix, -k), np.zeros(k)] for k in range(2 * width + 1)])
+    band = np.array([[matrix[i, k] if k >= 0 else 0.0 for k in range(i - 2 * width, i + 1)] for i in range(n)])
     rhs = rng.normal(size=n)
     x, solved = _solve_banded_cholesky(band, rhs)
     assert solved
     np.testing.assert_allclose(x, np.linalg.solve(matrix, rhs), rtol=1e-10)
-    _, solved = _solve_banded_cholesky(np.array([[1.0, -1.0], [0.0, 0.0]]), np.ones(2))
+    _, solved = _solve_banded_cholesky(np.array([[0.0, 1.0], [1.0, 0.0]]), np.ones(2))
     assert not solved
 
 

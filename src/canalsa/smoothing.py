@@ -541,16 +541,22 @@ def _make_problem(
     config: SmoothingConfig,
     crossing_weight: float,
     extra_pairs: np.ndarray,
+    candidates: np.ndarray | None = None,
 ) -> _Problem:
-    """The optimisation of the tangents of the disks not in ``fixed`` (N,), from ``start``."""
+    """The optimisation of the tangents of the disks not in ``fixed`` (N,), from ``start``.
+
+    The separated pairs are ``candidates`` (default :func:`_candidate_pairs`) and ``extra_pairs``
+    (P, 2), less those of two fixed disks.
+    """
     n = canal.n_disks
     free = np.flatnonzero(~fixed)
     column = np.full(n, -1)
     column[free] = 2 * np.arange(len(free))
     middle = np.arange(1, n - 1)
     triples = middle[~(fixed[middle - 1] & fixed[middle] & fixed[middle + 1])]
-    pairs = reach_pairs(canal.s, radii)
-    pairs = _unique_pairs(np.vstack([pairs[np.isin(pairs[:, 1] - pairs[:, 0], _OFFSETS)], extra_pairs]), n)
+    pairs = _candidate_pairs(canal.s, radii) if candidates is None else candidates
+    if len(extra_pairs):
+        pairs = _unique_pairs(np.vstack([pairs, extra_pairs]), n)
     pairs = pairs[~(fixed[pairs[:, 0]] & fixed[pairs[:, 1]])]
     chords = canal.centers[pairs[:, 1]] - canal.centers[pairs[:, 0]]
     spacing = canal.spacing
@@ -570,6 +576,12 @@ def _make_problem(
         smoothness=scale * scale,
         crossing=crossing_weight / spacing,
     )
+
+
+def _candidate_pairs(s: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Pairs (P, 2) within reach (:func:`reach_pairs`) whose index offset is one of :data:`_OFFSETS`."""
+    pairs = reach_pairs(s, radii)
+    return pairs[np.isin(pairs[:, 1] - pairs[:, 0], _OFFSETS)]
 
 
 def _unique_pairs(pairs: np.ndarray, n: int) -> np.ndarray:
@@ -687,13 +699,14 @@ def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii
 def _normal_equations(
     problem: _Problem, derivative: np.ndarray, residuals: np.ndarray, separation: tuple
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Newton normal matrix ``J^T J`` (lower banded, (W + 1, 2F)) and gradient ``J^T r`` (2F,).
+    """Gauss-Newton normal matrix ``J^T J`` (lower band, (2F, W + 1)) and gradient ``J^T r`` (2F,).
 
     ``J`` (R, 2F) is the Jacobian of :func:`_residuals` from ``dn/da`` (N, 3, 2). It is never
     formed: each residual depends on the unknowns of one (fidelity), three (smoothness) or two
-    disks (separation), so ``J^T J`` is summed block by block, straight into LAPACK's lower band
-    storage (``ab[r - c, c] = (J^T J)[r, c]``). Separation rows with no slope are empty; the
-    bandwidth ``W`` follows the farthest coupled disks, mostly a few neighbours.
+    disks (separation), so ``J^T J`` is summed block by block, straight into row band storage
+    (``band[r, W - r + c] = (J^T J)[r, c]`` for ``c <= r``; the diagonal is the last column).
+    Separation rows with no slope are empty; the bandwidth ``W`` follows the farthest coupled
+    disks, mostly a few neighbours.
     """
     slope, grad_i, grad_j = separation
     return _normal_kernel(
@@ -705,10 +718,11 @@ def _normal_equations(
 @numba.njit(cache=True)
 def _add_outer(band, c1, v1, c2, v2):
     """Add the 2 x 2 block ``v1 v2^T`` at columns ``c1``, ``c2`` to the lower band of ``J^T J``."""
+    width = band.shape[1] - 1
     for p in range(2):
         for q in range(2):
             if c1 + p >= c2 + q:
-                band[c1 + p - c2 - q, c2 + q] += v1[p] * v2[q]
+                band[c1 + p, width - c1 - p + c2 + q] += v1[p] * v2[q]
 
 
 @numba.njit(cache=True)
@@ -745,7 +759,7 @@ def _band_width(column, triples, pairs, slope):
 @numba.njit(cache=True)
 def _normal_kernel(derivative, residuals, slope, grad_i, grad_j, free, column, triples, pairs, smoothness, crossing):
     n_free, n_triples = free.shape[0], triples.shape[0]
-    band = np.zeros((_band_width(column, triples, pairs, slope) + 1, 2 * n_free))
+    band = np.zeros((2 * n_free, _band_width(column, triples, pairs, slope) + 1))
     gradient = np.zeros(2 * n_free)
     one = np.empty(1, np.int64)
     rows1 = np.empty((1, 2))
@@ -786,34 +800,37 @@ def _normal_kernel(derivative, residuals, slope, grad_i, grad_j, free, column, t
 
 @numba.njit(cache=True)
 def _solve_banded_cholesky(band, rhs):
-    """Solve ``A x = rhs`` for symmetric positive definite ``A`` in lower band storage
-    (``band[i - j, j] = A[i, j]``, (W + 1, n)); ``band`` is overwritten by the Cholesky factor.
+    """Solve ``A x = rhs`` for symmetric positive definite ``A`` in row band storage
+    (``band[i, W - i + k] = A[i, k]`` for ``i - W <= k <= i``, (n, W + 1)); ``band`` is
+    overwritten by the Cholesky factor.
 
     Returns ``(x, True)``, or ``(rhs, False)`` when ``A`` is not positive definite (or not
-    finite). Single-threaded, ``n W^2 / 2`` operations: for the few hundred unknowns of a canal
-    this is faster than a threaded LAPACK call, whose threads compete for a busy machine's cores.
+    finite). Single-threaded, ``n W^2 / 2`` multiply-adds over contiguous rows: for the few
+    hundred unknowns of a canal this is faster than a threaded LAPACK call, whose threads
+    compete for a busy machine's cores.
     """
-    width, n = band.shape[0] - 1, band.shape[1]
-    for j in range(n):
-        for i in range(j, min(n, j + width + 1)):
-            total = band[i - j, j]
-            for k in range(max(0, i - width), j):
-                total -= band[i - k, k] * band[j - k, k]
-            if i == j:
-                if not total > 0.0:
-                    return rhs, False
-                band[0, j] = math.sqrt(total)
+    n, width = band.shape[0], band.shape[1] - 1
+    for i in range(n):
+        first = max(0, i - width)
+        for k in range(first, i + 1):
+            total = band[i, width - i + k]
+            for m in range(first, k):
+                total -= band[i, width - i + m] * band[k, width - k + m]
+            if k < i:
+                band[i, width - i + k] = total / band[k, width]
+            elif total > 0.0:
+                band[i, width] = math.sqrt(total)
             else:
-                band[i - j, j] = total / band[0, j]
+                return rhs, False
     x = rhs.copy()
     for i in range(n):  # L y = rhs
         for k in range(max(0, i - width), i):
-            x[i] -= band[i - k, k] * x[k]
-        x[i] /= band[0, i]
-    for i in range(n - 1, -1, -1):  # L^T x = y
-        for k in range(i + 1, min(n, i + width + 1)):
-            x[i] -= band[k - i, i] * x[k]
-        x[i] /= band[0, i]
+            x[i] -= band[i, width - i + k] * x[k]
+        x[i] /= band[i, width]
+    for i in range(n - 1, -1, -1):  # L^T x = y, one row of L at a time
+        x[i] /= band[i, width]
+        for k in range(max(0, i - width), i):
+            x[k] -= band[i, width - i + k] * x[i]
     return x, True
 
 
@@ -836,9 +853,9 @@ def _levenberg_marquardt(problem: _Problem, max_evaluations: int) -> tuple[np.nd
         if np.abs(gradient).max() <= 1e-12 * max(cost, 1.0):
             break
         if damping is None:
-            damping = 1e-3 * normal[0].max()
+            damping = 1e-3 * normal[:, -1].max()
         damped = normal.copy()
-        damped[0] += damping
+        damped[:, -1] += damping
         step, solved = _solve_banded_cholesky(damped, -gradient)
         if not solved:  # an overflowing damping: no step can be taken
             break
@@ -880,9 +897,10 @@ def _optimise_tangents(
     if fixed.all():
         return tangents, evaluations
     extra = np.empty((0, 2), dtype=int)
+    candidates = _candidate_pairs(canal.s, radii)
     for factor in _WEIGHT_SCHEDULE:
         weight = factor * config.crossing_weight
-        problem = _make_problem(canal, radii, reference, tangents, fixed, config, weight, extra)
+        problem = _make_problem(canal, radii, reference, tangents, fixed, config, weight, extra, candidates)
         tangents, used = _levenberg_marquardt(problem, config.max_iterations)
         evaluations += used
         if factor >= 1.0:
