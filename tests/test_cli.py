@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import scipy.io
 
-from canalsa import Canal, save_demonstration
-from canalsa.cli import main
+from canalsa import Canal, Demonstration, save_demonstration
+from canalsa.cli import main, smoothing_radius_summary
 from canalsa.geometry import quaternions_xyzw_to_wxyz
 
 from test_build import human_demo
@@ -34,7 +34,7 @@ def test_build_info_plot_from_csv(tmp_path, csv_demos):
     canal_path = tmp_path / "canal.npz"
     result = run("build", *map(str, csv_demos), "-o", str(canal_path), "--spacing", "0.01")
     assert result.returncode == 0, result.stderr
-    for expected in ("samples in", "500 + 450", "DTW cost", "disks", "length", "radius", "time taken"):
+    for expected in ("samples in", "500 + 450", "DTW cost", "disks", "length", "radius", "radius lowered", "time taken"):
         assert expected in result.stdout
     canal = Canal.load(canal_path)
     assert canal.spacing == pytest.approx(0.01, rel=0.02)
@@ -46,6 +46,22 @@ def test_build_info_plot_from_csv(tmp_path, csv_demos):
     plotted = run("plot", str(canal_path), "-o", str(image))
     assert plotted.returncode == 0, plotted.stderr
     assert image.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and image.stat().st_size > 20_000
+
+
+def test_build_of_millimetre_demonstrations_fails_in_one_line_naming_the_unit(tmp_path, capsys):
+    paths = [tmp_path / "mm1.csv", tmp_path / "mm2.csv"]
+    for path, demo in zip(paths, (human_demo(1, 500), human_demo(2, 450, lateral=0.04))):
+        save_demonstration(Demonstration(demo.positions * 1000.0, demo.orientations, demo.gripper, demo.times), path)
+    assert main(["build", *map(str, paths), "-o", str(tmp_path / "c.npz")]) == 1
+    message = capsys.readouterr().err.strip()
+    assert "millimetres" in message and "divide them by 1000" in message and "mm1.csv" in message
+    assert not (tmp_path / "c.npz").exists()
+
+
+def test_radius_lowering_is_summarised_for_the_build_output():
+    assert smoothing_radius_summary({"radius_reduced_disks": 0}).startswith("no disk")
+    record = {"radius_reduced_disks": 30, "max_radius_reduction": 0.034}
+    assert smoothing_radius_summary(record) == "30 disks, by up to 3.4 % (to remove crossings)"
 
 
 def test_build_from_geosacs_npz(tmp_path):

@@ -58,9 +58,20 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     if "disk_intersections" in provenance:
         before, after = provenance["disk_intersections"]
         table.add_row("disk crossings", f"{before} before smoothing, {after} after")
+    if "smoothing" in provenance:
+        table.add_row("radius lowered", smoothing_radius_summary(provenance["smoothing"]))
     if seconds is not None:
         table.add_row("time taken", f"{seconds * 1000:.1f} ms")
     return table
+
+
+def smoothing_radius_summary(record: dict) -> str:
+    """What smoothing did to the radii, from ``provenance["smoothing"]``, e.g. "3 disks, by up to 1.2 %"."""
+    disks = int(record.get("radius_reduced_disks", 0))
+    if disks == 0:
+        return "no disk (smoothing kept every radius)"
+    reduction = record.get("max_radius_reduction", 1.0 - record.get("smallest_radius_ratio", 1.0))
+    return f"{disks} disk{'s' if disks != 1 else ''}, by up to {100.0 * reduction:.1f} % (to remove crossings)"
 
 
 @app.command()

@@ -200,6 +200,9 @@ class SmoothingResult:
         :func:`disk_intersections` of the input and of the output canal.
     radius_reduced : int
         Number of disks whose radius was lowered as a last resort (0 almost always).
+    max_radius_reduction : float
+        Largest fraction by which a radius was lowered, ``max(1 - r_out / r_in)``, in [0, 1)
+        (0 when none was); ``canalsa build`` prints it with ``radius_reduced``.
     max_tangent_change : float
         Largest angle between an input and an output tangent, radians.
     evaluations : int
@@ -214,6 +217,7 @@ class SmoothingResult:
     intersections_before: int
     intersections_after: int
     radius_reduced: int
+    max_radius_reduction: float
     max_tangent_change: float
     evaluations: int
     seconds: float
@@ -1062,6 +1066,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
     x_axes, y_axes, handedness = _snapped_axes(canal, tangents, ends, aligned, bands)
     after = len(_crossing_pairs(canal.s, canal.centers, tangents, radii))
     reduced = int(np.count_nonzero(radii < canal.radii))
+    reduction = float(np.max(1.0 - radii / canal.radii))
     change = float(np.max(np.arccos(np.clip(np.einsum("ij,ij->i", tangents, canal.tangents), -1.0, 1.0))))
     seconds = time.perf_counter() - started
     record = {
@@ -1070,6 +1075,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         "aligned_disks": list(aligned),
         "transition_lengths_m": list(bands),
         "radius_reduced_disks": reduced,
+        "max_radius_reduction": reduction,
         "smallest_radius_ratio": float(np.min(radii / canal.radii)),
         "max_tangent_change_rad": change,
         "optimiser_evaluations": evaluations,
@@ -1092,6 +1098,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         intersections_before=before,
         intersections_after=after,
         radius_reduced=reduced,
+        max_radius_reduction=reduction,
         max_tangent_change=change,
         evaluations=evaluations,
         seconds=seconds,
