@@ -814,18 +814,20 @@ def _solve_banded_cholesky(band, rhs):
     compete for a busy machine's cores.
     """
     n, width = band.shape[0], band.shape[1] - 1
-    for i in range(n):
-        first = max(0, i - width)
-        for k in range(first, i + 1):
-            total = band[i, width - i + k]
-            for m in range(first, k):
-                total -= band[i, width - i + m] * band[k, width - k + m]
-            if k < i:
-                band[i, width - i + k] = total / band[k, width]
-            elif total > 0.0:
-                band[i, width] = math.sqrt(total)
-            else:
-                return rhs, False
+    column = np.empty(width)
+    for j in range(n):  # right-looking: factor column j, then update the rows below it
+        pivot = band[j, width]
+        if not pivot > 0.0:
+            return rhs, False
+        pivot = math.sqrt(pivot)
+        band[j, width] = pivot
+        last = min(n - 1, j + width)
+        for i in range(j + 1, last + 1):
+            column[i - j - 1] = band[i, width - i + j] = band[i, width - i + j] / pivot
+        for i in range(j + 1, last + 1):
+            row, factor = band[i], column[i - j - 1]
+            for k in range(j + 1, i + 1):  # contiguous in the row and in the column copy
+                row[width - i + k] -= factor * column[k - j - 1]
     x = rhs.copy()
     for i in range(n):  # L y = rhs
         for k in range(max(0, i - width), i):
