@@ -71,6 +71,10 @@ _PARALLEL = 1e-12
 # Index offsets j - i of the pairs the optimiser separates (about 8 per doubling of distance);
 # the exact count checks every pair within reach, and crossing pairs left over are added.
 _OFFSETS = np.unique(np.round(np.geomspace(1, 4096, 40)).astype(int))
+# The sine of the angle between two disks is rounded off by this much, sqrt(sin^2 + e^2), so the
+# clearance stays smooth where the disks turn parallel (only pairs far from parallel ever meet
+# their margin: a disk of radius r clears a neighbour d away until sin ~ d / r).
+_SINE_ROUNDING = 1e-3
 # Crossing weight of the successive optimisation rounds, as multiples of the configured one.
 _WEIGHT_SCHEDULE = (0.01, 0.1, 1.0, 10.0)
 # An optimisation round stops when its last _STALL_STEPS accepted steps together lowered the
@@ -576,7 +580,7 @@ def _make_problem(
         pairs=pairs,
         chords=chords,
         chord_lengths=np.linalg.norm(chords, axis=1),
-        margin=config.crossing_margin**2 * (canal.s[pairs[:, 1]] - canal.s[pairs[:, 0]]),
+        margin=config.crossing_margin * (canal.s[pairs[:, 1]] - canal.s[pairs[:, 0]]),
         smoothness=scale * scale,
         crossing=crossing_weight / spacing,
     )
@@ -630,15 +634,15 @@ def _tangents_kernel(x, start, basis, free):
 def _residuals(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, tuple]:
     """Residuals: fidelity (3F), smoothness (3M), separation (P); and the separation's pieces.
 
-    Disk j lies entirely in front of the plane of disk i iff ``a = D . n_i >= r_j sin``, with
-    ``D = c_j - c_i`` and ``sin`` the sine of the angle between the disks; disk i lies behind
-    the plane of j iff ``b = D . n_j >= r_i sin``. Squared, these are smooth (no corner where
-    the disks turn parallel) with the same sign:
-    ``G_a = (a |a| - r_j^2 (1 - cos^2)) / |D|`` and ``G_b = (b |b| - r_i^2 (1 - cos^2)) / |D|``.
-    Either being positive keeps the pair apart; the separation is a smooth maximum that never
-    exceeds the larger, ``M = (G_a + G_b)/2 + sqrt(((G_a - G_b)/2)^2 + tau^2) - tau``, with
-    ``tau`` half the pair's margin ``m``. Its residual is ``crossing * h(m - M)``, ``h`` the
-    soft hinge: zero below 0, ``t^2 / (2 m)`` up to ``m``, then ``t - m / 2`` (C1, so pairs that
+    Disk j lies in front of the plane of disk i with a clearance ``G_a = a - r_j sin``, with
+    ``a = D . n_i``, ``D = c_j - c_i`` and ``sin`` the sine of the angle between the disks
+    (rounded off by :data:`_SINE_ROUNDING`, ``sqrt(1 - cos^2 + e^2)``, so that it stays smooth
+    where the disks turn parallel); disk i lies behind the plane of j with a clearance
+    ``G_b = b - r_i sin``, ``b = D . n_j``. Either being positive keeps the pair apart; the
+    separation is a smooth maximum that never exceeds the larger,
+    ``M = (G_a + G_b)/2 + sqrt(((G_a - G_b)/2)^2 + tau^2) - tau``, with ``tau`` half the pair's
+    margin ``m`` (metres, ``crossing_margin`` times their distance along the canal). Its
+    residual is ``crossing * h(m - M)``, ``h`` the soft hinge: zero below 0, ``t^2 / (2 m)`` up to ``m``, then ``t - m / 2`` (C1, so pairs that
     meet the margin contribute nothing and the Gauss-Newton model stays good at the corner).
 
     Returns
@@ -678,20 +682,18 @@ def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii
             a += chords[p, k] * n[i, k]
             b += chords[p, k] * n[j, k]
             cos += n[i, k] * n[j, k]
-        length = lengths[p]
-        sin2 = max(1.0 - cos * cos, 0.0)
-        ri2, rj2 = radii[i] * radii[i], radii[j] * radii[j]
-        g_a = (a * abs(a) - rj2 * sin2) / length
-        g_b = (b * abs(b) - ri2 * sin2) / length
+        sine = math.sqrt(max(1.0 - cos * cos, 0.0) + _SINE_ROUNDING * _SINE_ROUNDING)
+        g_a = a - radii[j] * sine
+        g_b = b - radii[i] * sine
         half = 0.5 * (g_a - g_b)
         tau = 0.5 * margin[p]
         root = math.sqrt(half * half + tau * tau)
         weight_a = 0.5 * (1.0 + half / root)
         weight_b = 1.0 - weight_a
-        tilt = 2.0 * (weight_a * rj2 + weight_b * ri2) * cos / length
+        tilt = (weight_a * radii[j] + weight_b * radii[i]) * cos / sine
         for k in range(3):
-            grad_i[p, k] = 2.0 * weight_a * abs(a) / length * chords[p, k] + tilt * n[j, k]
-            grad_j[p, k] = 2.0 * weight_b * abs(b) / length * chords[p, k] + tilt * n[i, k]
+            grad_i[p, k] = weight_a * chords[p, k] + tilt * n[j, k]
+            grad_j[p, k] = weight_b * chords[p, k] + tilt * n[i, k]
         t = margin[p] - (0.5 * (g_a + g_b) + root - tau)
         inside = min(max(t / margin[p], 0.0), 1.0)
         value = t - 0.5 * margin[p] if t >= margin[p] else 0.5 * margin[p] * inside * inside
