@@ -450,15 +450,14 @@ def test_optimiser_normal_equations_match_finite_differences():
     start[fixed] = reference[fixed]
     problem = smoothing._make_problem(canal, canal.radii, reference, start, fixed, config, 30.0, np.empty((0, 2), int))
     x = 0.2 * rng.normal(size=2 * len(problem.free))
-    tangents, derivative = smoothing._tangents_of(problem, x)
-    residuals, separation = smoothing._residuals(problem, tangents)
+    _, derivative, residuals, separation = smoothing._evaluate(problem, x)
     assert np.count_nonzero(residuals[-len(problem.pairs):]) > 10  # separation terms are active
     band, gradient = smoothing._normal_equations(problem, derivative, residuals, separation)
     numeric = np.empty((len(residuals), len(x)))
     for k in range(len(x)):
         step = np.zeros_like(x)
         step[k] = 1e-7
-        moved = smoothing._residuals(problem, smoothing._tangents_of(problem, x + step)[0])[0]
+        moved = smoothing._evaluate(problem, x + step)[2]
         numeric[:, k] = (moved - residuals) / 1e-7
     normal = np.zeros((len(x), len(x)))
     width = band.shape[1] - 1

@@ -16,10 +16,11 @@
    that takes the first free disk's tangent onto the aligned one, over ``transition_fraction``
    of the length or longer where that turn needs it (at most ``max_transition_turn`` per disk).
 3. **Remove crossings by optimisation.** The tangents of every disk outside the aligned ends are
-   optimised (Levenberg-Marquardt on a sparse least-squares problem with an analytic
-   Jacobian): stay close to the reference, keep the tangents smooth (second differences), and
+   optimised (Levenberg-Marquardt with analytic, banded normal equations; numba kernels):
+   stay close to the reference, keep the tangents smooth (second differences), and
    keep every pair of disks within reach of each other *separated*: one of the two lies
-   entirely on its own side of the other's plane. The aligned ends are held fixed, so no pass
+   entirely on its own side of the other's plane, by a clearance of ``crossing_margin`` times
+   their distance along the canal. The aligned ends are held fixed, so no pass
    can undo them.
 4. **Last resort.** Where crossings remain (a bend sharper than the canal is wide with no room
    to spread the turn, or an end whose classification window itself turns, so that disks held
@@ -264,10 +265,13 @@ def disks_intersect(
     shape = np.broadcast_shapes(*(v.shape[:-1] for v in vectors), *(r.shape for r in radii))
     ca, na, cb, nb = (np.broadcast_to(v, shape + (3,)).reshape(-1, 3).copy() for v in vectors)
     ra, rb = (np.broadcast_to(r, shape).ravel().copy() for r in radii)
-    return _disks_intersect_kernel(ca, na, ra, cb, nb, rb).reshape(shape)
+    count = len(ca)
+    pairs = np.column_stack([np.arange(count), np.arange(count, 2 * count)])
+    centers, normals, radii = np.vstack([ca, cb]), np.vstack([na, nb]), np.concatenate([ra, rb])
+    return _pairs_intersect_kernel(pairs, centers, normals, radii).reshape(shape)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _disk_pair_intersects(ca, na, ra, cb, nb, rb) -> bool:
     """:func:`disks_intersect` of one pair: centres and unit normals (3,), radii (floats)."""
     d0, d1, d2 = cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]
@@ -286,14 +290,6 @@ def _disk_pair_intersects(ca, na, ra, cb, nb, rb) -> bool:
     if reach_a < 0.0 or reach_b < 0.0:
         return False
     return abs(d0 * u0 + d1 * u1 + d2 * u2) <= math.sqrt(reach_a) + math.sqrt(reach_b)
-
-
-@numba.njit(cache=True)
-def _disks_intersect_kernel(ca, na, ra, cb, nb, rb):
-    hit = np.empty(ca.shape[0], np.bool_)
-    for p in range(ca.shape[0]):
-        hit[p] = _disk_pair_intersects(ca[p], na[p], ra[p], cb[p], nb[p], rb[p])
-    return hit
 
 
 @numba.njit(cache=True)
@@ -605,12 +601,25 @@ def _plane_basis(normals: np.ndarray) -> np.ndarray:
     return np.stack([first, np.cross(normals, first)], axis=2)
 
 
-def _tangents_of(problem: _Problem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """All tangents (N, 3) for unknowns ``x`` (2F,), and ``dn/da`` (N, 3, 2) (zero if fixed)."""
-    return _tangents_kernel(x, problem.start, problem.basis, problem.free)
+def _evaluate(problem: _Problem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]:
+    """Tangents (N, 3) for unknowns ``x`` (2F,), ``dn/da`` (N, 3, 2) (zero if fixed), and their
+    residuals and separation pieces ``(slope, dM/dn_i, dM/dn_j)`` (:func:`_residuals_kernel`)."""
+    return _evaluate_kernel(
+        x, problem.start, problem.basis, problem.free, problem.reference, problem.triples, problem.pairs,
+        problem.chords, problem.chord_lengths, problem.radii, problem.margin, problem.smoothness, problem.crossing,
+    )  # fmt: skip
 
 
 @numba.njit(cache=True)
+def _evaluate_kernel(x, start, basis, free, reference, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
+    tangents, derivative = _tangents_kernel(x, start, basis, free)
+    residuals, slope, grad_i, grad_j = _residuals_kernel(
+        tangents, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing
+    )
+    return tangents, derivative, residuals, (slope, grad_i, grad_j)
+
+
+@numba.njit(cache=True, inline="always")
 def _tangents_kernel(x, start, basis, free):
     tangents = start.copy()
     derivative = np.zeros((start.shape[0], 3, 2))
@@ -631,7 +640,8 @@ def _tangents_kernel(x, start, basis, free):
     return tangents, derivative
 
 
-def _residuals(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, tuple]:
+@numba.njit(cache=True, inline="always")
+def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
     """Residuals: fidelity (3F), smoothness (3M), separation (P); and the separation's pieces.
 
     Disk j lies in front of the plane of disk i with a clearance ``G_a = a - r_j sin``, with
@@ -642,25 +652,13 @@ def _residuals(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, tuple]:
     separation is a smooth maximum that never exceeds the larger,
     ``M = (G_a + G_b)/2 + sqrt(((G_a - G_b)/2)^2 + tau^2) - tau``, with ``tau`` half the pair's
     margin ``m`` (metres, ``crossing_margin`` times their distance along the canal). Its
-    residual is ``crossing * h(m - M)``, ``h`` the soft hinge: zero below 0, ``t^2 / (2 m)`` up to ``m``, then ``t - m / 2`` (C1, so pairs that
-    meet the margin contribute nothing and the Gauss-Newton model stays good at the corner).
+    residual is ``crossing * h(m - M)``, ``h`` the soft hinge: zero below 0, ``t^2 / (2 m)``
+    up to ``m``, then ``t - m / 2`` (C1, so pairs that meet the margin contribute nothing and the
+    Gauss-Newton model stays good at the corner).
 
-    Returns
-    -------
-    residuals : ndarray, shape (3F + 3M + P,)
-    separation : tuple
-        ``(slope, grad_i, grad_j)``: the hinge's slope ``h'`` (P,) and ``dM / dn_i``,
-        ``dM / dn_j`` (P, 3).
+    Returns ``residuals`` (3F + 3M + P,) and the separation's pieces: the hinge's slope ``h'``
+    (P,), ``dM / dn_i`` and ``dM / dn_j`` (P, 3).
     """
-    residuals, slope, grad_i, grad_j = _residuals_kernel(
-        n, problem.reference, problem.free, problem.triples, problem.pairs, problem.chords,
-        problem.chord_lengths, problem.radii, problem.margin, problem.smoothness, problem.crossing,
-    )  # fmt: skip
-    return residuals, (slope, grad_i, grad_j)
-
-
-@numba.njit(cache=True)
-def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
     n_free, n_triples, n_pairs = free.shape[0], triples.shape[0], pairs.shape[0]
     residuals = np.empty(3 * n_free + 3 * n_triples + n_pairs)
     for f in range(n_free):
@@ -707,7 +705,7 @@ def _normal_equations(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Newton normal matrix ``J^T J`` (lower band, (2F, W + 1)) and gradient ``J^T r`` (2F,).
 
-    ``J`` (R, 2F) is the Jacobian of :func:`_residuals` from ``dn/da`` (N, 3, 2). It is never
+    ``J`` (R, 2F) is the Jacobian of :func:`_residuals_kernel` from ``dn/da`` (N, 3, 2). It is never
     formed: each residual depends on the unknowns of one (fidelity), three (smoothness) or two
     disks (separation), so ``J^T J`` is summed block by block, straight into row band storage
     (``band[r, W - r + c] = (J^T J)[r, c]`` for ``c <= r``; the diagonal is the last column).
@@ -721,7 +719,7 @@ def _normal_equations(
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _add_outer(band, c1, v1, c2, v2):
     """Add the 2 x 2 block ``v1 v2^T`` at columns ``c1``, ``c2`` to the lower band of ``J^T J``."""
     width = band.shape[1] - 1
@@ -731,7 +729,7 @@ def _add_outer(band, c1, v1, c2, v2):
                 band[c1 + p, width - c1 - p + c2 + q] += v1[p] * v2[q]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _add_rows(band, gradient, columns, rows, residual):
     """Add one residual row to ``J^T J`` and ``J^T r``: its 1 x 2 blocks ``rows`` (K, 2) at the
     unknowns of K disks, first columns ``columns`` (K,) (-1 for a fixed disk)."""
@@ -745,7 +743,7 @@ def _add_rows(band, gradient, columns, rows, residual):
                 _add_outer(band, columns[e1], rows[e1], columns[e2], rows[e2])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _band_width(column, triples, pairs, slope):
     """Largest distance between coupled unknowns plus one (the lower bandwidth of ``J^T J``)."""
     width = 1
@@ -851,8 +849,7 @@ def _levenberg_marquardt(problem: _Problem, max_evaluations: int) -> tuple[np.nd
     an iterative solver it is unaffected by the stiffness of the second differences.
     """
     x = np.zeros(2 * len(problem.free))
-    n, derivative = _tangents_of(problem, x)
-    residuals, separation = _residuals(problem, n)
+    n, derivative, residuals, separation = _evaluate(problem, x)
     cost = float(residuals @ residuals)
     normal, gradient = _normal_equations(problem, derivative, residuals, separation)
     evaluations, damping, growth = 1, None, 2.0
@@ -867,8 +864,7 @@ def _levenberg_marquardt(problem: _Problem, max_evaluations: int) -> tuple[np.nd
         step, solved = _solve_banded_cholesky(damped, -gradient)
         if not solved:  # an overflowing damping: no step can be taken
             break
-        trial_n, trial_derivative = _tangents_of(problem, x + step)
-        trial_residuals, trial_separation = _residuals(problem, trial_n)
+        trial_n, trial_derivative, trial_residuals, trial_separation = _evaluate(problem, x + step)
         trial_cost = float(trial_residuals @ trial_residuals)
         evaluations += 1
         predicted = float(step @ (damping * step - gradient))
