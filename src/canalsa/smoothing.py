@@ -625,12 +625,11 @@ def _tangents_kernel(x, start, basis, free):
     derivative = np.zeros((start.shape[0], 3, 2))
     for f in range(free.shape[0]):
         disk = free[f]
-        w = np.empty(3)
         for k in range(3):
-            w[k] = start[disk, k] + basis[f, k, 0] * x[2 * f] + basis[f, k, 1] * x[2 * f + 1]
-        norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+            tangents[disk, k] = start[disk, k] + basis[f, k, 0] * x[2 * f] + basis[f, k, 1] * x[2 * f + 1]
+        norm = math.sqrt(tangents[disk, 0] ** 2 + tangents[disk, 1] ** 2 + tangents[disk, 2] ** 2)
         for k in range(3):
-            tangents[disk, k] = w[k] / norm
+            tangents[disk, k] /= norm
         for c in range(2):
             along = 0.0
             for k in range(3):
@@ -770,7 +769,7 @@ def _normal_kernel(derivative, residuals, slope, grad_i, grad_j, free, column, t
     for f in range(n_free):  # fidelity: three rows per free disk
         one[0] = column[free[f]]
         for h in range(3):
-            rows1[0] = derivative[free[f], h]
+            rows1[0, 0], rows1[0, 1] = derivative[free[f], h, 0], derivative[free[f], h, 1]
             _add_rows(band, gradient, one, rows1, residuals[3 * f + h])
     row = 3 * n_free
     three = np.empty(3, np.int64)
@@ -781,7 +780,8 @@ def _normal_kernel(derivative, residuals, slope, grad_i, grad_j, free, column, t
             three[e] = column[triples[m] + e - 1]
         for h in range(3):
             for e in range(3):
-                rows3[e] = smoothness * coefficients[e] * derivative[triples[m] + e - 1, h]
+                for c in range(2):
+                    rows3[e, c] = smoothness * coefficients[e] * derivative[triples[m] + e - 1, h, c]
             _add_rows(band, gradient, three, rows3, residuals[row + 3 * m + h])
     row += 3 * n_triples
     two = np.empty(2, np.int64)
