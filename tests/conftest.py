@@ -21,7 +21,7 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 # The TLGC reference data: next to the repository, or where CANALSA_TLGC_DIR says (a worktree).
 TLGC_DIR = Path(os.environ.get("CANALSA_TLGC_DIR", REPO_ROOT.parent / "shared" / "data" / "tlgc"))
 # The synthetic TLGC sets are in arbitrary units and reach 3.0004 from the origin, beyond an arm
-# (canalsa.demos.MAX_DISTANCE_FROM_BASE); they are scaled by this factor into metres.
+# (canalsa.core.demos.MAX_DISTANCE_FROM_BASE); they are scaled by this factor into metres.
 TLGC_SYNTHETIC_SCALE = 0.5
 
 
@@ -45,7 +45,7 @@ def arch_points(n: int = 200, radius: float = 0.4, height: float = 0.3) -> np.nd
 @pytest.fixture
 def arch_canal():
     """A canal of constant radius 3 cm around :func:`arch_points`."""
-    from canalsa.build import canal_from_directrix
+    from canalsa.core.build import canal_from_directrix
 
     return canal_from_directrix(arch_points(), 0.03)
 

@@ -1,4 +1,4 @@
-"""Tests of canalsa.align: DTW, multi-demonstration alignment, step filter, arc-length resampling."""
+"""Tests of canalsa.core.align: DTW, multi-demonstration alignment, step filter, arc-length resampling."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from scipy.integrate import quad
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from canalsa.align import (
+from canalsa.core.align import (
     Alignment,
     align_demonstrations,
     default_step,
@@ -251,7 +251,7 @@ def test_dtw_rejects_bad_band(band):
 
 
 def bundled_position_pairs():
-    from canalsa.demos import trim_still_ends
+    from canalsa.core.demos import trim_still_ends
     from canalsa.tasks import TASKS, bundled_demonstrations
 
     for task in TASKS:
@@ -583,7 +583,7 @@ def test_resampling_rejects_bad_curves():
 
 
 def test_resampling_refuses_more_points_than_a_canal_can_have_before_allocating_them():
-    from canalsa.align import MAX_RESAMPLED_POINTS
+    from canalsa.core.align import MAX_RESAMPLED_POINTS
 
     line = CubicSpline([0.0, 1.0], [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0]])  # a kilometre
     with pytest.raises(DemonstrationError, match=f"more than {MAX_RESAMPLED_POINTS}"):

@@ -6,11 +6,12 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from canalsa.build import CanalConfig, build_canal, canal_from_directrix
-from canalsa.canal import Canal
+from canalsa.core.build import build_canal, canal_from_directrix
+from canalsa.core.canal_config import CanalConfig
+from canalsa.core.canal import Canal
 from canalsa.errors import ConfigError
-from canalsa.geometry import WORLD_Z, angle_between, normalize
-from canalsa.smoothing import (
+from canalsa.core.geometry import WORLD_Z, angle_between, normalize
+from canalsa.core.smoothing import (
     SmoothingConfig,
     classify_end,
     crossing_pairs,
@@ -437,7 +438,7 @@ def test_end_fraction_is_configurable():
 
 
 def test_optimiser_normal_equations_match_finite_differences():
-    from canalsa import smoothing
+    from canalsa.core import smoothing
 
     points = rounded_corner(radius=0.01, leg=0.08)
     canal = canal_from_directrix(points, np.linspace(0.03, 0.05, len(points)))
@@ -470,7 +471,7 @@ def test_optimiser_normal_equations_match_finite_differences():
 
 
 def test_banded_cholesky_solves_like_a_dense_solver():
-    from canalsa.smoothing import _solve_banded_cholesky
+    from canalsa.core.smoothing import _solve_banded_cholesky
 
     rng = np.random.default_rng(3)
     n, width = 40, 6

@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import math
 
-from ..canal import Canal, Disk
-from ..config import config_to_dict
-from ..errors import ConfigError
-from ..mapping import InputMapping, MappedAxes, ViewFrame
+from ..core.canal import Canal, Disk
+from ..typed_config import config_to_dict
+from ..errors import type_error
+from ..core.geometry import dot3, scale3
+from ..core.mapping import InputMapping, MappedAxes, ViewFrame
 from .command import Command, ControllerState
-from .config import ControllerConfig
+from .controller_config import ControllerConfig
 from .correction import elastic_step, shrink_back_excess
 from .intent import Intent
 from .progress import ProgressProfile
@@ -48,15 +49,10 @@ def _plane_matrix(axes: MappedAxes, disk: Disk) -> tuple[float, float, float, fl
     ``(m_ax jx + m_ay jy, m_bx jx + m_by jy)`` times the correction speed, the mapped world
     directions projected on the disk.
     """
-    right = [axes.d_x * c for c in axes.a_x.tolist()]
-    forward = [axes.d_y * c for c in axes.a_y.tolist()]
+    right = scale3(axes.a_x.tolist(), axes.d_x)
+    forward = scale3(axes.a_y.tolist(), axes.d_y)
     x, y = disk.x_axis, disk.y_axis
-    return (
-        right[0] * x[0] + right[1] * x[1] + right[2] * x[2],
-        forward[0] * x[0] + forward[1] * x[1] + forward[2] * x[2],
-        right[0] * y[0] + right[1] * y[1] + right[2] * y[2],
-        forward[0] * y[0] + forward[1] * y[1] + forward[2] * y[2],
-    )
+    return dot3(right, x), dot3(forward, x), dot3(right, y), dot3(forward, y)
 
 
 def _json_number(value: object) -> object:
@@ -84,7 +80,7 @@ class SharedController:
     canal : Canal
         The task's canal.
     mapping : InputMapping
-        How the stick maps onto each disk (:func:`canalsa.mapping.mapping_from_name`). The
+        How the stick maps onto each disk (:func:`canalsa.core.mapping.mapping_from_name`). The
         controller owns it from now on (it keeps the mapping's hysteresis state) and resets it.
     view : ViewFrame
         Where the user is; change it later with :meth:`set_view`.
@@ -95,7 +91,7 @@ class SharedController:
 
     Raises
     ------
-    ConfigError
+    TypeError
         If an argument has the wrong type.
 
     Notes
@@ -118,16 +114,16 @@ class SharedController:
     ) -> None:
         where = "SharedController"
         if not isinstance(canal, Canal):
-            raise ConfigError(f"canal is a {type(canal).__name__}", where, "Pass a Canal (Canal.load or build_canal)")
+            raise type_error(f"canal is a {type(canal).__name__}", where, "Pass a Canal (Canal.load or build_canal)")
         if not (callable(getattr(mapping, "map", None)) and callable(getattr(mapping, "reset", None))):
-            raise ConfigError(
+            raise type_error(
                 f"mapping is a {type(mapping).__name__}, not an input mapping",
                 where,
-                "Pass e.g. canalsa.mapping.mapping_from_name('dynamic')",
+                "Pass e.g. canalsa.core.mapping.mapping_from_name('dynamic')",
             )
         config = ControllerConfig() if config is None else config
         if not isinstance(config, ControllerConfig):
-            raise ConfigError(f"config is a {type(config).__name__}", where, "Pass a ControllerConfig")
+            raise type_error(f"config is a {type(config).__name__}", where, "Pass a ControllerConfig")
         self._check_view(view)
         self._canal = canal
         self._mapping = mapping
@@ -565,7 +561,7 @@ class SharedController:
     @staticmethod
     def _check_view(view: object) -> None:
         if not isinstance(view, ViewFrame):
-            raise ConfigError(
+            raise type_error(
                 f"view is a {type(view).__name__}", "SharedController", "Pass a ViewFrame, e.g. ViewFrame.front()"
             )
 

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from ...config import config_from_mapping
+from ...typed_config import config_from_mapping
 from ...devices.profile import BUTTONS
 from ...errors import ConfigError
 
@@ -71,7 +71,7 @@ XPAD_BUTTONS = {
     "rightstick": 10,
 }
 
-_TABLES = ("rosbridge", "joy")
+_TABLES = ("rosbridge", "ros2", "joy")  # [ros2] is read by the ROS 2 robot
 
 
 @dataclass(frozen=True)

@@ -30,8 +30,9 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
-from .errors import ConfigError, DemonstrationError
-from .geometry import arc_length, make_quaternions_continuous
+from ..errors import ConfigError, DemonstrationError
+from .canal_config import CanalConfig
+from .geometry import arc_length, make_quaternions_continuous, read_only
 
 __all__ = [
     "COARSE_SAMPLES",
@@ -49,14 +50,12 @@ __all__ = [
 ]
 
 #: Sequences longer than this many samples are aligned coarse to fine: first their block means,
-#: at most this many, then the samples themselves inside a window around the coarse path.
-COARSE_SAMPLES = 2000
+#: at most this many, then the samples themselves inside a window around the coarse path
+#: (:attr:`CanalConfig.dtw_coarse_samples` is the build's setting).
+COARSE_SAMPLES = CanalConfig.dtw_coarse_samples
 
 #: Half-width of that window, in blocks of the coarse alignment.
 COARSE_RADIUS = 2
-
-#: The step filter keeps every (L // STEP_DIVISOR)-th aligned sample, so about 11 knots.
-STEP_DIVISOR = 10
 
 #: Most points :func:`resample_by_arc_length` gives (a canal of 20 m at 1 mm): more means the
 #: curve is not in metres or the spacing is far too fine, and would only exhaust memory.
@@ -411,7 +410,7 @@ class Alignment:
         """Sample a per-sample array of demonstration ``k`` on the common axis.
 
         Fractional indices are linearly interpolated. Interpolated quaternions are not unit:
-        make them continuous first (:func:`canalsa.geometry.make_quaternions_continuous`) and
+        make them continuous first (:func:`canalsa.core.geometry.make_quaternions_continuous`) and
         renormalise the result.
 
         Parameters
@@ -466,12 +465,6 @@ def _mean_index_per_reference_sample(path: np.ndarray, n_reference: int) -> np.n
     indices = sums / counts
     indices[0], indices[-1] = path[0, 1], path[-1, 1]
     return indices
-
-
-def _read_only(array: np.ndarray) -> np.ndarray:
-    array = np.array(array, dtype=float)
-    array.flags.writeable = False
-    return array
 
 
 def align_demonstrations(
@@ -544,12 +537,12 @@ def align_demonstrations(
             axis = paths[reference, k][:, 1]
         else:
             axis = _mean_index_per_reference_sample(paths[reference, k], n_reference)
-        indices.append(_read_only(axis))
+        indices.append(read_only(axis))
     return Alignment(
         reference=reference,
         indices=tuple(indices),
-        costs=_read_only(pair_costs[reference]),
-        total_costs=_read_only(total_costs),
+        costs=read_only(pair_costs[reference]),
+        total_costs=read_only(total_costs),
         n_samples=tuple(len(s) for s in sequences),
     )
 
@@ -559,9 +552,12 @@ def align_demonstrations(
 # --------------------------------------------------------------------------------------------
 
 
-def default_step(n_samples: int) -> int:
-    """GeoSACS's step of the step filter: ``max(1, floor(0.1 * n_samples))``."""
-    return max(1, n_samples // STEP_DIVISOR)
+def default_step(n_samples: int, fraction: float = CanalConfig.step_fraction) -> int:
+    """Step of the step filter: ``max(1, floor(fraction * n_samples))``.
+
+    The default fraction, :attr:`CanalConfig.step_fraction` (0.1, GeoSACS's), keeps about 11 knots.
+    """
+    return max(1, int(fraction * n_samples))
 
 
 def step_filter_indices(n_samples: int, step: int | None = None) -> np.ndarray:
