@@ -27,6 +27,7 @@ from canalsa.viewer.access import (  # noqa: E402
     needs_token,
     prompt_markdown,
 )
+from canalsa.viewer.handover import ControlSeat, handover_markdown  # noqa: E402
 from canalsa.viewer.panel import STATUS_LINES, format_timer, status_markdown  # noqa: E402
 from canalsa.viewer.scene import ARROW_LENGTH, default_urdf_path, ring_segments  # noqa: E402
 from canalsa.viewer.web_input import PAD_DIRECTIONS, RELEASE_AFTER, keyboard_bridge_html  # noqa: E402
@@ -314,10 +315,12 @@ def test_held_direction_releases_after_the_hold_messages_stop():
     web.hold_action("rotate_cw", now=20.0)
     assert web.intent(20.1).rotate_cw and not web.intent(20.0 + RELEASE_AFTER + 0.01).rotate_cw
     assert not intent.connected
-    web.page_opened(0)
-    web.page_opened(1)
+    web.page_opened(0)  # takes the free seat
+    web.page_opened(1)  # watches
+    assert web.intent(30.0).connected and web.seat.holder == 0
     web.page_closed(0)
-    assert web.intent(30.0).connected
+    assert not web.intent(30.0).connected  # nobody controls until a page takes control
+    assert web.seat.take(1) and web.intent(30.0).connected
     web.page_closed(1)
     assert not web.intent(30.0).connected
     with pytest.raises(ConfigError, match="pad direction"):
@@ -408,12 +411,12 @@ def test_the_prompt_says_what_the_page_may_do():
     assert "Wrong" not in waiting
     assert f"Wrong token (4 of {MAX_WRONG_TOKENS} tries)" in prompt_markdown(AccessStatus(False, 4))
     assert "Locked out" in prompt_markdown(AccessStatus(False, MAX_WRONG_TOKENS, locked=True))
-    assert "controls the robot" in prompt_markdown(AccessStatus(granted=True, wrong_tokens=2))
+    assert "may control the robot" in prompt_markdown(AccessStatus(granted=True, wrong_tokens=2))
 
 
 def test_web_input_ignores_the_pages_without_the_token():
     access = ControlAccess(TOKEN)
-    web = WebInput(clock=FakeClock(10.0), access=access)
+    web = WebInput(clock=FakeClock(10.0), seat=ControlSeat(access))
     watcher, operator = 3, 4
     web.page_opened(watcher)
     web.page_opened(operator)
@@ -431,18 +434,45 @@ def test_web_input_ignores_the_pages_without_the_token():
     assert not ignored.start and ignored.stick == (0.0, 0.0) and not ignored.rotate_cw and web.strength == 1.0
 
     assert access.try_token(operator, TOKEN).granted
+    assert not web.seat.take(watcher)  # without the token a page cannot take control
+    assert web.seat.offer(operator)  # what the viewer does once the token is right
     act(watcher)
     assert web.intent(10.05) == Intent.from_actions((0.0, 0.0), (), frozenset(), connected=True)
     act(operator)
     accepted = web.intent(10.05)
     assert accepted.start and accepted.stick == pytest.approx((0.5, 0.0)) and accepted.rotate_cw and accepted.connected
 
-    web.press("stop")  # this program (client id None) may always control
+    web.press("stop", client_id=watcher)  # STOP counts from every page, even a watcher
+    assert web.intent(10.1).stop
+    web.press("stop")  # and from this program (client id None)
     assert web.intent(10.1).stop
     web.page_closed(operator)
     assert not web.intent(10.1).connected  # the watcher alone does not keep a web-driven robot going
 
 
+def test_one_page_controls_at_a_time_and_a_handover_releases_the_stick():
+    web = WebInput(clock=FakeClock(10.0))
+    changes = []
+    web.seat.on_change(lambda previous, holder: changes.append((previous, holder)))
+    for page in (1, 2, 3):
+        web.page_opened(page)
+    assert web.seat.holder == 1 and changes == [(None, 1)]
+    for page in (1, 2, 3):  # each page holds "right"; only the page in control counts
+        web.hold_direction("right", now=10.0, client_id=page)
+        web.press("home", client_id=page)
+    intent = web.intent(10.05)
+    assert intent.stick == pytest.approx((1.0, 0.0)) and intent.home  # not summed: one page
+    web.hold_direction("forward", now=10.0, client_id=1)
+    assert web.seat.take(2) and changes[-1] == (1, 2)  # the explicit handover
+    assert web.intent(10.05).stick == (0.0, 0.0)  # page 1's held buttons are released
+    web.hold_direction("right", now=10.06, client_id=1)
+    web.hold_direction("back", now=10.06, client_id=2)
+    assert web.intent(10.1).stick == pytest.approx((0.0, -1.0))
+    web.press("stop", client_id=2)
+    web.page_closed(2)  # a STOP pending when the page closes is not lost
+    closed = web.intent(10.1)
+    assert closed.stop and not closed.connected and web.seat.holder is None
+    assert not web.seat.offer(3) or web.seat.holder == 3  # a free seat can be offered again
 def test_a_started_viewer_with_a_token_gates_the_web_input(arch_canal):
     viewer = Viewer(arch_canal, port=free_port(), show_robot=False, token=TOKEN, clock=FakeClock())
     viewer.start()
@@ -451,6 +481,7 @@ def test_a_started_viewer_with_a_token_gates_the_web_input(arch_canal):
         viewer.web_input.press("start", client_id=11)
         assert not viewer.web_intent(100.0).start
         viewer.access.try_token(11, TOKEN)
+        viewer.seat.offer(11)  # what the page's prompt does once the token is right
         viewer.web_input.press("start", client_id=11)
         assert viewer.web_intent(100.0).start
         viewer.controls.strength.value = 0.4  # set by this program: allowed

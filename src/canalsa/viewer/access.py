@@ -21,11 +21,13 @@ from __future__ import annotations
 import hmac
 import secrets
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import viser
 
 from ..errors import ConfigError
+from .channel import ChannelGuard, WidgetRule
 
 __all__ = [
     "LOCAL_HOSTS",
@@ -198,7 +200,7 @@ class ControlAccess:
 def prompt_markdown(status: AccessStatus, max_wrong: int = MAX_WRONG_TOKENS) -> str:
     """The note above a page's token field (Markdown) for its ``status``."""
     if status.granted:
-        return "**✓ This page controls the robot.**"
+        return "**✓ Token accepted:** this page may control the robot."
     if status.locked:
         return (
             f"**⚠ Locked out** after {max_wrong} wrong tokens: this page can only watch. Ask the "
@@ -229,12 +231,18 @@ class AccessPrompt:
     field: viser.GuiTextHandle
 
 
-def add_access_prompt(client: viser.ClientHandle, access: ControlAccess) -> AccessPrompt:
+def add_access_prompt(
+    client: viser.ClientHandle,
+    access: ControlAccess,
+    guard: ChannelGuard | None = None,
+    on_granted: Callable[[int], None] | None = None,
+) -> AccessPrompt:
     """Add the "Access token" field and its note at the top of ``client``'s page.
 
     Every text the page sends is checked with :meth:`ControlAccess.try_token`; the note then
-    shows the result. The check runs in viser's event loop, so the texts are checked one by one
-    in the order they arrive, each exactly once.
+    shows the result, and ``on_granted(client_id)`` is called once the token is right. The
+    check runs in viser's event loop, so the texts are checked one by one in the order they
+    arrive, each exactly once. The ``guard`` lets only this page type into its field.
     """
     gui = client.gui
     client_id = client.client_id
@@ -243,12 +251,16 @@ def add_access_prompt(client: viser.ClientHandle, access: ControlAccess) -> Acce
         field = gui.add_text(
             "Access token", "", hint="The token printed where canalsa was started; needed to move the robot"
         )
+    if guard is not None:
+        guard.allow(field, WidgetRule("text", owner=client_id))
 
     async def on_text(_event: viser.GuiEvent) -> None:
         status = access.try_token(client_id, field.value)
         note.content = prompt_markdown(status, access.max_wrong)
         if status.granted:
             field.remove()
+            if on_granted is not None:
+                on_granted(client_id)
         elif status.locked:
             field.disabled = True
 

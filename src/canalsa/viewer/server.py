@@ -9,8 +9,12 @@ The server binds to 127.0.0.1 by default, so only this computer can open the pag
 page may control the robot. Binding to another address (``host="0.0.0.0"``, the CLI's
 ``--host``) is a deliberate choice and warns: anyone on the network can then open the page, so
 the viewer makes an access token (:attr:`Viewer.token`, printed by the launcher) and a page must
-enter it before its controls count (:mod:`~canalsa.viewer.access`). The page works offline:
-viser ships its web client in its wheel and the viewer loads nothing from elsewhere.
+enter it before its controls count (:mod:`~canalsa.viewer.access`). Of the pages that may
+control, one at a time does (:mod:`~canalsa.viewer.handover`); STOP works from every page.
+Every connection passes the :class:`~canalsa.viewer.channel.ChannelGuard`: only this server's
+own page (its ``Host`` and ``Origin``) may open the WebSocket, and a page may only set the
+values of its own widgets, at a bounded rate. The page works offline: viser ships its web
+client in its wheel and the viewer loads nothing from elsewhere.
 """
 
 from __future__ import annotations
@@ -31,6 +35,8 @@ from ..errors import ConfigError
 from ..mapping import ViewFrame
 from ..tasks.scenes import Scene
 from .access import LOCAL_HOSTS, ControlAccess, add_access_prompt, needs_token
+from .channel import ChannelGuard, WidgetRule
+from .handover import ControlSeat, HandoverWidgets, add_handover_widgets
 from .panel import StatusPanel
 from .scene import SceneDrawing, default_urdf_path, load_urdf
 from .web_input import WebControls, WebInput, add_web_controls
@@ -72,14 +78,19 @@ class Viewer:
     scene_rate, panel_rate, camera_rate : float
         Largest update rates of the 3-D scene, the status text and the camera image, Hz.
     clock : callable() -> float
-        Wall clock for the throttling and the on-screen buttons, seconds (default
-        :func:`time.monotonic`); :meth:`web_intent` expects ``now`` from the same clock.
+        Wall clock for the throttling, the on-screen buttons and the pages' rate limits,
+        seconds (default :func:`time.monotonic`); :meth:`web_intent` expects ``now`` from the
+        same clock.
     token : str, optional
         The access token pages must enter to control the robot (8 or more printable ASCII
         characters, no spaces). Giving one requires it, whatever the host; by default a host
         other than 127.0.0.1, ``localhost`` and ::1 gets a random one (see :attr:`token`).
     require_token : bool
         Require a (random) token on this computer's addresses too.
+    allowed_hosts : sequence of str
+        More names of this computer that pages may use in the address bar (e.g. its DNS
+        name when exposed with ``host="0.0.0.0"``); see
+        :func:`~canalsa.viewer.channel.served_host_names` for the ones always accepted.
 
     Raises
     ------
@@ -108,6 +119,7 @@ class Viewer:
         clock: Callable[[], float] = time.monotonic,
         token: str | None = None,
         require_token: bool = False,
+        allowed_hosts: tuple[str, ...] | list[str] = (),
     ):
         if not isinstance(canal, Canal):
             raise ConfigError(f"canal is a {type(canal).__name__}", "Viewer", "Pass a Canal")
@@ -131,8 +143,14 @@ class Viewer:
         self._clock = clock
         self.access = ControlAccess.for_host(host, token, require_token)
         """ControlAccess: which pages may control the robot."""
-        self.web_input = WebInput(clock=clock, access=self.access)
+        self.seat = ControlSeat(self.access)
+        """ControlSeat: the one page in control."""
+        self.web_input = WebInput(clock=clock, seat=self.seat)
         """WebInput: the page's joystick, buttons and keys (fed by the server's threads)."""
+        self.guard = ChannelGuard(host, self.seat.allows, allowed_hosts, clock=clock)
+        """ChannelGuard: who may open the WebSocket and what a page may send."""
+        self._handover: dict[int, HandoverWidgets] = {}
+        self.seat.on_change(self._control_changed)
         self._server: viser.ViserServer | None = None
         self.drawing: SceneDrawing | None = None
         self.panel: StatusPanel | None = None
@@ -180,6 +198,7 @@ class Viewer:
             )
         server = viser.ViserServer(host=self.host, port=self.port, label="canalsa", verbose=False)
         try:
+            self.guard.install(server)
             self._build(server)
         except BaseException:
             server.stop()
@@ -196,19 +215,38 @@ class Viewer:
         self._place_camera(server)
         self.drawing = SceneDrawing(server, self.canal, self.task_scene, self._urdf, self.disk_every)
         self.panel = StatusPanel(server, self.canal.length, self.profile)
-        self.controls = add_web_controls(server, self.web_input)
+        self.controls = add_web_controls(server, self.web_input, self.guard)
         server.on_client_connect(self._page_opened)
         server.on_client_disconnect(self._page_closed)
         server.gui.main_panel.dock_right()
 
     def _page_opened(self, client: viser.ClientHandle) -> None:
+        widgets = add_handover_widgets(client, self.seat)
+        self.guard.allow(widgets.button, WidgetRule("click", owner=client.client_id))
+        self._handover[client.client_id] = widgets
         if self.access.required:
-            add_access_prompt(client, self.access)
+            add_access_prompt(client, self.access, self.guard, on_granted=self.seat.offer)
         self.web_input.page_opened(client.client_id)
 
     def _page_closed(self, client: viser.ClientHandle) -> None:
+        self._handover.pop(client.client_id, None)
         self.web_input.page_closed(client.client_id)
         self.access.forget(client.client_id)
+        self.guard.forget_page(client.client_id)
+
+    def _control_changed(self, previous: int | None, holder: int | None) -> None:
+        """Show the page in control on every page: its note, and a notification for a handover
+        or a departure (not when the first page takes the free seat)."""
+        if holder is None:
+            notice = ("Nobody controls the robot", f"Page {previous} closed; another page may take control.")
+        elif previous is None:
+            notice = None
+        else:
+            notice = ("Control handed over", f"Page {holder} took control from page {previous}.")
+        for widgets in tuple(self._handover.values()):
+            widgets.show(self.seat)
+            if notice is not None:
+                widgets.client.add_notification(*notice, auto_close_seconds=6.0, with_close_button=True)
 
     def _place_camera(self, server: viser.ViserServer) -> None:
         """Initial camera: from the user's eyes, a little behind them, looking at the canal."""
@@ -293,9 +331,9 @@ class Viewer:
     def web_intent(self, now: float | None = None) -> Intent:
         """The on-screen joystick, buttons and keys as an Intent (press actions are taken).
 
-        ``connected`` is False while no page that may control is open: a controller fed by
-        the page pauses when the last such page closes. Pages that have not entered the access
-        token only watch: their joystick, buttons and keys are ignored.
+        ``connected`` is False while no page is in control: a controller fed by the page pauses
+        when the page in control closes. The other pages only watch: their joystick, buttons
+        and keys are ignored, but their STOP counts.
 
         Parameters
         ----------

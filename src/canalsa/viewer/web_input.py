@@ -16,8 +16,8 @@ camera keys then no longer move the camera (the mouse still does).
 :class:`WebInput` is the pure bookkeeping (any thread may feed it; :meth:`WebInput.intent`
 turns it into an :class:`~canalsa.control.intent.Intent`); :func:`add_web_controls` builds the
 viser widgets and wires them to it. Every event carries the page (viser client id) it came from,
-and :class:`WebInput` ignores the events of pages its :class:`~canalsa.viewer.access.ControlAccess`
-does not allow to control (pages that have not entered the access token).
+and :class:`WebInput` ignores the events of every page but the one in control
+(:class:`~canalsa.viewer.handover.ControlSeat`), except STOP, which counts from every page.
 """
 
 from __future__ import annotations
@@ -37,6 +37,8 @@ from ..devices.keyboard import ACTION_KEYS, STICK_KEYS
 from ..devices.profile import ACTION_LABELS
 from ..errors import ConfigError
 from .access import ControlAccess
+from .channel import ChannelGuard, WidgetRule
+from .handover import ControlSeat
 
 __all__ = [
     "HOLD_RATE",
@@ -114,11 +116,13 @@ class WebInput:
 
     Viser calls :meth:`hold_direction`, :meth:`hold_action`, :meth:`press` and
     :meth:`set_strength` from its threads, with the ``client_id`` of the page the event came
-    from; events of a page that ``access`` does not allow are ignored (``client_id`` None, an
-    event made by this program, always counts). The run loop calls :meth:`intent`. A lock keeps
-    them consistent. The page is the device: the Intent is ``connected`` only while at least one
-    page that may control is open (:meth:`page_opened`, :meth:`page_closed`), so closing the last
-    such page pauses a moving robot; pages that only watch do not keep it going.
+    from; events of a page that does not hold the ``seat`` are ignored, except a press of STOP,
+    which counts from every page (``client_id`` None, an event made by this program, always
+    counts). The run loop calls :meth:`intent`. A lock keeps them consistent. The page is the
+    device: the Intent is ``connected`` only while the page in control is open
+    (:meth:`page_opened` offers it the seat, :meth:`page_closed`), so closing it pauses a moving
+    robot; pages that only watch do not keep it going. When control changes hands, every held
+    button is released (the new page starts from a centred stick); a pending STOP is kept.
 
     Parameters
     ----------
@@ -127,28 +131,29 @@ class WebInput:
     clock : callable() -> float
         Time of the hold messages, seconds; the same clock as the ``now`` given to
         :meth:`intent` (default :func:`time.monotonic`).
-    access : ControlAccess, optional
-        Which pages may control; by default every page (no token).
+    seat : ControlSeat, optional
+        Which page is in control; by default a seat any page may take (no token).
     """
 
     def __init__(
         self,
         release_after: float = RELEASE_AFTER,
         clock: Callable[[], float] = time.monotonic,
-        access: ControlAccess | None = None,
+        seat: ControlSeat | None = None,
     ):
         if not release_after > 0.0:
             raise ConfigError(f"release_after = {release_after!r} must be positive", "WebInput", "Use e.g. 0.2 s")
         self.release_after = release_after
         self._clock = clock
-        self.access = access or ControlAccess(None)
-        """ControlAccess: which pages may control."""
+        self.seat = seat or ControlSeat(ControlAccess(None))
+        """ControlSeat: which page is in control."""
         self._lock = threading.Lock()
         self._direction_times: dict[str, float] = {}
         self._action_times: dict[str, float] = {}
         self._pressed: list[str] = []
         self._strength = 1.0
         self._pages: set[int] = set()
+        self.seat.on_change(lambda _previous, _holder: self.release_held())
 
     @property
     def strength(self) -> float:
@@ -157,8 +162,8 @@ class WebInput:
 
     def set_strength(self, strength: float, client_id: int | None = None) -> None:
         """Scale the pad's stick (1 = full deflection); clipped to [:data:`MIN_STRENGTH`, 1],
-        non-numbers ignored, and so is a page that may not control."""
-        if not self.access.allows(client_id):
+        non-numbers ignored, and so is a page not in control."""
+        if not self.seat.allows(client_id):
             return
         try:
             value = float(strength)
@@ -169,31 +174,31 @@ class WebInput:
 
     @property
     def connected(self) -> bool:
-        """Whether a page that may control is open."""
+        """Whether the page in control is open."""
         with self._lock:
             pages = tuple(self._pages)
-        return any(self.access.allows(page) for page in pages)
+        return any(self.seat.allows(page) for page in pages)
 
     def page_opened(self, client_id: int) -> None:
-        """Browser page ``client_id`` (its viser client id) connected."""
+        """Browser page ``client_id`` (its viser client id) connected; it takes control if the
+        seat is free and it may (:meth:`ControlSeat.offer`)."""
         with self._lock:
             self._pages.add(client_id)
+        self.seat.offer(client_id)
 
     def page_closed(self, client_id: int) -> None:
-        """Browser page ``client_id`` disconnected; with no controlling page left, every held
-        button is released (a page reloaded at once must not inherit the old page's push)."""
+        """Browser page ``client_id`` disconnected; if it was in control, nobody is, and every
+        held button is released (a page reloaded at once must not inherit the old page's push)."""
         with self._lock:
             self._pages.discard(client_id)
-            pages = tuple(self._pages)
-        if not any(self.access.allows(page) for page in pages):
-            self.release_all()
+        self.seat.leave(client_id)
 
     def hold_direction(self, direction: str, now: float | None = None, client_id: int | None = None) -> None:
         """A hold message of the pad button ``direction`` (a key of :data:`PAD_DIRECTIONS`) from
         page ``client_id``."""
         if direction not in PAD_DIRECTIONS:
             raise ConfigError(f"unknown pad direction {direction!r}", "WebInput", f"Use one of {list(PAD_DIRECTIONS)}")
-        if not self.access.allows(client_id):
+        if not self.seat.allows(client_id):
             return
         with self._lock:
             self._direction_times[direction] = self._clock() if now is None else now
@@ -203,28 +208,38 @@ class WebInput:
         ``client_id``."""
         if action not in HELD_ACTIONS:
             raise ConfigError(f"{action!r} is not a held action", "WebInput", f"Use one of {list(HELD_ACTIONS)}")
-        if not self.access.allows(client_id):
+        if not self.seat.allows(client_id):
             return
         with self._lock:
             self._action_times[action] = self._clock() if now is None else now
 
     def press(self, action: str, client_id: int | None = None) -> None:
         """A click on a press action's button from page ``client_id``; it fires once, in the
-        next :meth:`intent`."""
+        next :meth:`intent`. STOP counts from every page, the others from the page in control."""
         if action not in PRESS_ACTIONS:
             raise ConfigError(f"{action!r} is not a press action", "WebInput", f"Use one of {list(PRESS_ACTIONS)}")
-        if not self.access.allows(client_id):
+        if action != "stop" and not self.seat.allows(client_id):
             return
         with self._lock:
             if action not in self._pressed:
                 self._pressed.append(action)
 
-    def release_all(self) -> None:
-        """Forget every held button and pending press (e.g. when the page disconnects)."""
+    def stop(self, client_id: int | None = None) -> None:
+        """STOP from page ``client_id`` (any page): the next :meth:`intent` has ``stop``."""
+        self.press("stop", client_id=client_id)
+
+    def release_held(self) -> None:
+        """Release every held button (the pending presses stay)."""
         with self._lock:
             self._direction_times.clear()
             self._action_times.clear()
-            self._pressed.clear()
+
+    def release_all(self) -> None:
+        """Forget every held button and pending press but STOP (e.g. when the viewer stops)."""
+        with self._lock:
+            self._direction_times.clear()
+            self._action_times.clear()
+            self._pressed[:] = [action for action in self._pressed if action == "stop"]
 
     def intent(self, now: float) -> Intent:
         """The Intent at time ``now`` (seconds, the :attr:`clock`'s time); takes the pending presses.
@@ -269,7 +284,7 @@ class WebControls:
     strength: object
 
 
-def add_web_controls(server: viser.ViserServer, web_input: WebInput) -> WebControls:
+def add_web_controls(server: viser.ViserServer, web_input: WebInput, guard: ChannelGuard | None = None) -> WebControls:
     """Add the on-screen joystick, the action buttons and the keyboard bridge to the GUI.
 
     Parameters
@@ -278,6 +293,10 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput) -> WebContr
         Widgets go into the current GUI container (use it inside a ``with folder:`` block).
     web_input : WebInput
         Receives the hold messages and clicks, with the page each came from.
+    guard : ChannelGuard, optional
+        The viewer's WebSocket guard: told what each widget accepts (the pad, the buttons and
+        the slider only from the page in control; STOP from every page, handed straight to
+        :meth:`WebInput.stop`).
 
     Returns
     -------
@@ -285,6 +304,7 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput) -> WebContr
     """
     gui = server.gui
     gui.add_html(keyboard_bridge_html())
+    held = WidgetRule("hold", controller_only=True, frequency=HOLD_RATE)
     pad = {}
     with gui.add_folder("Joystick (hold a button or a key)"):
         for row in _PAD_LAYOUT:
@@ -294,18 +314,28 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput) -> WebContr
                     continue
                 pad[direction] = gui.add_button(PAD_LABELS[direction], hint=f"stick {direction.replace('_', ' ')}")
                 pad[direction].on_hold(_holder(web_input.hold_direction, direction), callback_hz=HOLD_RATE)
+                _allow(guard, pad[direction], held)
         strength = gui.add_slider("Stick strength", min=MIN_STRENGTH, max=1.0, step=0.05, initial_value=web_input.strength)
         strength.on_update(_strength_setter(web_input, strength))
+        _allow(guard, strength, WidgetRule("number", controller_only=True, low=MIN_STRENGTH, high=1.0))
     buttons = {}
     with gui.add_folder("Buttons"):
         for action, label in ACTION_BUTTON_LABELS.items():
             button = gui.add_button(label, color=_BUTTON_COLOURS.get(action), hint=ACTION_LABELS[action])
             if action in HELD_ACTIONS:
                 button.on_hold(_holder(web_input.hold_action, action), callback_hz=HOLD_RATE)
+                _allow(guard, button, held)
             else:
                 button.on_click(_clicker(web_input, action))
+                fast = web_input.stop if action == "stop" else None
+                _allow(guard, button, WidgetRule("click", controller_only=fast is None, fast=fast))
             buttons[action] = button
     return WebControls(pad=pad, buttons=buttons, strength=strength)
+
+
+def _allow(guard: ChannelGuard | None, handle, rule: WidgetRule) -> None:
+    if guard is not None:
+        guard.allow(handle, rule)
 
 
 def _holder(hold: Callable[..., None], name: str) -> Callable[[viser.GuiEvent], None]:
