@@ -40,6 +40,7 @@ from canalsa.control import ControllerState, SharedController  # noqa: E402
 from canalsa.mapping import ViewFrame, mapping_from_name  # noqa: E402
 from canalsa.tasks import scene  # noqa: E402
 from canalsa.viewer import Viewer  # noqa: E402
+from canalsa.viewer.handover import TAKE_CONTROL_LABEL  # noqa: E402
 from canalsa.viewer.web_input import ACTION_BUTTON_LABELS, PAD_LABELS, RELEASE_AFTER  # noqa: E402
 
 
@@ -388,6 +389,56 @@ def test_a_page_controls_the_robot_only_after_entering_the_token(browser, canal)
         assert operator.foreign_requests(viewer) == [] and watcher.foreign_requests(viewer) == []
     finally:
         for page in (operator, watcher):
+            if page is not None:
+                page.close()
+        viewer.stop()
+
+
+def test_using_the_page_sends_nothing_the_guard_drops(input_page, canal):
+    viewer, page = input_page
+    controller = fresh_controller(viewer, canal)
+    page.page.mouse.move(*page.button_centre(PAD_LABELS["left"]))
+    page.page.mouse.down()
+    held = drive(viewer, controller, 0.5)
+    page.page.mouse.up()
+    time.sleep(0.2)  # the page sends at most one value per widget per 50 ms
+    strength = page.field("Stick strength")
+    strength.fill("0.6")
+    strength.press("Tab")
+    deadline = time.monotonic() + 20.0
+    while viewer.web_input.strength != pytest.approx(0.6) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert any(intent.stick[0] < 0.0 for intent, _ in held)
+    assert viewer.web_input.strength == pytest.approx(0.6)  # the page in control may set it
+    viewer.controls.strength.value = 1.0
+    assert viewer.guard.dropped() == 0, viewer.guard.drops  # the whitelist covers the page's own messages
+    assert not viewer.guard.refused
+
+
+def test_take_control_hands_the_robot_over_between_pages(browser, canal):
+    viewer = Viewer(canal, port=free_port(), show_robot=False)
+    viewer.start()
+    first = second = None
+    try:
+        viewer.update(SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front()).tick(0.01))
+        first = Page(browser, viewer, width=1100, height=720)
+        first.page.get_by_text("This page controls the robot").wait_for(timeout=60_000)
+        second = Page(browser, viewer, width=1100, height=720)
+        holder = viewer.seat.holder
+        second.page.get_by_text(f"Page {holder} controls the robot").wait_for(timeout=60_000)
+        take = second.page.get_by_role("button", name=TAKE_CONTROL_LABEL)
+        take.wait_for(timeout=60_000)
+        assert first.page.get_by_role("button", name=TAKE_CONTROL_LABEL).is_hidden()
+        second.click(TAKE_CONTROL_LABEL)
+        second.page.get_by_text("This page controls the robot").wait_for(timeout=60_000)
+        new_holder = viewer.seat.holder
+        assert new_holder not in (None, holder)
+        first.page.get_by_text(f"Page {new_holder} controls the robot").wait_for(timeout=60_000)  # shown to all
+        first.page.get_by_text("Control handed over").first.wait_for(timeout=60_000)  # and announced
+        first.page.get_by_role("button", name=TAKE_CONTROL_LABEL).wait_for(timeout=60_000)
+        assert viewer.web_intent().connected and viewer.guard.dropped() == 0
+    finally:
+        for page in (first, second):
             if page is not None:
                 page.close()
         viewer.stop()

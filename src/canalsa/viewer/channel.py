@@ -40,6 +40,7 @@ from urllib.parse import urlsplit
 
 import msgspec.msgpack
 import viser
+import viser._messages
 import websockets.asyncio.server
 
 from ..errors import ConfigError
@@ -159,7 +160,7 @@ class WidgetRule:
     ----------
     kind : str
         ``"click"`` (a button: value ``True``), ``"hold"`` (a held button's repeats at
-        ``frequency``), ``"number"`` (a finite value in [``low``, ``high``]) or ``"text"``
+        ``frequency``, and its click), ``"number"`` (a finite value in [``low``, ``high``]) or ``"text"``
         (a string of at most :data:`MAX_TEXT_LENGTH` characters).
     owner : int or None
         The page whose own widget it is; None for a widget every page shows.
@@ -188,7 +189,7 @@ class WidgetRule:
 
     def checked_value(self, value: object) -> object | None:
         """The value if a page may set it (cast to the widget's type), else None."""
-        if self.kind == "click":
+        if self.kind in ("click", "hold"):  # a held button is also clicked when let go
             return True if value is True else None
         if self.kind == "number":
             if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -287,6 +288,7 @@ class ChannelGuard:
         self.refused: Counter[str] = Counter()
         self.screened: Counter[int | None] = Counter()
         self._rules: dict[str, WidgetRule] = {}
+        self._handles: dict[str, object] = {}
         self._lock = threading.Lock()
         self._port: int | None = None
         self._server: websockets.asyncio.server.Server | None = None
@@ -298,12 +300,13 @@ class ChannelGuard:
         """Let pages send values of the viser widget ``handle`` as ``rule`` says."""
         with self._lock:
             self._rules[handle._impl.uuid] = rule
+            self._handles[handle._impl.uuid] = handle
 
     def forget_page(self, client_id: int) -> None:
         """Drop the rules of page ``client_id``'s own widgets (it closed)."""
         with self._lock:
             for uuid in [u for u, r in self._rules.items() if r.owner == client_id]:
-                del self._rules[uuid]
+                del self._rules[uuid], self._handles[uuid]
 
     def _rule(self, uuid: object, client_id: int) -> WidgetRule:
         with self._lock:
@@ -424,7 +427,7 @@ class ChannelGuard:
         for name in updates:
             if name != "value":
                 self._count(client_id, f"field {str(name)[:40]!r}")
-        if "value" not in updates or rule.kind == "hold":
+        if "value" not in updates:
             raise _Drop("no widget value")
         value = rule.checked_value(updates["value"])
         if value is None:
@@ -435,8 +438,19 @@ class ChannelGuard:
         if not bucket.take():
             raise _Drop("over the rate limit")
         if rule.controller_only and not self.may_control(client_id):
+            if rule.kind == "number":
+                self._echo(mapping["uuid"], client_id)
             raise _Drop("widget of the page in control")
         return msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": mapping["uuid"], "updates": {"value": value}})
+
+    def _echo(self, uuid: str, client_id: int) -> None:
+        """Send page ``client_id`` the value in use of a widget it may not change (the page has
+        already moved it on screen)."""
+        handle = self._handles.get(uuid)
+        client = self._viser._connected_clients.get(client_id)
+        if handle is not None and client is not None:
+            message = viser._messages.GuiUpdateMessage(uuid=uuid, updates={"value": handle.value})
+            client._websock_connection.queue_message(message)
 
     def _screen_hold(self, mapping: dict, client_id: int) -> bytes:
         if set(mapping) != {"type", "uuid", "frequency"}:
