@@ -24,7 +24,7 @@ import websockets  # noqa: E402
 import websockets.asyncio.client  # noqa: E402
 
 from canalsa.viewer import Viewer, WebInput  # noqa: E402
-from canalsa.viewer.channel import MAX_FRAME_BYTES, PAGE_BURST, TokenBucket, served_host_names  # noqa: E402
+from canalsa.viewer.channel import FLOOD_DROPS, MAX_FRAME_BYTES, PAGE_BURST, TokenBucket, served_host_names  # noqa: E402
 from canalsa.viewer.web_input import HOLD_RATE  # noqa: E402
 
 #: Longest wait for a state the server reaches by itself, seconds (a failure, not a window).
@@ -321,38 +321,42 @@ def test_stop_is_registered_before_a_floods_backlog_is_processed(arch_canal, mon
     monkeypatch.setattr(WebInput, "hold_direction", jammed_hold)
     viewer = Viewer(arch_canal, port=free_port(), show_robot=False, clock=FrozenClock())
     viewer.start()
-    flood = 3000
+    passed = int(PAGE_BURST) - 1  # what the frozen rate limit passes after the camera pose
+    own_flood, flood = passed + FLOOD_DROPS - 1, 3 * (passed + FLOOD_DROPS)
 
     async def scenario():
         operator = await open_page(viewer)
         watcher = await open_page(viewer)
         right = viewer.controls.pad["right"]
-        for _ in range(flood):
+        for _ in range(own_flood):
             await operator.hold(right)
-        for _ in range(flood):
-            await watcher.hold(right)
+        try:
+            for _ in range(flood):
+                await watcher.hold(right)
+        except websockets.ConnectionClosed:
+            pass  # thrown out while flooding
         await operator.click(viewer.controls.buttons["stop"])
         await wait_until(lambda: viewer.web_input._pressed == ["stop"], "STOP")
         backlog = len(held)  # flood callbacks run when STOP registered: none, they are all jammed
         gate.set()
-        await screened(viewer, watcher, 1 + flood)
-        await wait_until(lambda: len(held) >= PAGE_BURST - 1, "the flood's passed messages")
-        await screened(viewer, operator, 2 + flood)
+        await screened(viewer, operator, 2 + own_flood)
+        await wait_until(lambda: len(held) >= passed, "the flood's passed messages")
+        await watcher._reader  # ends when the server closes the connection
         await operator.close()
-        await watcher.close()
-        return backlog, operator.client_id, watcher.client_id
+        await wait_until(lambda: not viewer._handover, "both pages to close")
+        return backlog, operator.client_id, watcher
 
     try:
         backlog, operator, watcher = asyncio.run(scenario())
         assert backlog == 0
         assert viewer.web_intent().stop
         guard = viewer.guard
-        # The frozen rate limit passed the first burst of the operator's flood (its camera pose
-        # took one token) and dropped the rest; every hold of the watcher was dropped.
-        passed = int(PAGE_BURST) - 1
+        # The frozen rate limit passed the first burst of the operator's flood and dropped the
+        # rest; the watcher's holds were all dropped, and it was thrown out for flooding.
         assert len(held) == passed
-        assert guard.dropped("over the rate limit", operator) == flood - passed
-        assert guard.dropped(client_id=watcher) == flood
+        assert guard.dropped("over the rate limit", operator) == own_flood - passed
+        assert watcher.ws.close_code == 1008 and guard.disconnected == 1
+        assert guard.dropped("over the rate limit", watcher.client_id) == FLOOD_DROPS + 1
     finally:
         gate.set()
         viewer.stop()

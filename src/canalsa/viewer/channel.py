@@ -16,7 +16,8 @@ server at one place, :meth:`ChannelGuard.install`:
   field by field. Everything else is dropped and counted (:attr:`ChannelGuard.drops`), and
   each kind of drop is logged once per page as one line (logger ``canalsa.viewer``);
 * a token bucket per page (:data:`PAGE_RATE`, :data:`PAGE_BURST`) drops a flood before it
-  reaches viser's callbacks, and a click on a *fast* widget (STOP) is handed to its callback
+  reaches viser's callbacks, and a page that goes on flooding (:data:`FLOOD_DROPS` messages
+  over its limit) is disconnected; a click on a *fast* widget (STOP) is handed to its callback
   right in the filter, before the rate limit and before anything queued behind it in viser.
 
 The viser server is found through the running tasks of its event loop (the coroutine that
@@ -46,6 +47,8 @@ import websockets.asyncio.server
 from ..errors import ConfigError
 
 __all__ = [
+    "FLOOD_DROPS",
+    "FLOOD_FORGIVE",
     "MAX_FRAME_BYTES",
     "MAX_PAGES",
     "MAX_TEXT_LENGTH",
@@ -74,6 +77,14 @@ MAX_FRAME_BYTES = 16 * 1024
 
 #: Longest text a page may type into a text field, characters.
 MAX_TEXT_LENGTH = 256
+
+#: Messages over its rate limit after which a page is disconnected (close code 1008), less
+#: :data:`FLOOD_FORGIVE` a second: a page that floods stops costing the server anything. The
+#: viewer's own page never goes over its rate limit.
+FLOOD_DROPS = 500
+
+#: Messages over the rate limit forgiven per second, Hz.
+FLOOD_FORGIVE = 50.0
 
 #: Drops between two yields of the filter to the event loop (a flood cannot hog it).
 _YIELD_EVERY = 32
@@ -201,6 +212,9 @@ class WidgetRule:
         return None
 
 
+_OVER_LIMIT = "over the rate limit"
+
+
 class _Drop(Exception):
     """A message the filter does not pass on; ``reason`` says why (one short phrase)."""
 
@@ -267,6 +281,8 @@ class ChannelGuard:
         Refused requests by reason (``foreign Host``, ``foreign Origin``, ``too many pages``).
     screened : collections.Counter
         Frames each page (client id) sent, whatever became of them.
+    disconnected : int
+        Pages closed for flooding.
     """
 
     def __init__(
@@ -287,6 +303,7 @@ class ChannelGuard:
         self.drops: Counter[str] = Counter()
         self.refused: Counter[str] = Counter()
         self.screened: Counter[int | None] = Counter()
+        self.disconnected = 0
         self._rules: dict[str, WidgetRule] = {}
         self._handles: dict[str, object] = {}
         self._lock = threading.Lock()
@@ -411,7 +428,7 @@ class ChannelGuard:
         if kind == "GuiUpdateMessage":
             return self._screen_update(mapping, client_id, bucket)
         if not bucket.take():
-            raise _Drop("over the rate limit")
+            raise _Drop(_OVER_LIMIT)
         if kind == "GuiButtonHoldMessage":
             return self._screen_hold(mapping, client_id)
         if kind == "ViewerCameraMessage":
@@ -436,7 +453,7 @@ class ChannelGuard:
             rule.fast(client_id)
             return None
         if not bucket.take():
-            raise _Drop("over the rate limit")
+            raise _Drop(_OVER_LIMIT)
         if rule.controller_only and not self.may_control(client_id):
             if rule.kind == "number":
                 self._echo(mapping["uuid"], client_id)
@@ -490,9 +507,17 @@ class _PageFilter:
         self.bucket = TokenBucket(guard.rate, guard.burst, guard._clock)
         self._recv = connection.recv
         self._client_id: int | None = None
+        self._flood = TokenBucket(FLOOD_FORGIVE, FLOOD_DROPS, guard._clock)
 
     def attach(self) -> None:
         self.connection.recv = self.recv
+
+    async def _disconnect(self) -> None:
+        LOG.warning("viewer: closed page %s: it kept sending over its rate limit of %g messages a second", self._client_id, self.guard.rate)
+        self.guard.disconnected += 1
+        await self.connection.close(1008, "flooding: over the rate limit")
+        while True:  # discard what arrived before the close, until recv raises ConnectionClosed
+            await self._recv()
 
     async def recv(self, *_args, **_kwargs) -> bytes:
         if self._client_id is None:
@@ -506,6 +531,8 @@ class _PageFilter:
             except _Drop as drop:
                 self.guard._count(self._client_id, drop.reason)
                 passed = None
+                if drop.reason == _OVER_LIMIT and not self._flood.take():
+                    await self._disconnect()
             except Exception as error:  # a bug in a check must not drop the page's connection
                 self.guard._count(self._client_id, f"unchecked message ({type(error).__name__})")
                 passed = None
