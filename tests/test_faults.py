@@ -447,7 +447,9 @@ def open_page(port: int):
     import websockets.sync.client
     from viser._messages import ViewerCameraMessage
 
-    page = websockets.sync.client.connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"])
+    page = websockets.sync.client.connect(
+        f"ws://127.0.0.1:{port}", origin=f"http://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"]
+    )  # the viewer accepts its own page only
     camera = ViewerCameraMessage(
         wxyz=(1.0, 0.0, 0.0, 0.0), position=(1.0, 0.0, 0.5), fov=1.0, near=0.01, far=100.0, image_height=480,
         image_width=640, look_at=(0.45, 0.0, 0.5), up_direction=(0.0, 0.0, 1.0),

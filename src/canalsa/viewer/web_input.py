@@ -122,7 +122,8 @@ class WebInput:
     device: the Intent is ``connected`` only while the page in control is open
     (:meth:`page_opened` offers it the seat, :meth:`page_closed`), so closing it pauses a moving
     robot; pages that only watch do not keep it going. When control changes hands, every held
-    button is released (the new page starts from a centred stick); a pending STOP is kept.
+    button is released and pending presses are dropped (the new page starts from a centred
+    stick, and a closed page's last click does not act); a pending STOP is kept.
 
     Parameters
     ----------
@@ -153,7 +154,7 @@ class WebInput:
         self._pressed: list[str] = []
         self._strength = 1.0
         self._pages: set[int] = set()
-        self.seat.on_change(lambda _previous, _holder: self.release_held())
+        self.seat.on_change(lambda _previous, _holder: self.release_all())
 
     @property
     def strength(self) -> float:
@@ -227,12 +228,6 @@ class WebInput:
     def stop(self, client_id: int | None = None) -> None:
         """STOP from page ``client_id`` (any page): the next :meth:`intent` has ``stop``."""
         self.press("stop", client_id=client_id)
-
-    def release_held(self) -> None:
-        """Release every held button (the pending presses stay)."""
-        with self._lock:
-            self._direction_times.clear()
-            self._action_times.clear()
 
     def release_all(self) -> None:
         """Forget every held button and pending press but STOP (e.g. when the viewer stops)."""
