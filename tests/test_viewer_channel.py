@@ -360,3 +360,30 @@ def test_stop_is_registered_before_a_floods_backlog_is_processed(arch_canal, mon
     finally:
         gate.set()
         viewer.stop()
+
+
+def test_stop_from_the_pad_or_a_watcher_acts_on_the_next_tick(arch_canal):
+    from canalsa.control import ControllerState, Intent, SharedController
+    from canalsa.mapping import ViewFrame, mapping_from_name
+    from canalsa.runner import MergedInput
+
+    class Source:
+        def __init__(self, poll):
+            self.poll = poll
+
+    web = WebInput(clock=FrozenClock())
+    web.page_opened(1)  # in control, holding "right"
+    web.page_opened(2)  # a watcher
+    pad = {"intent": Intent()}
+    inputs = MergedInput([Source(lambda now: pad["intent"]), Source(lambda now: web.intent(now))])
+    controller = SharedController(arch_canal, mapping_from_name("dynamic"), ViewFrame.front())
+    controller.tick(0.01, Intent(start=True))
+    for stop in (lambda: pad.update(intent=Intent(stop=True)), lambda: web.stop(client_id=2)):
+        controller.reset()
+        controller.tick(0.01, Intent(start=True))
+        pad["intent"] = Intent()
+        web.hold_direction("right", now=100.0, client_id=1)
+        assert controller.tick(0.01, inputs.poll(100.0)).state == ControllerState.CORRECTING
+        stop()
+        web.hold_direction("right", now=100.0, client_id=1)  # the stick still pushed
+        assert controller.tick(0.01, inputs.poll(100.0)).state == ControllerState.STOPPED
