@@ -111,6 +111,8 @@ def test_each_scene_compiles_with_its_objects_at_rest_and_nothing_touching_the_r
     pairs = [{model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]} for c in data.contact[: data.ncon]]
     assert not [pair for pair in pairs if pair & robot_bodies]
     assert episode.score().value == 0.0 and episode.held is None and not episode.done
+    colours = {name: pose[3] for name, pose in episode.object_poses().items()}  # what the viewer draws
+    assert colours == {m.name: tuple(m.parts[0].rgba[:3]) for m in episode.rules.movables}
 
 
 def test_the_task_camera_shows_the_scene(episodes):

@@ -28,8 +28,9 @@ from canalsa.viewer.access import (  # noqa: E402
     prompt_markdown,
 )
 from canalsa.viewer.handover import ControlSeat, handover_markdown  # noqa: E402
-from canalsa.viewer.panel import STATUS_LINES, format_timer, status_markdown  # noqa: E402
-from canalsa.viewer.scene import ARROW_LENGTH, default_urdf_path, ring_segments  # noqa: E402
+from canalsa.tasks.score import TaskScore  # noqa: E402
+from canalsa.viewer.panel import STATUS_LINES, format_score, format_timer, status_markdown  # noqa: E402
+from canalsa.viewer.scene import ARROW_LENGTH, LABEL_DISTANCE, default_urdf_path, ring_segments  # noqa: E402
 from canalsa.viewer.web_input import PAD_DIRECTIONS, RELEASE_AFTER, keyboard_bridge_html  # noqa: E402
 
 
@@ -167,7 +168,12 @@ def test_update_draws_the_current_disk_and_the_stick_arrows(viewer, controller, 
     np.testing.assert_allclose(arrows[1, 1], start + ARROW_LENGTH * forward, atol=1e-6)
     # The user sits in front (+x) facing the robot: stick right is the user's right, +y.
     assert right[1] > 0.9
-    np.testing.assert_allclose(handles["/mapping/right_label"].position, arrows[0, 1], atol=1e-6)
+    labels = [np.asarray(handles[f"/mapping/{name}_label"].position) for name in ("right", "forward")]
+    np.testing.assert_allclose(labels[0], start + LABEL_DISTANCE * ARROW_LENGTH * np.asarray(right), atol=1e-6)
+    np.testing.assert_allclose(labels[1], start + LABEL_DISTANCE * ARROW_LENGTH * np.asarray(forward), atol=1e-6)
+    # The labels sit beyond the arrow heads: apart from each other and off the tool.
+    assert min(np.linalg.norm(label - start) for label in labels) > ARROW_LENGTH
+    assert np.linalg.norm(labels[0] - labels[1]) > ARROW_LENGTH
     np.testing.assert_allclose(handles["/ee/commanded"].position, start, atol=1e-6)
     # The commanded orientation goes to viser scalar-first.
     x, y, z, w = command.orientation
@@ -217,6 +223,13 @@ def test_task_scene_boxes_and_moving_objects(arch_canal, controller):
         viewer._last["scene"] = -np.inf
         viewer.update(controller.tick(0.01), scene_objects={"sock": ((0.3, 0.0, 0.1), (0, 0, 0, 1), (0.1, 0.05, 0.02))})
         np.testing.assert_allclose(handles["/scene/objects/sock"].position, (0.3, 0.0, 0.1))
+        assert handles["/scene/objects/sock"].color == (220, 60, 60)  # no colour given: the default
+        viewer._last["scene"] = -np.inf
+        colours = {"red_cube": (0.85, 0.2, 0.15), "green_cube": (0.2, 0.65, 0.3), "blue_cube": (0.2, 0.4, 0.85)}
+        cubes = {name: ((0.4, 0.0, 0.1), (0, 0, 0, 1), (0.04,) * 3, rgb) for name, rgb in colours.items()}
+        viewer.update(controller.tick(0.01), scene_objects=cubes)
+        drawn = {name: handles[f"/scene/objects/{name}"].color for name in colours}
+        assert drawn == {"red_cube": (217, 51, 38), "green_cube": (51, 166, 76), "blue_cube": (51, 102, 217)}
     finally:
         viewer.stop()
 
@@ -251,12 +264,18 @@ def test_robot_model_follows_the_robot_state(arch_canal, controller):
 
 
 def test_panel_shows_state_score_timer_and_camera(viewer, controller):
+    idle = controller.tick(0.01)
+    viewer.update(idle, score=TaskScore(0.0, 3.0, {"red_cube": 0.0}), timer=12.0)  # launched 12 s ago
+    status = viewer.panel.status.content
+    assert "**Score:** 0 / 3 · **Time:** 00:00" in status and "TaskScore" not in status
     command = correcting_command(controller)
     image = np.zeros((48, 64, 3), dtype=np.uint8)
     image[:, :32] = 255
-    viewer.update(command, score="2 / 3", timer=83.4, camera_image=image)
+    viewer.update(dataclasses.replace(command, state=ControllerState.RUNNING), timer=20.0)  # Start
+    viewer._last["panel"] = -np.inf
+    viewer.update(command, score=TaskScore(2.0, 3.0), timer=103.4, camera_image=image)
     status = viewer.panel.status.content
-    assert "correcting" in status and "Score:** 2 / 3" in status and "01:23" in status
+    assert "correcting" in status and "Score:** 2 / 3" in status and "**Time:** 01:23" in status  # from Start
     assert f"**Speed level:** {command.speed_level + 1}" in status
     np.testing.assert_array_equal(viewer.panel.camera.image, image)
     assert viewer.panel.camera.visible
@@ -277,6 +296,8 @@ def test_status_text_and_timer_format(controller, arch_canal):
     assert "OUTSIDE" in outside and "**Score:** 3 · **Time:** 00:12" in outside
     assert text.count("\n") == outside.count("\n") == STATUS_LINES - 1  # the joystick below never moves
     assert format_timer(5.0) == "00:05" and format_timer(3725.0) == "1:02:05" and format_timer(math.nan) == "--:--"
+    assert format_score(TaskScore(1.5, 10.0)) == "1.5 / 10" and format_score("2 / 3") == "2 / 3"
+    assert format_score(None) == "–" and format_score(2) == "2" and format_score(0.5) == "0.5"
 
 
 def test_profile_less_cheat_sheet_lists_the_keyboard(arch_canal):

@@ -257,20 +257,22 @@ class TaskEpisode:
         """Name of the object in the gripper, or None."""
         return None if self._held is None else self.rules.movables[self._held].name
 
-    def object_poses(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """Bounding box of every object now, by name (what the viewer draws).
+    def object_poses(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, tuple[float, float, float]]]:
+        """Bounding box and colour of every object now, by name (what the viewer draws).
 
         Returns
         -------
-        dict of str to (center, orientation, size)
+        dict of str to (center, orientation, size, colour)
             ``center`` shape (3,), metres; ``orientation`` shape (4,), scalar-last quaternion;
-            ``size`` shape (3,), full edge lengths along the object's axes, metres.
+            ``size`` shape (3,), full edge lengths along the object's axes, metres; ``colour``
+            RGB of its first part, each in [0, 1] (as in the simulation and its camera).
         """
         positions, orientations = self.body_poses()
         boxes = {}
         for movable, position, orientation in zip(self.rules.movables, positions, orientations):
             offset, size = movable.bounding_box
-            boxes[movable.name] = (position + Rotation.from_quat(orientation).apply(offset), orientation, size)
+            centre = position + Rotation.from_quat(orientation).apply(offset)
+            boxes[movable.name] = (centre, orientation, size, tuple(movable.parts[0].rgba[:3]))
         return boxes
 
     def body_poses(self) -> tuple[np.ndarray, np.ndarray]:

@@ -20,7 +20,7 @@ from ..devices.keyboard import keyboard_help
 from ..devices.profile import ACTION_LABELS, Profile, button_label
 from ..errors import ConfigError
 
-__all__ = ["StatusPanel", "status_markdown", "cheat_sheet_markdown", "cheat_sheet_image", "format_timer"]
+__all__ = ["StatusPanel", "status_markdown", "cheat_sheet_markdown", "cheat_sheet_image", "format_score", "format_timer"]
 
 #: Dots per inch of the drawn cheat sheet in the panel (an A4 landscape figure: ~820 x 580 px).
 CHEAT_SHEET_DPI = 70
@@ -51,6 +51,18 @@ def format_timer(seconds: float) -> str:
     return f"{hours}:{minutes:02d}:{secs:02d}" if hours else f"{minutes:02d}:{secs:02d}"
 
 
+def format_score(score) -> str:
+    """A task score as the page shows it: ``value / maximum`` of a
+    :class:`~canalsa.tasks.TaskScore` (``"2 / 3"``, ``"1.5 / 10"``), a number or text as given,
+    ``–`` for None."""
+    if score is None:
+        return "–"
+    value, maximum = getattr(score, "value", None), getattr(score, "maximum", None)
+    if isinstance(value, (int, float)) and isinstance(maximum, (int, float)):
+        return f"{value:g} / {maximum:g}"
+    return f"{score:g}" if isinstance(score, float) else str(score)
+
+
 def status_markdown(command: Command, canal_length: float, score=None, timer: float | None = None) -> str:
     """The status text (Markdown) of one command, always :data:`STATUS_LINES` short lines.
 
@@ -62,8 +74,8 @@ def status_markdown(command: Command, canal_length: float, score=None, timer: fl
     command : Command
     canal_length : float
         Length of the canal, metres, for the progress.
-    score : number or str, optional
-        The task's score so far, shown as given (e.g. ``2`` or ``"2 / 3"``).
+    score : TaskScore, number or str, optional
+        The task's score so far (:func:`format_score`: a TaskScore as ``"2 / 3"``).
     timer : float, optional
         Task time, seconds.
 
@@ -82,7 +94,7 @@ def status_markdown(command: Command, canal_length: float, score=None, timer: fl
         f"**Gripper:** {gripper} · **Tool turned:** {math.degrees(command.rotation_offset):+.0f}°",
         f"**Mapping:** {command.mapping_case}",
         f"**Canal:** {canal}",
-        f"**Score:** {'–' if score is None else score} · "
+        f"**Score:** {format_score(score)} · "
         f"**Time:** {'–' if timer is None else format_timer(float(timer))}",
     ]
     return "  \n".join(lines)

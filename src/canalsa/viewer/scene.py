@@ -44,6 +44,7 @@ from ..tasks.scenes import Box, Opening, Rectangle, Scene
 __all__ = [
     "DISKS_SHOWN",
     "ARROW_LENGTH",
+    "LABEL_DISTANCE",
     "SceneDrawing",
     "default_urdf_path",
     "load_urdf",
@@ -54,7 +55,11 @@ __all__ = [
 DISKS_SHOWN = 40
 
 #: Length of the stick-right and stick-forward arrows, metres.
-ARROW_LENGTH = 0.12
+ARROW_LENGTH = 0.15
+
+#: Where each arrow's label sits, in arrow lengths from the tool: beyond the head, so the two
+#: labels stay apart and off the tool whatever the view.
+LABEL_DISTANCE = 1.35
 
 _CIRCLE_POINTS = 48
 _CANAL_BLUE = (40, 110, 200)
@@ -74,6 +79,17 @@ _UNIT_CIRCLE = np.c_[
     np.sin(np.linspace(0.0, 2.0 * np.pi, _CIRCLE_POINTS + 1)),
     np.zeros(_CIRCLE_POINTS + 1),
 ]
+
+
+def _object_colour(pose) -> tuple[int, int, int]:
+    """RGB 0-255 of an object given as ``(position, orientation, size[, colour])`` (colour each
+    in [0, 1]); the default object red without one."""
+    if len(pose) < 4:
+        return _OBJECT
+    colour = np.clip(np.asarray(pose[3], dtype=float)[:3], 0.0, 1.0)
+    if colour.shape != (3,) or not np.all(np.isfinite(colour)):
+        raise ConfigError(f"object colour {pose[3]!r} is not three numbers in [0, 1]", "viewer scene_objects", "Give (r, g, b)")
+    return tuple(int(round(255 * c)) for c in colour)
 
 
 def ring_segments(centers: np.ndarray, x_axes: np.ndarray, y_axes: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -277,12 +293,12 @@ class SceneDrawing:
         self._add(
             "/mapping/arrows",
             scene.add_arrows(
-                "/mapping/arrows", zero, np.array([_RIGHT, _FORWARD]), shaft_radius=0.004,
-                head_radius=0.011, head_length=0.025,
+                "/mapping/arrows", zero, np.array([_RIGHT, _FORWARD]), shaft_radius=0.007,
+                head_radius=0.018, head_length=0.035,
             ),
         )
-        self._add("/mapping/right_label", scene.add_label("/mapping/right_label", "stick right", anchor="center-left"))
-        self._add("/mapping/forward_label", scene.add_label("/mapping/forward_label", "stick forward", anchor="center-left"))
+        self._add("/mapping/right_label", scene.add_label("/mapping/right_label", "stick right ▶", anchor="center-center"))
+        self._add("/mapping/forward_label", scene.add_label("/mapping/forward_label", "stick forward ▲", anchor="center-center"))
         for name, colour in (("/ee/commanded", _COMMANDED), ("/ee/actual", _ACTUAL)):
             self._add(
                 name,
@@ -345,10 +361,11 @@ class SceneDrawing:
         robot_state : RobotState, optional
             Measured pose, gripper and joint positions (:class:`canalsa.robots.RobotState`).
         scene_objects : mapping of str to tuple, optional
-            Object name to ``(position, orientation)`` or ``(position, orientation, size)``:
-            position shape (3,) metres, orientation scalar-last quaternion shape (4,), size
-            the box's full edge lengths shape (3,) metres. The size is needed the first time a
-            name not in the task scene's objects appears.
+            Object name to ``(position, orientation)`` or ``(position, orientation, size[,
+            colour])``: position shape (3,) metres, orientation scalar-last quaternion shape
+            (4,), size the box's full edge lengths shape (3,) metres, colour RGB each in
+            [0, 1]. The size (and colour) is needed the first time a name not in the task
+            scene's objects appears.
 
         Raises
         ------
@@ -384,13 +401,13 @@ class SceneDrawing:
 
     def _show_mapping(self, command: Command) -> None:
         start = np.asarray(command.position, dtype=float)
-        right = start + ARROW_LENGTH * command.mapped_axes.displacement(1.0, 0.0)
-        forward = start + ARROW_LENGTH * command.mapped_axes.displacement(0.0, 1.0)
+        right = ARROW_LENGTH * np.asarray(command.mapped_axes.displacement(1.0, 0.0), dtype=float)
+        forward = ARROW_LENGTH * np.asarray(command.mapped_axes.displacement(0.0, 1.0), dtype=float)
         arrows = self.handles["/mapping/arrows"]
-        arrows.points = np.array([[start, right], [start, forward]])
+        arrows.points = np.array([[start, start + right], [start, start + forward]])
         arrows.visible = True
-        for name, tip in (("/mapping/right_label", right), ("/mapping/forward_label", forward)):
-            self.handles[name].position = tip
+        for name, arrow in (("/mapping/right_label", right), ("/mapping/forward_label", forward)):
+            self.handles[name].position = start + LABEL_DISTANCE * arrow
             self.handles[name].visible = True
 
     def _show_robot(self, state) -> None:
@@ -444,7 +461,7 @@ class SceneDrawing:
                         "Give it as (position, orientation, size) the first time",
                     )
                 size = tuple(float(v) for v in pose[2])
-                self._add(node, self._server.scene.add_box(node, _OBJECT, size))
+                self._add(node, self._server.scene.add_box(node, _object_colour(pose), size))
             handle = self.handles[node]
             handle.position = np.asarray(pose[0], dtype=float)
             handle.wxyz = quaternions_xyzw_to_wxyz(pose[1])

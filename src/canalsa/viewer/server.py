@@ -28,7 +28,7 @@ import numpy as np
 import viser
 
 from ..canal import Canal
-from ..control.command import Command
+from ..control.command import Command, ControllerState
 from ..control.intent import Intent
 from ..devices.profile import Profile, load_profile
 from ..errors import ConfigError
@@ -156,6 +156,7 @@ class Viewer:
         self.panel: StatusPanel | None = None
         self.controls: WebControls | None = None
         self._last = {"scene": -np.inf, "panel": -np.inf, "camera": -np.inf}
+        self._started_at: float | None = None
 
     # -- life cycle ----------------------------------------------------------------------------
 
@@ -305,10 +306,11 @@ class Viewer:
             The robot's measured state (:class:`canalsa.robots.RobotState`).
         scene_objects : mapping, optional
             Object name to ``(position, orientation[, size])``, see :meth:`SceneDrawing.update`.
-        score : number or str, optional
-            The task's score so far.
+        score : TaskScore, number or str, optional
+            The task's score so far (a TaskScore is shown as ``value / maximum``).
         timer : float, optional
-            Task time, seconds.
+            The controller's time, seconds; the page shows it counted from Start (the first
+            command that is not IDLE), 00:00 before.
         camera_image : ndarray, shape (H, W, 3), uint8, or callable() -> ndarray, optional
             The front camera's image, or a function rendering it: the viewer calls it only
             when an image is due (at most ``camera_rate`` times a second), so the caller
@@ -321,12 +323,25 @@ class Viewer:
         """
         self._checked_server()
         now = self._clock()
+        timer = self._task_time(command, timer)
         if self._due("scene", now):
             self.drawing.update(command, robot_state, scene_objects)
         if self._due("panel", now):
             self.panel.show_status(command, score, timer)
         if camera_image is not None and self._due("camera", now):
             self.panel.show_camera(camera_image() if callable(camera_image) else camera_image)
+
+    def _task_time(self, command: Command, timer: float | None) -> float | None:
+        """``timer`` counted from the first command after Start (0 before it; a controller
+        back to IDLE, e.g. reset for the next trial, starts the count again)."""
+        if timer is None:
+            return None
+        if command.state == ControllerState.IDLE:
+            self._started_at = None
+            return 0.0
+        if self._started_at is None:
+            self._started_at = float(timer)
+        return float(timer) - self._started_at
 
     def web_intent(self, now: float | None = None) -> Intent:
         """The on-screen joystick, buttons and keys as an Intent (press actions are taken).
