@@ -24,7 +24,7 @@ import msgspec.msgpack
 import viser
 import websockets.asyncio.client
 
-from canalsa.build import build_canal
+from canalsa.core.build import build_canal
 from canalsa.tasks import bundled_demonstrations
 from canalsa.viewer import Viewer, WebInput
 

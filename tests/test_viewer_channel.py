@@ -364,7 +364,7 @@ def test_stop_is_registered_before_a_floods_backlog_is_processed(arch_canal, mon
 
 def test_stop_from_the_pad_or_a_watcher_acts_on_the_next_tick(arch_canal):
     from canalsa.control import ControllerState, Intent, SharedController
-    from canalsa.mapping import ViewFrame, mapping_from_name
+    from canalsa.core.mapping import ViewFrame, mapping_from_name
     from canalsa.runner import MergedInput
 
     class Source:

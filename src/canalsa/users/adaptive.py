@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import normalize
+from ..core.geometry import normalize
 from .expectation import belief_axes
 from .participant import Participant
 
@@ -77,10 +77,6 @@ class RecursiveLeastSquares:
     def reset_covariance(self) -> None:
         """Forget the confidence (not the estimate): new observations weigh heavily again."""
         self.P = self.covariance_scale * np.eye(self.theta.shape[0])
-
-    def predict(self, u: np.ndarray) -> np.ndarray:
-        """``Theta^T u``, shape (3,)."""
-        return self.theta.T @ np.asarray(u, dtype=float)
 
 
 class AdaptiveModel:
