@@ -175,7 +175,7 @@ def test_foreign_origins_and_hosts_are_refused_at_the_handshake(viewer):
 def test_the_served_names_are_the_loopback_ones_plus_the_configured_host():
     assert served_host_names("127.0.0.1") == {"127.0.0.1", "localhost", "[::1]"}
     assert served_host_names("192.168.1.20") == {"127.0.0.1", "localhost", "[::1]", "192.168.1.20"}
-    assert "robot-pc.lab" in served_host_names("0.0.0.0", ["Robot-PC.lab"])
+    assert {"robot-pc.lab", "0.0.0.0"} <= served_host_names("0.0.0.0", ["Robot-PC.lab"])
     assert socket.gethostname().lower() in served_host_names("0.0.0.0")
     assert "evil.example" not in served_host_names("0.0.0.0")
 

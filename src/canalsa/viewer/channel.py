@@ -101,15 +101,16 @@ def _bracketed(name: str) -> str:
 def served_host_names(host: str, extra: Iterable[str] = ()) -> frozenset[str]:
     """The names a browser may use for a server bound to ``host`` (lower case, IPv6 bracketed).
 
-    Always the loopback names (127.0.0.1, ``localhost``, [::1]); a specific ``host`` adds
-    itself; a wildcard (``0.0.0.0``, ``::``, empty) adds this computer's host name, its full
-    name and their addresses; ``extra`` adds more (e.g. a DNS name of this computer).
+    Always the loopback names (127.0.0.1, ``localhost``, [::1]); ``host`` adds itself; a
+    wildcard (``0.0.0.0``, ``::``, empty) also adds this computer's host name, its full name and
+    their addresses; ``extra`` adds more (e.g. a DNS name of this computer). A DNS-rebinding
+    page is on some other name, so it is never among them.
     """
     names = set(_LOOPBACK_NAMES)
     host = host.strip()
-    if host not in _WILDCARD_HOSTS:
+    if host:  # the printed address, also for a wildcard (browsers open http://0.0.0.0 locally)
         names.add(_bracketed(host))
-    else:
+    if host in _WILDCARD_HOSTS:
         for name in {socket.gethostname(), socket.getfqdn()}:
             names.add(_bracketed(name))
             try:
