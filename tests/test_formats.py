@@ -12,7 +12,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
 
 from canalsa.demos import Demonstration
-from canalsa.errors import DemonstrationError, FormatError
+from canalsa.errors import DemonstrationError, FormatError, OutputError
 from canalsa.formats import FORMATS, detect_format, load_demonstrations, save_demonstration
 
 
@@ -335,12 +335,14 @@ def test_several_paths_keep_their_order(tmp_path):
     assert [d.n_samples for d in demos] == [20, 12]
 
 
-def test_save_with_unknown_suffix_or_missing_folder(tmp_path):
+def test_save_with_unknown_suffix_or_a_file_in_place_of_the_folder(tmp_path):
     with pytest.raises(FormatError, match=r"suffix '.json'. Use a path ending in .npz or .csv"):
         save_demonstration(helix_demo(), tmp_path / "demo.json")
+    (tmp_path / "blocker").write_text("not a folder")
     for suffix in (".npz", ".csv"):
-        with pytest.raises(FormatError, match="cannot write"):
-            save_demonstration(helix_demo(), tmp_path / "missing" / f"demo{suffix}")
+        save_demonstration(helix_demo(), tmp_path / "new" / f"demo{suffix}")  # a missing folder is created
+        with pytest.raises(OutputError, match="blocker: is a file, not a folder"):
+            save_demonstration(helix_demo(), tmp_path / "blocker" / f"demo{suffix}")
 
 
 # --- property: save then load gives the same demonstration ---------------------------------------

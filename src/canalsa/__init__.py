@@ -14,7 +14,7 @@ from .control import (  # noqa: E402
     SharedController,
 )
 from .demos import Demonstration, check_demonstration_set  # noqa: E402
-from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError  # noqa: E402
+from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError, OutputError  # noqa: E402
 from .formats import FORMATS, load_demonstrations, save_demonstration  # noqa: E402
 from .mapping import (  # noqa: E402
     DynamicMapping,
@@ -69,6 +69,7 @@ __all__ = [
     "DemonstrationError",
     "Disk",
     "FormatError",
+    "OutputError",
     "__version__",
     "build_canal",
     "canal_from_directrix",

@@ -23,6 +23,7 @@ import numpy as np
 
 from .demos import MAX_COORDINATE
 from .errors import CanalFileError
+from .files import atomic_open
 
 __all__ = ["Canal", "Disk", "CANAL_SCHEMA_VERSION"]
 
@@ -321,7 +322,13 @@ class Canal:
 
     # ------------------------------------------------------------------------- file I/O
     def save(self, path: str | Path) -> Path:
-        """Write the canal to an ``.npz`` file with a schema version; returns the path."""
+        """Write the canal to an ``.npz`` file with a schema version, atomically; returns the path.
+
+        Raises
+        ------
+        OutputError
+            When the file cannot be written (the previous file, if any, is unchanged).
+        """
         path = Path(path)
         arrays = {name: getattr(self, name) for name in _ARRAY_FIELDS}
         if self.gripper is not None:
@@ -329,8 +336,7 @@ class Canal:
         if self.demonstrations is not None:
             arrays["demonstrations"] = self.demonstrations
         meta = {"config": self.config, "provenance": self.provenance}
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("wb") as handle:
+        with atomic_open(path, "wb") as handle:
             np.savez_compressed(
                 handle,
                 canalsa_format=np.array(_FORMAT_MARKER),

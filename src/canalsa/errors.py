@@ -13,6 +13,7 @@ __all__ = [
     "FormatError",
     "CanalFileError",
     "ConfigError",
+    "OutputError",
 ]
 
 
@@ -58,3 +59,10 @@ class CanalFileError(CanalsaError):
 
 class ConfigError(CanalsaError):
     """A configuration value is out of range or of the wrong type."""
+
+
+class OutputError(CanalsaError):
+    """A file or folder canalsa was asked to write cannot be written (full, read-only, in the way).
+
+    Nothing the user made is lost when it is raised: the previous file, if any, is intact.
+    """

@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .canal import Canal  # noqa: E402
+from .files import save_figure  # noqa: E402
 
 __all__ = ["plot_canal"]
 
@@ -61,8 +62,7 @@ def plot_canal(canal: Canal, path: str | Path, disks: int = 20, title: str | Non
     axes.set_zlabel("z [m]")
     axes.set_title(title or f"canal: {canal.n_disks} disks, {canal.length:.2f} m")
     axes.legend(loc="upper left", fontsize=8)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, bbox_inches="tight")
+    save_figure(figure, path, bbox_inches="tight")
     plt.close(figure)
     return path
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Intent, SharedController
 from .errors import ConfigError
+from .files import write_text
 from .robots import Robot, RobotState
 
 __all__ = ["InputSource", "AutoPilot", "MergedInput", "RunConfig", "RunResult", "Runner"]
@@ -350,7 +351,7 @@ class Runner:
             score=_plain(result.score),
             final_state=str(result.last_command.state),
         )
-        Path(files["summary"]).write_text(json.dumps(summary, indent=2, default=str) + "\n")
+        write_text(files["summary"], json.dumps(summary, indent=2, default=str) + "\n")
         save_png = getattr(self.episode, "save_png", None)
         if save_png is not None:
             files["painting"] = str(out / "painting.png")

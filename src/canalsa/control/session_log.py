@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from ..errors import FormatError
+from ..files import write_text
 
 __all__ = ["SESSION_LOG_SCHEMA_VERSION", "SessionLog", "SessionSummary"]
 
@@ -109,10 +110,12 @@ class SessionLog:
         return [header, *(dict(e) for e in self.events), {"event": "end", "t": self.end_time}]
 
     def write_jsonl(self, destination: str | Path | IO[str]) -> None:
-        """Write the log as JSON Lines to a path or an open text file.
+        """Write the log as JSON Lines to a path (atomically) or an open text file.
 
         Raises
         ------
+        OutputError
+            When the file cannot be written (an existing file is then unchanged).
         ValueError
             If a field holds NaN or infinity (the controller never records such values).
         """
@@ -120,9 +123,7 @@ class SessionLog:
         if hasattr(destination, "write"):
             destination.write(lines)
             return
-        path = Path(destination)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(lines, encoding="utf-8")
+        write_text(destination, lines)
 
     @classmethod
     def read_jsonl(cls, path: str | Path) -> "SessionLog":

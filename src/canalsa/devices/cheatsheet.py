@@ -16,6 +16,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 
 from ..errors import ConfigError
+from ..files import atomic_open
 from .profile import ACTION_LABELS, ButtonBinding, Profile, button_label
 
 __all__ = ["ACCESS_RING", "ACCESS_CENTRE", "cheat_sheet_figure", "render_cheat_sheet"]
@@ -73,8 +74,12 @@ def render_cheat_sheet(profile: Profile, path: str | Path | BinaryIO, format: st
     if fmt not in ("png", "pdf", "svg"):
         raise ConfigError(f"cannot write a cheat sheet as {fmt!r}", str(path), "Use a .png, .pdf or .svg file")
     figure = cheat_sheet_figure(profile)
-    figure.savefig(path, format=fmt, dpi=150)
-    return Path(path) if is_path else None
+    if not is_path:
+        figure.savefig(path, format=fmt, dpi=150)
+        return None
+    with atomic_open(path, "wb") as handle:
+        figure.savefig(handle, format=fmt, dpi=150)
+    return Path(path)
 
 
 def cheat_sheet_figure(profile: Profile) -> Figure:

@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..files import atomic_open, ensure_folder, write_text
 from ..mapping import ViewFrame
 from ..study import (
     StudyRow,
@@ -93,7 +94,7 @@ def write_results_csv(results: Sequence[EpisodeResult], path: str | Path) -> Pat
 
 
 def _write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[object]]) -> Path:
-    with path.open("w", newline="", encoding="utf-8") as handle:
+    with atomic_open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(header)
         writer.writerows(rows)
@@ -170,8 +171,7 @@ def write_report(
     jobs: int,
 ) -> dict[str, Path]:
     """Write every file of the study into ``out`` (see the module docstring); returns them by name."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_folder(out)
     files = {
         "results": write_results_csv(results, out / "results.csv"),
         "episodes": _write_episodes(results, out / "episodes.csv"),
@@ -180,7 +180,7 @@ def write_report(
     table = read_results(files["results"], measures=(*MEASURES, *RECORDED))
     comparison = compare_conditions(table, conditions=config.mappings, correction="holm")
     files["comparison"] = out / "comparison.md"
-    files["comparison"].write_text(comparison_markdown(comparison, "Simulated study: every paired comparison"))
+    write_text(files["comparison"], comparison_markdown(comparison, "Simulated study: every paired comparison"))
     files["comparison_csv"] = write_comparison_csv(comparison, out / "comparison.csv")
     view = ViewFrame.from_name(config.view)
     alignment_sections = []
@@ -190,7 +190,7 @@ def write_report(
         files[f"alignment_{task}"] = plot_alignment(report, out / f"alignment_{task}.png", f"{task}: mapping alignment")
         alignment_sections.append(alignment_markdown(report, f"{task}").replace("# ", "### ", 1))
     files["report"] = out / "report.md"
-    files["report"].write_text(_report_text(results, config, comparison, alignment_sections, wall_seconds, jobs))
+    write_text(files["report"], _report_text(results, config, comparison, alignment_sections, wall_seconds, jobs))
     return files
 
 

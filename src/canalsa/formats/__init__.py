@@ -88,12 +88,14 @@ def save_demonstration(demo: Demonstration, path: PathLike) -> None:
     ----------
     demo : Demonstration
     path : path
-        Destination ending in ``.npz`` or ``.csv``; an existing file is overwritten.
+        Destination ending in ``.npz`` or ``.csv``; an existing file is replaced atomically.
 
     Raises
     ------
     FormatError
-        On another suffix, or when the file cannot be written.
+        On another suffix.
+    OutputError
+        When the file cannot be written (an existing file is then unchanged).
     """
     path = Path(path)
     writer = _WRITERS.get(path.suffix.lower())

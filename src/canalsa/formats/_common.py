@@ -17,7 +17,6 @@ from ..errors import FormatError
 __all__ = [
     "require_existing",
     "read_failure",
-    "write_failure",
     "npz_keys",
     "read_npz_arrays",
     "checked_table",
@@ -36,11 +35,6 @@ def require_existing(path: Path) -> None:
 def read_failure(path: Path, exc: OSError) -> FormatError:
     """The error for a file that exists but cannot be opened for reading."""
     return FormatError(f"cannot read ({exc.strerror})", str(path), "Check the file permissions")
-
-
-def write_failure(path: Path, exc: OSError) -> FormatError:
-    """The error for a file that cannot be written."""
-    return FormatError(f"cannot write ({exc.strerror})", str(path), "Check the folder exists and is writable")
 
 
 def _open_npz(path: Path) -> np.lib.npyio.NpzFile:

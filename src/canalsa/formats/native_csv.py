@@ -15,7 +15,8 @@ import numpy as np
 
 from ..demos import Demonstration
 from ..errors import FormatError
-from ._common import read_failure, write_failure
+from ..files import write_text
+from ._common import read_failure
 
 __all__ = ["CSV_COLUMNS", "read_native_csv", "write_native_csv"]
 
@@ -126,7 +127,7 @@ def _parsed_row(number: int, line: str, names: list[str], where: str) -> list[fl
 
 
 def write_native_csv(demo: Demonstration, path: Path) -> None:
-    """Write ``demo`` to a canalsa ``.csv`` file, overwriting it.
+    """Write ``demo`` atomically to a canalsa ``.csv`` file, overwriting it.
 
     Only the columns the demonstration has are written: ``t`` when it has times, the
     quaternion when its orientations were given, ``gripper`` when it has gripper values.
@@ -139,8 +140,8 @@ def write_native_csv(demo: Demonstration, path: Path) -> None:
 
     Raises
     ------
-    FormatError
-        When the file cannot be written.
+    OutputError
+        When the file cannot be written (written atomically: an existing file is then unchanged).
     """
     names, columns = [], []
     if demo.times is not None:
@@ -160,7 +161,4 @@ def write_native_csv(demo: Demonstration, path: Path) -> None:
         ",".join(names),
         *(",".join(repr(value) for value in row) for row in table.tolist()),
     ]
-    try:
-        path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    except OSError as exc:
-        raise write_failure(path, exc) from exc
+    write_text(path, "\n".join(lines) + "\n")

@@ -14,7 +14,8 @@ import numpy as np
 
 from ..demos import Demonstration
 from ..errors import FormatError
-from ._common import checked_column, checked_table, read_npz_arrays, write_failure
+from ..files import atomic_open
+from ._common import checked_column, checked_table, read_npz_arrays
 
 __all__ = ["NPZ_MARKER", "NPZ_SCHEMA_VERSION", "read_native_npz", "write_native_npz"]
 
@@ -89,7 +90,7 @@ def _check_header(arrays: dict[str, np.ndarray], where: str) -> None:
 
 
 def write_native_npz(demo: Demonstration, path: Path) -> None:
-    """Write ``demo`` to a canalsa ``.npz`` file, overwriting it.
+    """Write ``demo`` atomically to a canalsa ``.npz`` file, overwriting it.
 
     Parameters
     ----------
@@ -99,8 +100,8 @@ def write_native_npz(demo: Demonstration, path: Path) -> None:
 
     Raises
     ------
-    FormatError
-        When the file cannot be written.
+    OutputError
+        When the file cannot be written (written atomically: an existing file is then unchanged).
     """
     arrays = {"canalsa_format": np.array(NPZ_MARKER), "schema_version": np.array(NPZ_SCHEMA_VERSION)}
     arrays["positions"] = demo.positions
@@ -110,8 +111,5 @@ def write_native_npz(demo: Demonstration, path: Path) -> None:
         arrays["gripper"] = demo.gripper
     if demo.times is not None:
         arrays["times"] = demo.times
-    try:
-        with open(path, "wb") as file:
-            np.savez(file, **arrays)
-    except OSError as exc:
-        raise write_failure(path, exc) from exc
+    with atomic_open(path, "wb") as file:
+        np.savez(file, **arrays)

@@ -15,6 +15,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..errors import ConfigError
+from ..files import write_text
 from .results import StudyTable
 from .statistics import StudyComparison
 
@@ -72,9 +73,8 @@ def _report(study: StudyComparison, table: StudyTable, out: Path, stem: str, tit
             )
     if study.ignored_columns:
         errors.print(f"non-numeric columns not analysed: {', '.join(study.ignored_columns)}", style="dim")
-    out.mkdir(parents=True, exist_ok=True)
-    written = [(out / f"{stem}.md"), write_comparison_csv(study, out / f"{stem}.csv")]
-    written[0].write_text(comparison_markdown(study, title), encoding="utf-8")
+    written = [write_text(out / f"{stem}.md", comparison_markdown(study, title))]
+    written.append(write_comparison_csv(study, out / f"{stem}.csv"))
     for task in study.tasks:
         written.append(plot_boxplots(table, out / f"{stem}_{task}.png", task, study.measures, study.conditions))
     for path in written:
@@ -195,10 +195,8 @@ def alignment(
     name, loaded = _alignment_canal(task, canal)
     report = alignment_report(loaded, ViewFrame.from_name(user, distance), _split(mappings))
     console.print(_alignment_table(report, f"{name}, user {user}"))
-    out.mkdir(parents=True, exist_ok=True)
     stem = f"alignment_{name}_{user}"
-    markdown = out / f"{stem}.md"
-    markdown.write_text(alignment_markdown(report, f"Mapping alignment: {name}, user {user}"), encoding="utf-8")
+    markdown = write_text(out / f"{stem}.md", alignment_markdown(report, f"Mapping alignment: {name}, user {user}"))
     plot = plot_alignment(report, out / f"{stem}.png", title=f"{name}: user {user}")
     console.print(f"wrote [bold]{markdown}[/bold] and [bold]{plot}[/bold]")
 

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..errors import ConfigError  # noqa: E402
+from ..files import save_figure  # noqa: E402
 from .alignment import WITHIN_ANGLE, AlignmentReport  # noqa: E402
 from .results import StudyTable  # noqa: E402
 from .statistics import TUKEY_K  # noqa: E402
@@ -44,7 +45,6 @@ def plot_alignment(report: AlignmentReport, path: str | Path, title: str | None 
     Path
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     figure, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     s = report.s
     for ax, axis in zip(axes, ("right", "forward")):
@@ -63,7 +63,7 @@ def plot_alignment(report: AlignmentReport, path: str | Path, title: str | None 
     axes[0].legend(loc="upper right", fontsize="small", ncol=4)
     axes[0].set_title(title or "What the stick does vs. what the user expects")
     figure.tight_layout()
-    figure.savefig(path, dpi=120)
+    save_figure(figure, path, dpi=120)
     plt.close(figure)
     return path
 
@@ -109,7 +109,6 @@ def plot_boxplots(
         raise ConfigError(f"no measure to plot, or unknown {unknown}", table.source or "plot_boxplots",
                           f"Measures: {list(table.measures)}")  # fmt: skip
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     columns = min(3, len(measures))
     rows = math.ceil(len(measures) / columns)
     figure, axes = plt.subplots(rows, columns, figsize=(4.0 * columns, 3.4 * rows), squeeze=False)
@@ -131,6 +130,6 @@ def plot_boxplots(
         ax.set_visible(False)
     figure.suptitle(task)
     figure.tight_layout()
-    figure.savefig(path, dpi=110)
+    save_figure(figure, path, dpi=110)
     plt.close(figure)
     return path

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import FormatError
+from ..files import atomic_open
 
 __all__ = [
     "MISSING_VALUES",
@@ -278,7 +279,7 @@ def write_results(
     ----------
     rows : iterable of StudyRow
     path : str or Path
-        The file to write; its folder is created.
+        The file to write, atomically; its folder is created.
     measures : sequence of str
         Measure columns, in order; a None value is written as an empty cell. Numbers are
         written with ``repr`` precision.
@@ -292,8 +293,7 @@ def write_results(
     rows = list(rows)
     extra = dict(extra or {})
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="", encoding="utf-8") as handle:
+    with atomic_open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["participant", "condition", "task", *measures, *extra])
         for i, row in enumerate(rows):

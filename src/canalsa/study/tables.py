@@ -12,6 +12,7 @@ import csv
 import math
 from pathlib import Path
 
+from ..files import atomic_open
 from .alignment import AlignmentReport
 from .statistics import NORMALITY_ALPHA, TUKEY_K, PairedComparison, StudyComparison
 
@@ -161,8 +162,7 @@ def comparison_rows(study: StudyComparison, task: str) -> tuple[list[str], list[
 def write_comparison_csv(study: StudyComparison, path: str | Path) -> Path:
     """Write every comparison as one CSV row (:data:`COMPARISON_CSV_COLUMNS`); None is empty."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="", encoding="utf-8") as handle:
+    with atomic_open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(COMPARISON_CSV_COLUMNS)
         for c in study.comparisons:

@@ -203,12 +203,14 @@ class PaintCanvas:
         return image
 
     def save_png(self, path: str | Path) -> Path:
-        """Write :attr:`image` as a PNG file (folders are created); returns the path."""
+        """Write :attr:`image` as a PNG file, atomically (folders are created); returns the path."""
         import matplotlib.image
 
+        from ..files import atomic_open
+
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        matplotlib.image.imsave(path, self.image, format="png")
+        with atomic_open(path, "wb") as handle:
+            matplotlib.image.imsave(handle, self.image, format="png")
         return path
 
     def _stroke(self, a: np.ndarray, b: np.ndarray, colour: int) -> None:
