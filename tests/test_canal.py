@@ -96,7 +96,7 @@ def test_load_corrupt_file(tmp_path):
         Canal.load(path)
     text = tmp_path / "text.npz"
     text.write_text("hello")
-    with pytest.raises(CanalFileError, match="not a readable .npz"):
+    with pytest.raises(CanalFileError, match=r"is not a canal \(an .npz archive\)"):
         Canal.load(text)
 
 

@@ -357,11 +357,26 @@ class Canal:
             version, or has inconsistent fields.
         """
         path = Path(path)
+        if path.is_dir():
+            raise CanalFileError("is a folder, not a canal file", str(path), "Give the .npz file 'canalsa build' wrote")
         if not path.is_file():
             raise CanalFileError("no such file", str(path), "Build one with 'canalsa build DEMO... -o CANAL.npz'")
+        _check_is_zip(path)
         try:
             with np.load(path, allow_pickle=False) as data:
+                if "canalsa_format" not in data.files:
+                    return cls._from_contents({}, path)
                 contents = {key: data[key] for key in data.files}
+        except CanalFileError:
+            raise
+        except ValueError as exc:
+            if "pickle" not in str(exc) and "Object arrays" not in str(exc):
+                raise CanalFileError(f"not a readable .npz file ({exc})", str(path), "Rebuild it with 'canalsa build'") from None
+            raise CanalFileError(
+                "holds Python objects (pickled arrays), which canalsa never loads",
+                str(path),
+                "A canal holds only numbers; rebuild it with 'canalsa build'",
+            ) from None
         except Exception as exc:  # any parser failure (zip, zlib, npy header, ...) means an unreadable file
             raise CanalFileError(
                 f"not a readable .npz file ({type(exc).__name__}: {exc})",
@@ -409,6 +424,26 @@ class Canal:
             raise CanalFileError(exc.what, str(path), "Rebuild the canal with 'canalsa build'") from None
         except (ValueError, TypeError, AttributeError) as exc:
             raise CanalFileError(f"inconsistent contents ({exc})", str(path), "Rebuild the canal") from None
+
+
+_ZIP_MAGIC = b"PK\x03\x04"
+
+
+def _check_is_zip(path: Path) -> None:
+    """Refuse at once a file that is not a zip archive (an ``.npz``), e.g. a CSV demonstration."""
+    try:
+        with path.open("rb") as handle:
+            head = handle.read(len(_ZIP_MAGIC))
+    except OSError as exc:
+        raise CanalFileError(f"cannot read the file ({exc.strerror})", str(path), "Check its permissions") from None
+    if head == _ZIP_MAGIC:
+        return
+    demo = path.suffix.lower() in (".csv", ".mat", ".bag", ".db3", ".mcap")
+    raise CanalFileError(
+        f"is not a canal (an .npz archive){': it looks like a demonstration' if demo else ''}",
+        str(path),
+        "Build a canal from demonstrations with 'canalsa build DEMO1 DEMO2 -o canal.npz' and pass that",
+    )
 
 
 def _json_default(value: Any) -> Any:

@@ -15,7 +15,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .errors import CanalsaError
+from .errors import CanalsaError, OutputError
 
 app = typer.Typer(
     add_completion=False,
@@ -43,24 +43,35 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     table = Table(show_header=False, box=None, pad_edge=False)
     table.add_column(style="bold")
     table.add_column()
-    provenance = canal.provenance
-    if provenance.get("sources"):
-        table.add_row("demonstrations", ", ".join(provenance["sources"]))
-        table.add_row("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))
-    if provenance.get("dtw_costs"):
-        costs = [c for i, c in enumerate(provenance["dtw_costs"]) if i != provenance.get("reference_demonstration")]
-        table.add_row("DTW cost", ", ".join(f"{c:.3f} m" for c in costs) + f" (reference: demo {provenance['reference_demonstration']})")
+    for name, value in _provenance_rows(canal.provenance):
+        table.add_row(name, value)
     table.add_row("disks", f"{canal.n_disks} ({canal.spacing * 1000:.2f} mm apart)")
     table.add_row("length", f"{canal.length:.3f} m")
     table.add_row("radius", f"{canal.radii.min() * 1000:.1f} – {canal.radii.max() * 1000:.1f} mm")
     table.add_row("orientation spread", f"up to {canal.orientation_spread.max() * 57.29578:.1f}°")
     table.add_row("gripper", "from demonstrations" if canal.gripper is not None else "none demonstrated")
-    if "disk_intersections" in provenance:
-        before, after = provenance["disk_intersections"]
-        table.add_row("disk crossings", f"{before} before smoothing, {after} after")
     if seconds is not None:
         table.add_row("time taken", f"{seconds * 1000:.1f} ms")
     return table
+
+
+def _provenance_rows(provenance: dict) -> list[tuple[str, str]]:
+    """Rows about where a canal came from; a file with odd provenance says so instead of failing."""
+    rows = []
+    try:
+        if provenance.get("sources"):
+            rows.append(("demonstrations", ", ".join(map(str, provenance["sources"]))))
+            rows.append(("samples in", " + ".join(str(n) for n in provenance.get("samples", []))))
+        if provenance.get("dtw_costs"):
+            reference = provenance.get("reference_demonstration")
+            costs = [float(c) for i, c in enumerate(provenance["dtw_costs"]) if i != reference]
+            rows.append(("DTW cost", ", ".join(f"{c:.3f} m" for c in costs) + f" (reference: demo {reference})"))
+        if "disk_intersections" in provenance:
+            before, after = provenance["disk_intersections"]
+            rows.append(("disk crossings", f"{before} before smoothing, {after} after"))
+    except (TypeError, ValueError, KeyError):
+        rows.append(("provenance", "not in the layout 'canalsa build' writes (the canal itself is usable)"))
+    return rows
 
 
 @app.command()
@@ -71,11 +82,17 @@ def build(
     format: Optional[str] = typer.Option(None, "--format", help="Force the file format instead of detecting it."),
     topic: Optional[str] = typer.Option(None, help="ROS bag topic with geometry_msgs/PoseStamped."),
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
+    force: bool = typer.Option(False, "--force", help="Overwrite the output canal if it exists."),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
     from .build import CanalConfig
+    from .files import check_new_output
     from .formats import load_demonstrations
 
+    if output.suffix.lower() != ".npz":
+        raise OutputError(f"a canal is saved as .npz, not {output.suffix or 'without suffix'!r}", str(output),
+                          "Give -o a name ending in .npz, e.g. canal.npz")  # fmt: skip
+    check_new_output(output, force, inputs=demos)
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
     canal, seconds = _built_canal(demonstrations, CanalConfig(spacing=spacing), smooth)
     canal.save(output)

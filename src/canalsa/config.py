@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Mapping, TypeVar
 
 from .errors import ConfigError
+from .files import read_user_text
 
 __all__ = ["config_from_mapping", "config_from_toml", "config_to_dict"]
 
@@ -99,11 +100,7 @@ def config_from_toml(cls: type[T], path: str | Path, table: str | None = None) -
     """Read ``cls`` from a TOML file, optionally from one of its tables (``[table]``)."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError("no such file", str(path)) from None
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"is not UTF-8 text (byte {exc.start})", str(path), "A configuration is a TOML text file") from None
+        data = tomllib.loads(read_user_text(path, "configuration", "Check the path"))
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"not valid TOML ({exc})", str(path), "Fix the line it names") from None
     if table is not None:

@@ -22,10 +22,11 @@ import secrets
 from pathlib import Path
 from typing import IO, Iterator, Sequence
 
-from .errors import OutputError
+from .errors import CanalsaError, ConfigError, OutputError
 
 __all__ = [
     "os_error_cause",
+    "read_user_text",
     "output_error",
     "atomic_open",
     "write_bytes",
@@ -60,6 +61,35 @@ PROBE_BYTES = 4096
 def os_error_cause(exc: OSError) -> str:
     """A short, plain cause of ``exc``: ``"disk full"``, ``"read-only file system"``, ..."""
     return _CAUSES.get(exc.errno, exc.strerror or type(exc).__name__)
+
+
+def read_user_text(
+    path: str | Path, kind: str, fix: str, error: type[CanalsaError] = ConfigError, encoding: str = "utf-8"
+) -> str:
+    """The text of a file the user named; one-line ``error`` if it is missing, a folder, unreadable, not text.
+
+    Parameters
+    ----------
+    path : str or Path
+    kind : str
+        What the file should be, e.g. ``"input script"``, for the messages.
+    fix : str
+        What to do when it is missing or a folder, e.g. ``"Check the path given to --input script:FILE"``.
+    error : CanalsaError subclass
+        The exception raised (:class:`~canalsa.errors.ConfigError` by default).
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise error(f"is a folder, not an {kind} file" if kind[0] in "aeiou" else f"is a folder, not a {kind} file",
+                    str(path), fix)  # fmt: skip
+    try:
+        return path.read_text(encoding=encoding)
+    except FileNotFoundError:
+        raise error(f"no such {kind} file", str(path), fix) from None
+    except UnicodeDecodeError as exc:
+        raise error(f"is not UTF-8 text (byte {exc.start})", str(path), f"A {kind} is a text file") from None
+    except OSError as exc:
+        raise error(f"cannot read the {kind} ({os_error_cause(exc)})", str(path), fix) from None
 
 
 def output_error(path: str | Path, exc: OSError, kept: bool = True) -> OutputError:
@@ -191,6 +221,8 @@ def save_figure(figure, path: str | Path, **savefig_options) -> Path:
         For a suffix matplotlib cannot write, or when the file cannot be written.
     """
     path = Path(path)
+    if path.is_dir():
+        raise OutputError("is a folder", str(path), "Give an image file name inside it, e.g. canal.png")
     fmt = path.suffix.lstrip(".").lower()
     supported = figure.canvas.get_supported_filetypes()
     if fmt not in supported:

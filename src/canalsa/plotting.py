@@ -11,9 +11,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .canal import Canal  # noqa: E402
+from .errors import ConfigError  # noqa: E402
 from .files import save_figure  # noqa: E402
 
-__all__ = ["plot_canal"]
+__all__ = ["MAX_PLOT_DISKS", "plot_canal"]
+
+#: Most disks :func:`plot_canal` draws (more are unreadable, and slow to draw).
+MAX_PLOT_DISKS = 500
 
 
 def _disk_outline(canal: Canal, i: int, samples: int = 48) -> np.ndarray:
@@ -34,14 +38,23 @@ def plot_canal(canal: Canal, path: str | Path, disks: int = 20, title: str | Non
     path : str or Path
         Output image (PNG, PDF or SVG by suffix).
     disks : int
-        Number of disks drawn, evenly spread along the canal.
+        Number of disks drawn, evenly spread along the canal: 1 to :data:`MAX_PLOT_DISKS`.
     title : str, optional
 
     Returns
     -------
     Path
         The written file.
+
+    Raises
+    ------
+    ConfigError
+        When ``disks`` is out of range.
+    OutputError
+        When the image cannot be written (an unsupported suffix, a folder, a full disk).
     """
+    if not 1 <= disks <= MAX_PLOT_DISKS:
+        raise ConfigError(f"cannot draw {disks} disks", "--disks", f"Give 1 to {MAX_PLOT_DISKS}")
     path = Path(path)
     figure = plt.figure(figsize=(8, 7), dpi=110)
     axes = figure.add_subplot(projection="3d")

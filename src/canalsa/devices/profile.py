@@ -27,6 +27,7 @@ from typing import Any, Literal, Mapping
 from ..control.config import ControllerConfig
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS
 from ..errors import ConfigError
+from ..files import read_user_text
 
 __all__ = [
     "ACTIONS",
@@ -362,12 +363,7 @@ def load_profile(name_or_path: str | Path) -> Profile:
             "profile",
             f"Use one of {list(bundled_profiles())} or the path of your own .toml profile",
         )
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError("no such profile file", str(path), "Check the path") from None
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"is not UTF-8 text (byte {exc.start})", str(path), "A profile is a TOML text file") from None
+    text = read_user_text(path, "profile", "Give a bundled profile name or the path of a .toml profile")
     return parse_profile(text, str(path))
 
 

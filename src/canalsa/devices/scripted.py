@@ -33,6 +33,7 @@ from typing import Any, Iterable, TextIO
 
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
 from ..errors import ConfigError
+from ..files import read_user_text
 
 __all__ = ["ScriptStep", "parse_script", "load_script", "ScriptedInput", "ScriptRecorder"]
 
@@ -72,10 +73,7 @@ def load_script(path: str | Path) -> tuple[ScriptStep, ...]:
         Missing file, or a step that is wrong (the message gives ``file:line``).
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError("no such input script", str(path), "Check the path given to --input script:FILE") from None
+    text = read_user_text(path, "input script", "Check the path given to --input script:FILE")
     return parse_script(text, str(path))
 
 

@@ -34,6 +34,7 @@ from urllib.parse import urlsplit
 from ...config import config_from_mapping
 from ...devices.profile import BUTTONS
 from ...errors import ConfigError
+from ...files import read_user_text
 
 __all__ = [
     "POSE_MESSAGE_TYPES",
@@ -271,10 +272,8 @@ def load_rosbridge_config(path: str | Path | None = None, url: str | None = None
     if path is not None:
         path = Path(path)
         try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ConfigError("no such file", str(path), "Check the path given to --config") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            data = tomllib.loads(read_user_text(path, "configuration", "Check the path given to --config"))
+        except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"not valid TOML ({exc})", str(path), "Fix the line it names") from None
         unknown = sorted(set(data) - set(_TABLES))
         if unknown:
