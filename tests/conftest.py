@@ -53,3 +53,10 @@ except ImportError:  # the sim extra is not installed; those tests skip themselv
 
 # Wide terminal for rich tables printed by the CLI under test.
 os.environ.setdefault("COLUMNS", "200")
+
+
+def only_run_folder(out: Path) -> Path:
+    """The one run folder a single ``canalsa demo`` / ``canalsa run`` made below ``out``."""
+    folders = [p for p in Path(out).iterdir() if p.is_dir()]
+    assert len(folders) == 1, folders
+    return folders[0]

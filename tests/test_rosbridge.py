@@ -566,6 +566,7 @@ def test_canalsa_run_drives_a_rosbridge_robot_like_the_simulator(server, tmp_pat
     import json
 
     from canalsa.cli import main
+    from conftest import only_run_folder
     from rosbridge_server import PoseFeeder
 
     canal_path = arch_canal.save(tmp_path / "arch.npz")
@@ -580,5 +581,6 @@ def test_canalsa_run_drives_a_rosbridge_robot_like_the_simulator(server, tmp_pat
     poses = server.published("/commanded_pose")
     assert len(poses) > 20
     assert all(p.msg["header"]["frame_id"] == RosbridgeConfig().frame_id for p in poses)
-    events = [json.loads(line)["event"] for line in (tmp_path / "out" / "session.jsonl").read_text().splitlines()]
+    log = only_run_folder(tmp_path / "out") / "session.jsonl"
+    events = [json.loads(line)["event"] for line in log.read_text().splitlines()]
     assert "start" in events and any(e.startswith("correction") for e in events)

@@ -12,6 +12,7 @@ pytest.importorskip("mujoco")
 
 from canalsa import SessionLog, SharedController, ViewFrame, build_canal, mapping_from_name  # noqa: E402
 from canalsa.cli import main  # noqa: E402
+from conftest import only_run_folder  # noqa: E402
 from canalsa.runner import AutoPilot, MergedInput, Runner, RunConfig  # noqa: E402
 from canalsa.tasks import bundled_demonstrations  # noqa: E402
 
@@ -78,11 +79,11 @@ def test_cli_run_with_a_scripted_correction_gripper_and_reverse(tmp_path, painti
     out = tmp_path / "out"
     status = main(["run", str(canal_path), "--headless", "--input", f"script:{script}", "--out", str(out)])
     assert status == 0
-    log = SessionLog.read_jsonl(out / "session.jsonl")
+    log = SessionLog.read_jsonl(only_run_folder(out) / "session.jsonl")
     events = [r["event"] for r in log.to_records()]
     for expected in ("start", "correction", "gripper", "reverse"):
         assert any(e.startswith(expected) for e in events), (expected, events)
-    summary = json.loads((out / "summary.json").read_text())
+    summary = json.loads((only_run_folder(out) / "summary.json").read_text())
     assert summary["corrections"] == 1
     # 1 s at 30 % deflection, 0.033 m/s per axis at full deflection, inside the canal.
     assert summary["correction_distance"] == pytest.approx(0.3 * 0.033, rel=0.05)
@@ -112,6 +113,8 @@ def test_demo_runs_each_task_headless_with_a_script(tmp_path, task):
     script.write_text("".join(json.dumps(step) + "\n" for step in steps))
     out = tmp_path / "out"
     assert main(["demo", "--task", task, "--headless", "--input", f"script:{script}", "--out", str(out)]) == 0
+    out = only_run_folder(out)
+    assert out.name.endswith(f"_{task}")
     events = [r["event"] for r in SessionLog.read_jsonl(out / "session.jsonl").to_records()]
     for expected in ("gripper", "start", "correction", "reverse"):
         assert any(e.startswith(expected) for e in events), (expected, events)

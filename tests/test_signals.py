@@ -22,6 +22,7 @@ from canalsa.control import Intent, SessionLog
 from canalsa.runner import RunConfig, Runner
 from canalsa.tasks import bundled_demonstrations
 
+from conftest import only_run_folder
 from test_controller import make
 from test_faults import FakeRobot
 
@@ -89,6 +90,7 @@ def test_sigint_and_sigterm_end_a_cli_run_with_a_valid_log_and_summary(canal_and
             stdout, stderr = process.communicate(timeout=STARTUP_LIMIT)
             assert process.returncode == 0, f"{signum.name}: exit {process.returncode}\n{stderr}"
             assert "wrote session_log" in stdout and "Traceback" not in stderr
+            out = only_run_folder(out)
             lines = (out / "session.jsonl").read_text().splitlines()
             records = [json.loads(line) for line in lines]  # every line is JSON
             assert records[0]["event"] == "session" and records[-1]["event"] == "end"

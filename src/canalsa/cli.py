@@ -169,6 +169,9 @@ def _bundled_canal(task: str):
 
 _INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
+_OUT_HELP = "Folder below which each run gets its own folder (session log, summary, painting)."
+_PARTICIPANT_HELP = "Study participant (e.g. P01): the run goes to OUT/PARTICIPANT/CONDITION/TASK."
+_CONDITION_HELP = "Study condition (default: the mapping name); with --participant."
 
 
 def _launch(canal, task: str | None, **choices) -> None:
@@ -207,13 +210,16 @@ def demo(
     port: int = typer.Option(8080, help="Viewer port."),
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
-    out: Path = typer.Option(Path("out"), help="Folder for the session log, summary and painting."),
+    out: Path = typer.Option(Path("out"), help=_OUT_HELP),
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
+    condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed)  # fmt: skip
+            headless=headless, duration=duration, out=out, seed=seed, participant=participant,
+            condition=condition)  # fmt: skip
 
 
 @app.command()
@@ -231,13 +237,16 @@ def run(
     port: int = typer.Option(8080, help="Viewer port."),
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
-    out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
+    out: Path = typer.Option(Path("out"), help=_OUT_HELP),
+    participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
+    condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
 ) -> None:
     """Run your own canal on the simulated robot or a real one through rosbridge."""
     from .canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
-            port=port, headless=headless, duration=duration, out=out)  # fmt: skip
+            port=port, headless=headless, duration=duration, out=out, name=canal_file.stem, participant=participant,
+            condition=condition)  # fmt: skip
 
 
 _mount_sub_apps()

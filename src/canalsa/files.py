@@ -36,6 +36,7 @@ __all__ = [
     "check_writable_folder",
     "check_new_output",
     "new_run_folder",
+    "fresh_folder",
     "unused_path",
 ]
 
@@ -315,6 +316,20 @@ def unused_path(path: str | Path) -> Path:
         number += 1
         candidate = path.with_name(f"{path.stem}-{number}{path.suffix}")
     return candidate
+
+
+def fresh_folder(folder: str | Path) -> Path:
+    """``folder`` if it is missing or empty, else the first missing or empty ``folder-2``, ``folder-3``, ...
+
+    The folder is created and checked writable (:func:`check_writable_folder`), so that results
+    of an earlier run are never overwritten and an unwritable folder fails before any work.
+    """
+    base = Path(folder)
+    candidate, number = base, 1
+    while candidate.exists() and not (candidate.is_dir() and not any(candidate.iterdir())):
+        number += 1
+        candidate = base.with_name(f"{base.name}-{number}")
+    return check_writable_folder(candidate)
 
 
 def _safe_part(text: str) -> str:

@@ -17,10 +17,11 @@ from typing import Callable
 from .canal import Canal
 from .control import ControllerConfig, SharedController
 from .errors import ConfigError
+from .files import check_writable_folder, new_run_folder
 from .mapping import ViewFrame, mapping_from_name
 from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, Runner
 
-__all__ = ["LaunchOptions", "INPUT_KINDS", "open_inputs", "launch"]
+__all__ = ["LaunchOptions", "INPUT_KINDS", "open_inputs", "run_folder", "launch"]
 
 #: Values of ``--input`` besides ``script:FILE``.
 INPUT_KINDS = ("auto", "gamepad", "keyboard", "web", "autopilot", "joy")
@@ -49,7 +50,8 @@ class LaunchOptions:
     duration : float or None
         Simulated seconds to run; None runs until the autopilot finishes or Ctrl-C.
     out : Path
-        Folder for the session log, the summary and the painting.
+        Folder below which the run gets a folder of its own (:func:`run_folder`) for the
+        session log, the summary and the painting.
     seed : int
         Seed of the task's randomised start.
     robot : str
@@ -58,6 +60,13 @@ class LaunchOptions:
         The rosbridge server, ``ws://HOST:9090``.
     robot_config : Path or None
         Robot settings TOML (``docs/ros.md``).
+    name : str
+        What runs when there is no task, e.g. the canal file's stem: names the run folder.
+    participant : str or None
+        A study participant: the run goes to ``out/<participant>/<condition>/<task>``, the
+        layout ``canalsa study import-log`` reads, and the log header records all three.
+    condition : str or None
+        The study condition (default: the mapping name); only with ``participant``.
     """
 
     task: str | None = None
@@ -74,6 +83,9 @@ class LaunchOptions:
     robot: str = "sim"
     url: str | None = None
     robot_config: Path | None = None
+    name: str = "run"
+    participant: str | None = None
+    condition: str | None = None
 
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
@@ -88,6 +100,36 @@ class LaunchOptions:
             raise ConfigError("task scenes exist only in the simulator", "--scene", "Drop --scene with --robot rosbridge")
         if self.headless and self.input == "web":
             raise ConfigError("--input web needs the viewer", "--headless", "Drop --headless or pick another input")
+        if self.condition is not None and self.participant is None:
+            raise ConfigError("--condition is part of a study layout", "--condition", "Give --participant too")
+        for option, value in (("--participant", self.participant), ("--condition", self.condition)):
+            if value is not None and (not value.strip() or any(c in value for c in "/\\") or value in (".", "..")):
+                raise ConfigError(f"{value!r} cannot name a folder", option, "Use letters, digits, - and _, e.g. P01")
+
+    @property
+    def study_fields(self) -> dict[str, str]:
+        """``participant``, ``condition`` and ``task`` of a study run (empty without a participant)."""
+        if self.participant is None:
+            return {}
+        return {"participant": self.participant, "condition": self.condition or self.mapping,
+                "task": self.task or self.name}  # fmt: skip
+
+
+def run_folder(options: LaunchOptions) -> Path:
+    """Create the run's own folder below ``options.out`` and prove it writable; returns it.
+
+    ``out/<participant>/<condition>/<task>`` for a study run, else
+    ``out/<date>T<time>_<task or name>``; a suffix ``-2``, ``-3``, ... when it exists already, so
+    nothing is ever overwritten.
+
+    Raises
+    ------
+    OutputError
+        When the folder cannot be created or written (read-only, full, a file in the way).
+    """
+    fields = options.study_fields
+    layout = (fields["participant"], fields["condition"], fields["task"]) if fields else None
+    return check_writable_folder(new_run_folder(options.out, options.task or options.name, layout))
 
 
 def _gamepad(profile: str | None, required: bool) -> InputSource | None:
@@ -189,11 +231,27 @@ def launch(
     print_line: Callable[[str], None] = print,
     controller_config: ControllerConfig | None = None,
 ) -> tuple[RunResult, dict[str, str]]:
-    """Run the canal on the simulated robot with the chosen inputs; returns the result and files."""
-    from .robots.factory import make_robot
+    """Run the canal on the simulated robot with the chosen inputs; returns the result and files.
 
+    The run's folder is created and checked writable first, before the robot moves; a run
+    that fails before writing anything leaves no empty folder behind.
+    """
     view = ViewFrame.from_name(options.user)
     controller = SharedController(canal, mapping_from_name(options.mapping), view, controller_config)
+    controller.log.metadata.update(options.study_fields)
+    folder = run_folder(options)
+    print_line(f"output folder: {folder}")
+    try:
+        return _launch_in(folder, controller, canal, options, view, print_line)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            folder.rmdir()  # only when still empty: a partial run's files stay
+        raise
+
+
+def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, view, print_line):
+    from .robots.factory import make_robot
+
     episode = None
     scene_hook = None
     if options.task is not None:
@@ -253,5 +311,5 @@ def launch(
         else:
             runner.approach()
         result = runner.run(duration=options.duration, until=until)
-        files = runner.write_outputs(options.out, result)
+        files = runner.write_outputs(folder, result)
     return result, files

@@ -338,8 +338,11 @@ class Runner:
             self.robot_state = self.robot.command(state.position, state.orientation, state.gripper, 0.0)
 
     def write_outputs(self, out: Path, result: RunResult) -> dict[str, str]:
-        """Write the session log, its summary and the task's artefacts into ``out``."""
-        out.mkdir(parents=True, exist_ok=True)
+        """Write the session log, its summary and the task's artefacts into ``out``, atomically.
+
+        ``out`` should be the run's own folder (:func:`canalsa.launch.run_folder`): the files have
+        fixed names and replace any of the same name.
+        """
         files = {"session_log": str(out / "session.jsonl"), "summary": str(out / "summary.json")}
         self.controller.log.write_jsonl(files["session_log"])
         summary = _plain(self.controller.log.summary())

@@ -14,6 +14,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from ..files import fresh_folder
 from ..mapping import MAPPING_NAMES
 from ..tasks.scenes import TASKS
 from .study import PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
@@ -32,7 +33,9 @@ def eval_command(
     seed: int = typer.Option(0, help="Study seed: participants, layouts and noise follow from it."),
     time_limit: float = typer.Option(PAPER_TIME_LIMIT, help="Limit per task, seconds (the paper: 480)."),
     jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
-    out: Path = typer.Option(Path("out/eval"), help="Folder for results.csv, report.md and the plots."),
+    out: Path = typer.Option(
+        Path("out/eval"), help="Folder for results.csv, report.md and the plots (OUT-2, ... if OUT is not empty)."
+    ),
     user_model: str = typer.Option("adaptive", help=f"Participants' internal model: {', '.join(USER_MODELS)}."),
     view: str = typer.Option("front", help="Where the participants sit: front, left, right or rear."),
 ) -> None:
@@ -50,6 +53,8 @@ def eval_command(
         view=view,
     )
     specs = study_design(config)
+    out = fresh_folder(out)  # before the study: a read-only or full folder fails now, not in an hour
+    console.print(f"output folder: {out}")
     started = time.perf_counter()
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TimeRemainingColumn())  # fmt: skip

@@ -16,6 +16,7 @@ import typer
 from rich.console import Console
 
 from ..errors import ConfigError
+from ..files import check_new_output, check_writable_folder
 
 __all__ = ["RECORD_INPUTS", "record_command", "check_output"]
 
@@ -28,13 +29,19 @@ console = Console()
 
 
 def check_output(path: Path, force: bool) -> None:
-    """Refuse a path with another suffix than .csv/.npz, or an existing file without ``force``."""
+    """Refuse a path that would lose something or cannot be written, before the robot moves.
+
+    Another suffix than .csv/.npz, a folder, an existing file without ``force``, a missing
+    folder, or a folder that is not writable (read-only, full, a file in the way).
+    """
     if path.suffix.lower() not in _SUFFIXES:
         raise ConfigError(f"cannot write a demonstration to {path.name!r}", "-o", "Use a name ending in .csv or .npz")
-    if path.exists() and not force:
+    if path.exists() and not path.is_dir() and not force:
         raise ConfigError(f"{path} exists already", "-o", "Choose another name, or add --force to overwrite it")
+    check_new_output(path, force=True)
     if not path.parent.is_dir():
         raise ConfigError(f"folder {path.parent} does not exist", "-o", "Create it first")
+    check_writable_folder(path.parent)
 
 
 def _open_inputs(kind: str, profile: Optional[str], stack: contextlib.ExitStack, client=None, config=None):
