@@ -68,17 +68,17 @@ def test_stop_action_ends_a_recording():
 
 def test_recorder_rejects_bad_samples():
     recorder = recording(10, with_gripper=True)
-    t = 20.0
+    t = 10.2
     for sample in (
         (math.nan, line(0), Q, 0.0),
         (t, (math.inf, 0, 0), Q, 0.0),
         (t, line(0), (0, 0, 0, 0), 0.0),
         (t, line(0), Q, 1.5),
         (t, (1, 2), Q, 0.0),
-        (10.0, line(0), Q, 0.0),  # earlier than the last sample
+        (10.09, line(0), Q, 0.0),  # the last sample's stamp again: a repeated message
     ):
         assert not recorder.add(*sample)
-    assert recorder.rejected == 6 and recorder.n_samples == 10
+    assert recorder.rejected == 6 and recorder.n_samples == 10 and not recorder.has_gaps
     assert recorder.add(t, line(10), (0, 0, 0, 2), 1.0)
     np.testing.assert_array_equal(recorder.demonstration().orientations[-1], Q)
     with pytest.raises(ConfigError, match="gripper"):
@@ -90,17 +90,50 @@ def test_too_short_a_recording_says_so():
         recording(3).demonstration()
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(0.0, 100.0, allow_nan=False), min_size=1, max_size=60))
-def test_recorded_times_always_increase(stamps):
+def test_a_pose_stamped_far_in_the_future_is_skipped_and_the_recording_goes_on():
+    recorder = recording(10)  # 10.00 ... 10.09 s
+    assert not recorder.add(4e9, line(10), Q)  # a stamp in the year 2096
+    for k in range(11, 30):
+        assert recorder.add(10.0 + 0.01 * k, line(k), Q)  # not silently dropped after the stray one
+    assert recorder.skipped == 1 and recorder.clock_jumps == 0 and recorder.n_samples == 29
+    assert recorder.gap_report() == "1 sample skipped (first at 0.09 s)"
+    with pytest.raises(DemonstrationError, match=r"gaps: 1 sample skipped .*--allow-gaps"):
+        recorder.demonstration()
+    demo = recorder.demonstration(allow_gaps=True)
+    assert demo.n_samples == 29 and np.all(np.diff(demo.times) > 0)
+
+
+def test_a_clock_that_steps_back_is_followed_counted_and_refused_unless_allowed():
+    recorder = recording(20)  # 10.00 ... 10.19 s
+    for k in range(20, 60):
+        recorder.add(3.0 + 0.01 * k, line(k), Q)  # the clock stepped back 7.2 s
+    assert recorder.n_samples == 60 and recorder.skipped == 0 and recorder.clock_jumps == 1
+    assert "1 clock jump (first at 0.19 s)" in recorder.gap_report()
+    demo = recorder.demonstration(allow_gaps=True)
+    np.testing.assert_allclose(np.diff(demo.times), 0.01, atol=1e-9)  # the timeline carries on evenly
+    np.testing.assert_array_equal(demo.positions, [line(k) for k in range(60)])
+    with pytest.raises(DemonstrationError, match="1 clock jump"):
+        recorder.demonstration()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.floats(-1e10, 1e10, allow_nan=False), min_size=1, max_size=40),
+    st.floats(-1e10, 1e10, allow_nan=False),
+)
+def test_recorded_times_always_increase_and_any_stamps_never_stop_the_recording(stamps, restart):
     recorder = DemonstrationRecorder()
     recorder.start()
-    kept = []
     for k, stamp in enumerate(stamps):
-        if recorder.add(stamp, line(k), Q):
-            kept.append(stamp)
-    assert kept == [s for i, s in enumerate(stamps) if all(s > p for p in stamps[:i])]
-    assert recorder.rejected == len(stamps) - len(kept)
+        recorder.add(stamp, line(k % 50), Q)
+    held = len(recorder._pending)
+    assert recorder.rejected + recorder.skipped + held + recorder.n_samples == len(stamps)
+    before = recorder.n_samples
+    for k in range(2 * recorder.resync_samples):  # then a regular feed from any clock value
+        recorder.add(restart + 0.01 * k * max(1.0, abs(restart) * 1e-12), line(k), Q)
+    assert recorder.n_samples >= before + recorder.resync_samples
+    times = np.array(recorder._times)
+    assert np.all(np.diff(times) > 0) and np.all(np.isfinite(times))
 
 
 # --- teleoperation -----------------------------------------------------------------------------------

@@ -18,13 +18,26 @@ from ..errors import FormatError
 from ..files import write_text
 from ._common import read_failure
 
-__all__ = ["CSV_COLUMNS", "read_native_csv", "write_native_csv"]
+__all__ = ["CSV_COLUMNS", "CSV_COMMENT", "csv_columns", "csv_line", "read_native_csv", "write_native_csv"]
 
 #: Every column name canalsa's CSV knows, in the order it writes them.
 CSV_COLUMNS = ("t", "x", "y", "z", "qx", "qy", "qz", "qw", "gripper")
 
 _POSITION = ("x", "y", "z")
 _QUATERNION = ("qx", "qy", "qz", "qw")
+
+#: The first line canalsa writes in a demonstration CSV.
+CSV_COMMENT = "# canalsa demonstration: t in s, x y z in m, quaternion scalar-last (qx qy qz qw), gripper 0 open 1 closed"
+
+
+def csv_columns(times: bool, orientations: bool, gripper: bool) -> list[str]:
+    """The column names of a demonstration with these fields, in the order canalsa writes them."""
+    return [*(["t"] if times else []), *_POSITION, *(_QUATERNION if orientations else ()), *(["gripper"] if gripper else [])]
+
+
+def csv_line(values) -> str:
+    """One data row: the values with ``repr`` precision (they read back bit for bit), comma-separated."""
+    return ",".join(repr(float(value)) for value in values)
 
 
 def read_native_csv(path: Path) -> list[Demonstration]:
@@ -143,22 +156,13 @@ def write_native_csv(demo: Demonstration, path: Path) -> None:
     OutputError
         When the file cannot be written (written atomically: an existing file is then unchanged).
     """
-    names, columns = [], []
-    if demo.times is not None:
-        names.append("t")
-        columns.append(demo.times[:, None])
-    names.extend(_POSITION)
+    names = csv_columns(demo.times is not None, demo.orientation_given, demo.gripper is not None)
+    columns = [demo.times[:, None]] if demo.times is not None else []
     columns.append(demo.positions)
     if demo.orientation_given:
-        names.extend(_QUATERNION)
         columns.append(demo.orientations)
     if demo.gripper is not None:
-        names.append("gripper")
         columns.append(demo.gripper[:, None])
     table = np.hstack(columns)
-    lines = [
-        "# canalsa demonstration: t in s, x y z in m, quaternion scalar-last (qx qy qz qw), gripper 0 open 1 closed",
-        ",".join(names),
-        *(",".join(repr(value) for value in row) for row in table.tolist()),
-    ]
+    lines = [CSV_COMMENT, ",".join(names), *(csv_line(row) for row in table.tolist())]
     write_text(path, "\n".join(lines) + "\n")

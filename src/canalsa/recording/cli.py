@@ -15,8 +15,9 @@ from typing import Optional
 import typer
 from rich.console import Console
 
-from ..errors import ConfigError
+from ..errors import CanalsaError, ConfigError
 from ..files import check_new_output, check_writable_folder
+from .partial import PartialRecording
 
 __all__ = ["RECORD_INPUTS", "record_command", "check_output"]
 
@@ -91,6 +92,9 @@ def record_command(
     profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
     user: str = typer.Option("front", help="Where you sit (sim): front, left, right or rear."),
     force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
+    allow_gaps: bool = typer.Option(
+        False, "--allow-gaps", help="Save a recording even if samples were skipped or the robot's clock jumped."
+    ),
 ) -> None:
     """Record a demonstration: start and stop with Enter or the pad's start button.
 
@@ -99,23 +103,46 @@ def record_command(
     --robot sim: the stick (W A S D) moves the simulated arm right/left and away/towards you.
 
     Hold rotate-right, or press change-direction (R) once, to move it up/down instead; G: gripper.
+
+    Samples are streamed to OUTPUT-STEM.partial.csv while recording; it is deleted once the
+    recording is saved, and kept (the command says where) if anything goes wrong.
     """
+    if robot not in ("sim", "rosbridge"):
+        raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim or --robot rosbridge")
+    if robot == "sim" and (url is not None or config is not None or topic is not None or gripper_topic is not None):
+        raise ConfigError("--url, --config, --topic and --gripper-topic are for --robot rosbridge", "--robot sim")
     check_output(output, force)
-    with contextlib.ExitStack() as stack:
-        if robot == "rosbridge":
-            demo = _record_rosbridge(output, url, config, topic, gripper_topic, input, profile, stack)
-        elif robot == "sim":
-            if url is not None or config is not None or topic is not None or gripper_topic is not None:
-                raise ConfigError(
-                    "--url, --config, --topic and --gripper-topic are for --robot rosbridge", "--robot sim"
-                )
-            demo = _record_sim(output, input, profile, user, stack)
-        else:
-            raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim or --robot rosbridge")
-    _save(demo, output)
+    partial = PartialRecording(output, with_gripper=robot == "sim" or gripper_topic is not None)
+    try:
+        with contextlib.ExitStack() as stack:
+            if robot == "rosbridge":
+                demo = _record_rosbridge(output, url, config, topic, gripper_topic, input, profile, stack, partial,
+                                         allow_gaps)  # fmt: skip
+            else:
+                demo = _record_sim(output, input, profile, user, stack, partial)
+        _save(demo, output)
+    except BaseException as exc:
+        _keep_partial(partial, exc)
+        raise
+    partial.discard()
 
 
-def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, profile, stack):
+def _keep_partial(partial: PartialRecording, exc: BaseException) -> None:
+    """After a failure: keep the partial file if it holds samples and say where, else delete it."""
+    if partial.samples == 0:
+        partial.discard()
+        return
+    partial.close()
+    kept = f"{partial.samples} recorded samples are kept in {partial.path}"
+    if isinstance(exc, CanalsaError):
+        exc.fix = f"{exc.fix + '. ' if exc.fix else ''}{kept[0].upper()}{kept[1:]}"
+        exc.args = (exc._compose(),)
+    else:
+        Console(stderr=True).print(f"{'interrupted' if isinstance(exc, KeyboardInterrupt) else 'failed'}: {kept}",
+                                   highlight=False, soft_wrap=True)  # fmt: skip
+
+
+def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, profile, stack, partial, allow_gaps):
     from ..robots.rosbridge import RosbridgeClient, load_rosbridge_config
     from .rosbridge_feed import RosbridgeFeed
     from .session import record_from_rosbridge
@@ -133,12 +160,13 @@ def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, pro
     stack.callback(client.close)
     client.connect()
     console.print(f"connected to {config.url}")
-    feed = RosbridgeFeed(client, config, source=str(output), record_gripper=gripper_topic is not None)
+    feed = RosbridgeFeed(client, config, source=str(output), record_gripper=gripper_topic is not None,
+                         sink=partial.write)  # fmt: skip
     inputs = _open_inputs(input, profile, stack, client, config)
-    return record_from_rosbridge(feed, client, inputs, print_line=console.print)
+    return record_from_rosbridge(feed, client, inputs, print_line=console.print, partial=partial, allow_gaps=allow_gaps)
 
 
-def _record_sim(output, input, profile, user, stack):
+def _record_sim(output, input, profile, user, stack, partial):
     from ..robots.sim import SimRobot  # first: it chooses MuJoCo's OpenGL backend
 
     from ..mapping import ViewFrame
@@ -149,4 +177,5 @@ def _record_sim(output, input, profile, user, stack):
     robot = SimRobot()
     stack.callback(robot.close)
     realtime = not input.startswith("script:")
-    return record_from_sim(robot, inputs, view, source=str(output), print_line=console.print, realtime=realtime)
+    return record_from_sim(robot, inputs, view, source=str(output), print_line=console.print, realtime=realtime,
+                           partial=partial)  # fmt: skip

@@ -7,14 +7,24 @@ samples with their time stamps and the user's intents, and asks for the
     waiting --start--> recording --start or stop--> stopped
 
 Samples given while waiting or after the stop are ignored. A sample with a non-finite value, a
-zero quaternion, a gripper outside [0, 1] or a time stamp that does not increase (a repeated or
-reordered message) is rejected and counted, never stored.
+zero quaternion, a gripper outside [0, 1] or the time stamp of the previous one (a repeated
+message) is rejected and counted, never stored.
+
+Time stamps are checked against the recording's timeline: a sample stamped before the last one
+or more than ``max_gap`` after it is held back. If the next samples return to the timeline, the
+held-back ones were stray (a pose stamped far in the future, a reordered message): they are
+skipped and counted. If instead ``resync_samples`` of them follow each other regularly, the
+clock has jumped (stepped back, leapt ahead, or the feed stalled): the recording carries on from
+them, shifted to continue the timeline, and the jump is counted. Either way the recording never
+silently stops; :attr:`DemonstrationRecorder.has_gaps` tells whether it happened, and
+:meth:`DemonstrationRecorder.demonstration` refuses such a recording unless ``allow_gaps``.
 """
 
 from __future__ import annotations
 
 import math
 from enum import Enum
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -36,6 +46,18 @@ class RecorderState(str, Enum):
         return self.value
 
 
+class _Sample(NamedTuple):
+    t: float
+    position: np.ndarray
+    orientation: np.ndarray
+    gripper: float | None
+
+
+#: Called with every stored sample: time (s, on the recording's timeline), position (3,),
+#: unit quaternion (4,) and gripper (or None).
+SampleSink = Callable[[float, np.ndarray, np.ndarray, "float | None"], None]
+
+
 class DemonstrationRecorder:
     """Accumulates time-stamped end-effector samples into one demonstration.
 
@@ -45,17 +67,50 @@ class DemonstrationRecorder:
         Name of the demonstration (the output file), used in error messages.
     with_gripper : bool
         Whether every sample carries a gripper closure (0 open, 1 closed).
+    max_gap : float
+        Largest time step between two samples still on the timeline, s.
+    resync_samples : int
+        Regular samples off the timeline after which the recording follows them (a clock jump).
+    sink : callable, optional
+        Called with every stored sample (see :data:`SampleSink`), e.g. to stream it to a file.
 
     Attributes
     ----------
     rejected : int
-        Samples refused (see the module notes).
+        Samples refused as invalid or repeated (see the module notes).
+    skipped : int
+        Samples off the timeline that were left out.
+    clock_jumps : int
+        Times the recording carried on after the time stamps jumped.
+    gap_times : list of float
+        Where each skip or jump happened, seconds from the first stored sample.
     """
 
-    def __init__(self, source: str = "recording", with_gripper: bool = False):
+    def __init__(
+        self,
+        source: str = "recording",
+        with_gripper: bool = False,
+        max_gap: float = 1.0,
+        resync_samples: int = 5,
+        sink: SampleSink | None = None,
+    ):
+        if not (max_gap > 0 and math.isfinite(max_gap)) or resync_samples < 1:
+            raise ConfigError(
+                f"max_gap={max_gap!r} s and resync_samples={resync_samples!r}",
+                "DemonstrationRecorder",
+                "Give a positive max_gap and at least one resync sample",
+            )
         self.source = source
         self.with_gripper = with_gripper
+        self.max_gap = float(max_gap)
+        self.resync_samples = int(resync_samples)
         self.rejected = 0
+        self.skipped = 0
+        self.clock_jumps = 0
+        self.gap_times: list[float] = []
+        self._sink = sink
+        self._offset = 0.0
+        self._pending: list[_Sample] = []
         self._state = RecorderState.WAITING
         self._times: list[float] = []
         self._positions: list[np.ndarray] = []
@@ -91,6 +146,7 @@ class DemonstrationRecorder:
     def stop(self) -> None:
         """End recording (only from ``recording``); later samples are ignored."""
         if self._state is RecorderState.RECORDING:
+            self._skip_pending()
             self._state = RecorderState.STOPPED
 
     def handle(self, intent: Intent) -> bool:
@@ -147,12 +203,74 @@ class DemonstrationRecorder:
         if sample is None:
             self.rejected += 1
             return False
-        t, p, q, g = sample
+        if not self._times:
+            self._store(sample)
+            return True
+        step = sample.t + self._offset - self._times[-1]
+        if step == 0.0:  # the same stamp again: a repeated message
+            self.rejected += 1
+            return False
+        if not 0.0 < step <= self.max_gap:
+            return self._off_timeline(sample)
+        self._skip_pending()  # back on the timeline: the held-back samples were stray
+        self._store(sample)
+        return True
+
+    @property
+    def has_gaps(self) -> bool:
+        """Whether samples were skipped or the clock jumped (see the module notes)."""
+        return self.skipped + len(self._pending) > 0 or self.clock_jumps > 0
+
+    def gap_report(self) -> str:
+        """One phrase on the gaps, e.g. ``"3 samples skipped, 1 clock jump (first at 2.35 s)"``."""
+        skipped = self.skipped + len(self._pending)
+        parts = [f"{skipped} sample{'s' if skipped != 1 else ''} skipped"] if skipped else []
+        if self.clock_jumps:
+            parts.append(f"{self.clock_jumps} clock jump{'s' if self.clock_jumps != 1 else ''}")
+        where = f" (first at {self.gap_times[0]:.2f} s)" if self.gap_times else ""
+        return (", ".join(parts) or "no gaps") + where
+
+    def _store(self, sample: _Sample) -> None:
+        t = sample.t + self._offset
         self._times.append(t)
-        self._positions.append(p)
-        self._orientations.append(q)
-        if g is not None:
-            self._gripper.append(g)
+        self._positions.append(sample.position)
+        self._orientations.append(sample.orientation)
+        if sample.gripper is not None:
+            self._gripper.append(sample.gripper)
+        if self._sink is not None:
+            self._sink(t - self._times[0], sample.position, sample.orientation, sample.gripper)
+
+    def _mark_gap(self) -> None:
+        self.gap_times.append(self._times[-1] - self._times[0])
+
+    def _skip_pending(self) -> None:
+        if self._pending:
+            self._mark_gap()
+            self.skipped += len(self._pending)
+            self._pending.clear()
+
+    def _typical_step(self) -> float:
+        """The usual time between samples, s: the median of the last steps stored or held back."""
+        steps = np.diff(self._times[-50:])
+        if len(steps) == 0:
+            steps = np.diff([s.t for s in self._pending])
+        return float(np.median(steps)) if len(steps) else self.max_gap
+
+    def _off_timeline(self, sample: _Sample) -> bool:
+        """Hold back a sample off the timeline; follow the held-back ones once they are a timeline."""
+        if self._pending and 0.0 < sample.t - self._pending[-1].t <= self.max_gap:
+            self._pending.append(sample)
+        else:
+            self._skip_pending()
+            self._pending.append(sample)
+        if len(self._pending) < self.resync_samples:
+            return False
+        self._mark_gap()
+        self.clock_jumps += 1
+        self._offset = self._times[-1] + self._typical_step() - self._pending[0].t
+        held, self._pending = self._pending, []
+        for pending in held:
+            self._store(pending)
         return True
 
     def _checked(self, time, position, orientation, gripper):
@@ -168,21 +286,30 @@ class DemonstrationRecorder:
             return None
         if g is not None and not 0.0 <= g <= 1.0:
             return None
-        if self._times and t <= self._times[-1]:
-            return None
-        return t, p, q / norm, g
+        return _Sample(t, p, q / norm, g)
 
     # -- result -------------------------------------------------------------------------------
 
-    def demonstration(self) -> Demonstration:
+    def demonstration(self, allow_gaps: bool = False) -> Demonstration:
         """The recorded demonstration, times from 0.
+
+        Parameters
+        ----------
+        allow_gaps : bool
+            Return it even if samples were skipped or the clock jumped (:attr:`has_gaps`).
 
         Raises
         ------
         DemonstrationError
-            With fewer than :data:`~canalsa.demos.MIN_SAMPLES` samples, or when the
-            demonstration is unusable (it does not move, ...).
+            With fewer than :data:`~canalsa.demos.MIN_SAMPLES` samples, with gaps unless
+            ``allow_gaps``, or when the demonstration is unusable (it does not move, ...).
         """
+        if self.has_gaps and not allow_gaps:
+            raise DemonstrationError(
+                f"the recording has gaps: {self.gap_report()}",
+                self.source,
+                "Check the robot's clock and the pose topic and record again, or keep it with --allow-gaps",
+            )
         if self.n_samples < MIN_SAMPLES:
             raise DemonstrationError(
                 f"only {self.n_samples} samples were recorded ({self.rejected} rejected), "

@@ -24,7 +24,7 @@ from ..errors import FormatError
 from ..robots.rosbridge.client import RosbridgeClient
 from ..robots.rosbridge.config import RosbridgeConfig
 from ..robots.rosbridge.messages import read_gripper, read_pose
-from .recorder import DemonstrationRecorder, RecorderState
+from .recorder import DemonstrationRecorder, RecorderState, SampleSink
 
 __all__ = ["RosbridgeFeed"]
 
@@ -45,6 +45,9 @@ class RosbridgeFeed:
         Whether to subscribe to the gripper topic and record the gripper (starts open).
     clock : callable() -> float
         Seconds, for unstamped messages.
+    sink : callable, optional
+        Called with every stored sample (:data:`~canalsa.recording.recorder.SampleSink`), on
+        the client's thread.
 
     Attributes
     ----------
@@ -61,9 +64,10 @@ class RosbridgeFeed:
         source: str = "recording",
         record_gripper: bool = False,
         clock: Callable[[], float] = time.monotonic,
+        sink: SampleSink | None = None,
     ):
         self.config = config
-        self.recorder = DemonstrationRecorder(source, with_gripper=record_gripper)
+        self.recorder = DemonstrationRecorder(source, with_gripper=record_gripper, sink=sink)
         self.messages = 0
         self.bad_messages = 0
         self._clock = clock
@@ -99,10 +103,15 @@ class RosbridgeFeed:
         with self._lock:
             self.recorder.stop()
 
-    def demonstration(self) -> Demonstration:
+    def gap_report(self) -> str:
+        """Skipped samples and clock jumps so far (see :meth:`DemonstrationRecorder.gap_report`)."""
+        with self._lock:
+            return self.recorder.gap_report() if self.recorder.has_gaps else ""
+
+    def demonstration(self, allow_gaps: bool = False) -> Demonstration:
         """The recorded demonstration (see :meth:`DemonstrationRecorder.demonstration`)."""
         with self._lock:
-            return self.recorder.demonstration()
+            return self.recorder.demonstration(allow_gaps)
 
     def _on_pose(self, message: dict) -> None:
         arrived = self._clock()

@@ -19,6 +19,7 @@ from ..errors import ConfigError
 from ..mapping import ViewFrame
 from ..robots.rosbridge.client import RosbridgeClient
 from ..runner import InputSource
+from .partial import PartialRecording
 from .recorder import DemonstrationRecorder, RecorderState
 from .rosbridge_feed import RosbridgeFeed
 from .teleop import Teleop, TeleopConfig
@@ -41,11 +42,29 @@ def _script_ended(inputs: InputSource, state: RecorderState) -> bool:
     return True
 
 
-def _report(state: RecorderState, samples: int, print_line: Callable[[str], None]) -> None:
+def _report(state: RecorderState, samples: int, print_line: Callable[[str], None], gaps: str = "") -> None:
     if state is RecorderState.RECORDING:
         print_line(_STARTED)
     elif state is RecorderState.STOPPED:
-        print_line(f"stopped after {samples} samples")
+        print_line(f"stopped after {samples} samples" + (f"; {gaps}" if gaps else ""))
+
+
+class _PartialWatch:
+    """Says once, through ``print_line``, that the partial recording file could not be written."""
+
+    def __init__(self, partial: PartialRecording | None, print_line: Callable[[str], None]):
+        self.partial = partial
+        self.print_line = print_line
+        self.said = False
+
+    @property
+    def sink(self):
+        return None if self.partial is None else self.partial.write
+
+    def check(self) -> None:
+        if not self.said and self.partial is not None and self.partial.error is not None:
+            self.print_line(f"warning: {self.partial.error}")
+            self.said = True
 
 
 def record_from_rosbridge(
@@ -56,6 +75,8 @@ def record_from_rosbridge(
     poll_rate: float = 50.0,
     clock: Callable[[], float] = time.monotonic,
     sleep: Callable[[float], None] = time.sleep,
+    partial: PartialRecording | None = None,
+    allow_gaps: bool = False,
 ) -> Demonstration:
     """Record until the user stops, polling ``inputs`` ``poll_rate`` times a second.
 
@@ -68,15 +89,20 @@ def record_from_rosbridge(
         the connection is back).
     inputs : InputSource
         Start and stop come from its ``start`` and ``stop`` actions.
+    partial : PartialRecording, optional
+        The file the feed streams samples to (its ``sink``); a write failure is reported once.
+    allow_gaps : bool
+        Return a recording with skipped samples or clock jumps instead of refusing it.
 
     Raises
     ------
     ConfigError
         If no pose arrives within ``connect_timeout``, or a script ends before starting.
     DemonstrationError
-        If too few usable samples were recorded.
+        If too few usable samples were recorded, or there are gaps and not ``allow_gaps``.
     """
     config = feed.config
+    watch = _PartialWatch(partial, print_line)
     if not feed.wait_for_pose(config.connect_timeout):
         raise ConfigError(
             f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
@@ -87,18 +113,20 @@ def record_from_rosbridge(
     connected = True
     while True:
         if feed.handle(inputs.poll(clock())):
-            _report(feed.state, feed.n_samples, print_line)
+            _report(feed.state, feed.n_samples, print_line, feed.gap_report())
         if feed.state is RecorderState.STOPPED:
             break
         if _script_ended(inputs, feed.state):
             feed.stop()
-            _report(feed.state, feed.n_samples, print_line)
+            _report(feed.state, feed.n_samples, print_line, feed.gap_report())
             break
+        watch.check()
         if client.connected != connected:
             connected = client.connected
             print_line("rosbridge connection back" if connected else "rosbridge connection lost; reconnecting")
         sleep(1.0 / poll_rate)
-    return feed.demonstration()
+    watch.check()
+    return feed.demonstration(allow_gaps)
 
 
 def record_from_sim(
@@ -110,6 +138,7 @@ def record_from_sim(
     realtime: bool = True,
     control_rate: float = 100.0,
     teleop: TeleopConfig = TeleopConfig(),
+    partial: PartialRecording | None = None,
 ) -> Demonstration:
     """Teleoperate the simulated arm and record its measured poses and the gripper.
 
@@ -130,6 +159,8 @@ def record_from_sim(
     control_rate : float
         Commands per simulated second, Hz.
     teleop : TeleopConfig
+    partial : PartialRecording, optional
+        Every recorded sample is streamed to it; a write failure is reported once.
 
     Raises
     ------
@@ -140,7 +171,8 @@ def record_from_sim(
     """
     state = robot.reset()
     driver = Teleop(view, state.position, state.orientation, teleop)
-    recorder = DemonstrationRecorder(source, with_gripper=True)
+    watch = _PartialWatch(partial, print_line)
+    recorder = DemonstrationRecorder(source, with_gripper=True, sink=watch.sink)
     dt = 1.0 / control_rate
     next_tick = time.monotonic()
     print_line("simulator ready; press start (Enter, or the pad's start button) to record")
@@ -160,6 +192,7 @@ def record_from_sim(
             print_line("stick forward/back: " + ("up/down" if driver.height_mode else "away/towards you"))
         state = robot.command(position, orientation, gripper, dt)
         recorder.add(state.time, state.position, state.orientation, gripper)
+        watch.check()
         if realtime:
             next_tick += dt
             delay = next_tick - time.monotonic()
