@@ -321,10 +321,10 @@ def unused_path(path: str | Path) -> Path:
 def fresh_folder(folder: str | Path) -> Path:
     """``folder`` if it is missing or empty, else the first missing or empty ``folder-2``, ``folder-3``, ...
 
-    The folder is created and checked writable (:func:`check_writable_folder`), so that results
+    Raises :class:`~canalsa.errors.OutputError` when ``folder`` is a file. The folder is created and checked writable (:func:`check_writable_folder`), so that results
     of an earlier run are never overwritten and an unwritable folder fails before any work.
     """
-    base = Path(folder)
+    base = ensure_folder(folder)  # a file in the way fails here, not skipped
     candidate, number = base, 1
     while candidate.exists() and not (candidate.is_dir() and not any(candidate.iterdir())):
         number += 1

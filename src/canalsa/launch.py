@@ -16,7 +16,7 @@ from typing import Callable
 
 from .canal import Canal
 from .control import ControllerConfig, SharedController
-from .errors import ConfigError
+from .errors import ConfigError, OutputError
 from .files import check_writable_folder, new_run_folder
 from .mapping import ViewFrame, mapping_from_name
 from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, Runner
@@ -129,7 +129,13 @@ def run_folder(options: LaunchOptions) -> Path:
     """
     fields = options.study_fields
     layout = (fields["participant"], fields["condition"], fields["task"]) if fields else None
-    return check_writable_folder(new_run_folder(options.out, options.task or options.name, layout))
+    folder = new_run_folder(options.out, options.task or options.name, layout)
+    try:
+        return check_writable_folder(folder)
+    except OutputError:
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+        raise
 
 
 def _gamepad(profile: str | None, required: bool) -> InputSource | None:
