@@ -242,6 +242,8 @@ class PoseFeeder:
         Position of the k-th message, metres.
     stamp0, stamp_step : float
         Header stamp of message k is ``stamp0 + k * stamp_step`` seconds.
+    stamp : callable(int) -> float, optional
+        Header stamp of message k instead (a clock that jumps).
     """
 
     def __init__(
@@ -252,9 +254,11 @@ class PoseFeeder:
         position: Callable[[int], Any] = lambda k: (0.4, 0.0, 0.3),
         stamp0: float = 1000.0,
         stamp_step: float = 0.01,
+        stamp: Callable[[int], float] | None = None,
     ):
         self.server, self.topic, self.period = server, topic, period
-        self.position, self.stamp0, self.stamp_step = position, stamp0, stamp_step
+        self.position = position
+        self.stamp = stamp if stamp is not None else (lambda k: stamp0 + k * stamp_step)
         self.sent = 0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="pose-feeder", daemon=True)
@@ -278,7 +282,7 @@ class PoseFeeder:
         while not self._stop.wait(self.period):
             if not self.server.subscribed(self.topic):
                 continue
-            msg = pose_stamped(self.position(k), stamp=self.stamp0 + k * self.stamp_step)
+            msg = pose_stamped(self.position(k), stamp=self.stamp(k))
             if self.server.publish(self.topic, msg):
                 k += 1
                 self.sent = k

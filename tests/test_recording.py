@@ -345,3 +345,57 @@ def test_record_from_rosbridge_started_and_stopped_by_a_ros_joystick(tmp_path):
     first, last = np.rint(demo.positions[[0, -1], 1] / 0.001)  # indices of the first and last pose kept
     assert presses[0] <= first and last >= presses[2] - 1 and demo.n_samples >= 15
     assert demo.gripper is None
+
+
+# --- gaps and partial recordings --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("allow", [False, True])
+def test_record_from_rosbridge_with_a_clock_that_steps_back_reports_the_gap(tmp_path, allow):
+    output = tmp_path / "demo.csv"
+    script = write_script(tmp_path / "start_stop.jsonl", [{"t": 0.2, "press": ["start"]}, {"t": 1.0, "press": ["stop"]}])
+    partial = tmp_path / "demo.partial.csv"
+    jumped = threading.Event()
+
+    def stamp(k: int) -> float:
+        if not jumped.is_set() and partial.exists() and len(partial.read_text().splitlines()) > 12:
+            jumped.set()  # ten samples recorded: now the robot's clock steps back 5 s
+        return 1000.0 + 0.01 * k - (5.0 if jumped.is_set() else 0.0)
+
+    with FakeRosbridge() as server, PoseFeeder(server, position=line, stamp=stamp):
+        args = ["-o", str(output), "--robot", "rosbridge", "--url", server.url, "--input", script]
+        result = CliRunner().invoke(record_app(), args + (["--allow-gaps"] if allow else []))
+    assert "clock jump" in result.output  # said when the recording stopped
+    if allow:
+        assert result.exit_code == 0, (result.output, result.exception)
+        (demo,) = load_demonstrations(output)
+        assert np.all(np.diff(demo.times) > 0) and np.diff(demo.times).max() < 0.05
+        assert not partial.exists()
+    else:
+        assert isinstance(result.exception, DemonstrationError)
+        message = str(result.exception)
+        assert "the recording has gaps: " in message and "1 clock jump" in message and "--allow-gaps" in message
+        assert f"kept in {partial}" in message and not output.exists()
+        (kept,) = load_demonstrations(partial)
+        assert kept.n_samples > 20
+
+
+def test_the_partial_recording_is_a_valid_demonstration_after_every_line(tmp_path):
+    from canalsa.recording.partial import PartialRecording
+
+    (tmp_path / "demo.partial.csv").write_text("someone else's file")
+    partial = PartialRecording(tmp_path / "demo.npz", with_gripper=True)
+    assert partial.path == tmp_path / "demo.partial-2.csv"
+    recorder = DemonstrationRecorder("demo.npz", with_gripper=True, sink=partial.write)
+    recorder.start()
+    for k in range(12):
+        recorder.add(5.0 + 0.01 * k, line(k), Q, float(k > 5))
+        if k >= 7:  # readable at any moment (with enough samples for a demonstration), without closing
+            (demo,) = load_demonstrations(partial.path)
+            assert demo.n_samples == k + 1
+    partial.close()
+    np.testing.assert_array_equal(demo.positions, recorder.demonstration().positions)
+    np.testing.assert_allclose(demo.times, recorder.demonstration().times, atol=1e-12)
+    assert (tmp_path / "demo.partial.csv").read_text() == "someone else's file"
+    partial.discard()
+    assert not partial.path.exists()
