@@ -103,3 +103,16 @@ def test_help_lists_commands():
     assert result.returncode == 0
     for command in ("build", "info", "plot", "demo"):
         assert command in result.stdout
+
+
+def test_build_over_one_of_its_inputs_is_refused_in_a_real_process(tmp_path, csv_demos):
+    """``canalsa build A.csv B.csv -o A.csv`` once replaced the demonstration with the canal."""
+    before = csv_demos[0].read_bytes()
+    for output in (csv_demos[0], tmp_path / "demo1.npz"):
+        if output.suffix == ".npz":
+            save_demonstration(human_demo(1, 500), output)
+            before = output.read_bytes()
+        result = run("build", str(output), str(csv_demos[1]), "-o", str(output), "--force")
+        assert result.returncode == 1 and "Traceback" not in result.stderr
+        assert len(result.stderr.strip().splitlines()) == 1
+        assert output.read_bytes() == before
