@@ -9,10 +9,10 @@ from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
-from canalsa.build import canal_from_directrix
+from canalsa.core.build import canal_from_directrix
 from canalsa.control import Command, ControllerConfig, ControllerState, Intent, SharedController
 from canalsa.errors import ConfigError
-from canalsa.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
+from canalsa.core.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
 
 from conftest import arch_points
 
@@ -66,13 +66,13 @@ def test_new_controller_is_idle_at_the_start_and_ignores_the_stick():
 
 
 def test_controller_rejects_arguments_of_the_wrong_type():
-    with pytest.raises(ConfigError):
+    with pytest.raises(TypeError, match="SharedController: canal is a ndarray. Pass a Canal"):
         SharedController(ARCH.centers, mapping_from_name("fixed"), ViewFrame.front())
-    with pytest.raises(ConfigError):
+    with pytest.raises(TypeError, match="mapping is a str"):
         SharedController(ARCH, "dynamic", ViewFrame.front())
-    with pytest.raises(ConfigError):
+    with pytest.raises(TypeError, match="view is a tuple"):
         SharedController(ARCH, mapping_from_name("fixed"), (1.0, 0.0, 0.0))
-    with pytest.raises(ConfigError):
+    with pytest.raises(TypeError, match="config is a dict"):
         SharedController(ARCH, mapping_from_name("fixed"), ViewFrame.front(), {"overshoot": 0.01})
 
 

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from canalsa import Canal, SessionLog, save_demonstration
-from canalsa.build import canal_from_directrix
+from canalsa import canal_from_directrix
 from canalsa.cli import main
 from canalsa.errors import OutputError
 from canalsa.files import (

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .canal import Canal
+from .core.canal import Canal
 from .control import ControllerConfig, SharedController
-from .errors import ConfigError, OutputError
+from .errors import ConfigError, MissingDependencyError, OutputError
 from .files import check_writable_folder, new_run_folder
-from .mapping import ViewFrame, mapping_from_name
+from .core.mapping import ViewFrame, mapping_from_name
 from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, Runner
 
 __all__ = ["LaunchOptions", "INPUT_KINDS", "open_inputs", "run_folder", "launch"]
@@ -143,7 +143,7 @@ def _gamepad(profile: str | None, required: bool) -> InputSource | None:
         from .devices import Gamepad, list_gamepads, load_profile, suggest_profile
     except ImportError as exc:
         if required:
-            raise ConfigError(
+            raise MissingDependencyError(
                 f"gamepad support is not installed ({exc})", "--input gamepad", "pip install 'canalsa[gamepad]'"
             ) from None
         return None
@@ -172,7 +172,7 @@ def open_inputs(
         return _autopilot(canal)
     if kind == "joy":
         from .devices import load_profile
-        from .robots.rosbridge import JoyInput
+        from .devices.ros_joy import JoyInput
 
         layout, topic = robot.config.joy, robot.config.joy_topic
         return JoyInput.subscribed(robot.client, load_profile(options.profile or "xbox"), layout, topic)
@@ -261,7 +261,7 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
     episode = None
     scene_hook = None
     if options.task is not None:
-        from .tasks.episode import make_episode
+        from .sim_tasks.episode import make_episode
 
         episode = make_episode(options.task, seed=options.seed)
         scene_hook = episode.add_to_spec
@@ -276,7 +276,7 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
         inputs = user_inputs or _NoInput()
         if hasattr(robot, "healthy"):
             # A real robot: a lost connection or a stale pose pauses the controller.
-            from .robots.rosbridge import RobotHealthInput
+            from .devices.robot_health import RobotHealthInput
 
             inputs = MergedInput([inputs, RobotHealthInput(robot)])
         viewer = None

@@ -2,7 +2,7 @@
 
 :class:`DemonstrationRecorder` is pure (no clock, no I/O, no threads): the caller feeds it
 samples with their time stamps and the user's intents, and asks for the
-:class:`~canalsa.demos.Demonstration` at the end. It waits, records, then is stopped::
+:class:`~canalsa.core.demos.Demonstration` at the end. It waits, records, then is stopped::
 
     waiting --start--> recording --start or stop--> stopped
 
@@ -29,7 +29,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from ..control.intent import Intent
-from ..demos import MIN_SAMPLES, Demonstration
+from ..core.demos import MIN_SAMPLES, Demonstration
 from ..errors import ConfigError, DemonstrationError
 
 __all__ = ["RecorderState", "DemonstrationRecorder"]
@@ -301,7 +301,7 @@ class DemonstrationRecorder:
         Raises
         ------
         DemonstrationError
-            With fewer than :data:`~canalsa.demos.MIN_SAMPLES` samples, with gaps unless
+            With fewer than :data:`~canalsa.core.demos.MIN_SAMPLES` samples, with gaps unless
             ``allow_gaps``, or when the demonstration is unusable (it does not move, ...).
         """
         if self.has_gaps and not allow_gaps:

@@ -14,9 +14,9 @@ import time
 from typing import Callable
 
 from ..control.intent import Intent
-from ..demos import Demonstration
-from ..errors import ConfigError
-from ..mapping import ViewFrame
+from ..core.demos import Demonstration
+from ..errors import ConfigError, RobotConnectionError
+from ..core.mapping import ViewFrame
 from ..robots.rosbridge.client import RosbridgeClient
 from ..runner import InputSource
 from .partial import PartialRecording
@@ -96,15 +96,17 @@ def record_from_rosbridge(
 
     Raises
     ------
+    RobotConnectionError
+        If no pose arrives within ``connect_timeout``.
     ConfigError
-        If no pose arrives within ``connect_timeout``, or a script ends before starting.
+        If a script ends before starting.
     DemonstrationError
         If too few usable samples were recorded, or there are gaps and not ``allow_gaps``.
     """
     config = feed.config
     watch = _PartialWatch(partial, print_line)
     if not feed.wait_for_pose(config.connect_timeout):
-        raise ConfigError(
+        raise RobotConnectionError(
             f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
             config.url,
             "Check the topic name (--topic) and that the robot driver publishes it",

@@ -8,7 +8,7 @@ write quaternions ``(x, y, z, w)``.
 Health: the robot is *healthy* while the connection is open and the measured pose is fresher
 than ``stale_after``. While it is not, :meth:`RosbridgeRobot.command` does not take new targets
 (it keeps streaming the last good one while connected), :class:`~canalsa.robots.RobotState`
-says ``ok=False`` with the reason, and :class:`~canalsa.robots.rosbridge.health.RobotHealthInput`
+says ``ok=False`` with the reason, and :class:`~canalsa.devices.robot_health.RobotHealthInput`
 makes the controller pause. The connection comes back by itself; the run resumes only when the
 user presses start again.
 
@@ -27,9 +27,9 @@ from typing import Callable
 
 import numpy as np
 
-from ...errors import ConfigError, FormatError
+from ...errors import ConfigError, FormatError, RobotConnectionError
 from .. import RobotState
-from ..commands import MAX_COMMAND_DT, checked_pose, dt_problem
+from ..command_checks import MAX_COMMAND_DT, checked_pose, dt_problem
 from .client import RosbridgeClient
 from .config import RosbridgeConfig
 from .messages import gripper_message, pose_stamped_message, read_compressed_image, read_pose
@@ -80,7 +80,7 @@ class RosbridgeRobot:
 
     Raises
     ------
-    ConfigError
+    RobotConnectionError
         If the server cannot be reached, or no measured pose arrives within
         ``config.connect_timeout``.
 
@@ -139,12 +139,12 @@ class RosbridgeRobot:
 
         Raises
         ------
-        ConfigError
+        RobotConnectionError
             If no pose arrives within ``connect_timeout``.
         """
         config = self.config
         if not self._first_pose.wait(config.connect_timeout):
-            raise ConfigError(
+            raise RobotConnectionError(
                 f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
                 config.url,
                 "Check that the robot driver publishes it (rostopic echo / ros2 topic echo), or set pose_topic "
