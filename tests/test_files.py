@@ -471,3 +471,22 @@ def test_an_interrupted_recording_keeps_its_samples(tmp_path, monkeypatch, capsy
     assert f"interrupted: " in err and f"kept in {partial}" in err and "Traceback" not in err
     (demo,) = load_demonstrations(partial)
     assert 250 < demo.n_samples < 300 and not output.exists()
+
+
+@pytest.mark.parametrize("how", ["file in the way", "read-only", "full"])
+def test_record_into_an_unwritable_folder_fails_before_anything_starts(tmp_path, tiny_disk, capsys, how):
+    if how == "file in the way":
+        (tmp_path / "blocker").write_text("not a folder")
+        output = tmp_path / "blocker" / "demo.csv"
+    else:
+        output = tiny_disk / "demo.csv"
+        fill(tiny_disk) if how == "full" else make_read_only(tiny_disk)
+    script = _record_script(tmp_path, 1.0)
+    assert main(["record", "-o", str(output), "--robot", "sim", "--input", script]) == 1
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in captured.err, captured.err
+    assert ("is a file, not a folder" if how == "file in the way" else how.split()[0]) in lines[0], lines[0]
+    assert "simulator ready" not in captured.out  # the robot was never started
+    if output.parent.is_dir():
+        assert not list(output.parent.glob("*.partial*"))
