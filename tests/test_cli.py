@@ -34,7 +34,8 @@ def test_build_info_plot_from_csv(tmp_path, csv_demos):
     canal_path = tmp_path / "canal.npz"
     result = run("build", *map(str, csv_demos), "-o", str(canal_path), "--spacing", "0.01")
     assert result.returncode == 0, result.stderr
-    for expected in ("samples in", "500 + 450", "DTW cost", "disks", "length", "radius", "time taken"):
+    for expected in ("read 2 demonstrations", "(canalsa CSV)", "samples in", "500 + 450", "aligned",
+                     "mm apart on average", "disks", "length", "radius", "computed in"):  # fmt: skip
         assert expected in result.stdout
     canal = Canal.load(canal_path)
     assert canal.spacing == pytest.approx(0.01, rel=0.02)
@@ -116,3 +117,10 @@ def test_build_over_one_of_its_inputs_is_refused_in_a_real_process(tmp_path, csv
         assert result.returncode == 1 and "Traceback" not in result.stderr
         assert len(result.stderr.strip().splitlines()) == 1
         assert output.read_bytes() == before
+
+
+def test_version_prints_the_installed_version():
+    from canalsa._version import __version__
+
+    result = run("--version")
+    assert result.returncode == 0 and result.stdout.strip() == f"canalsa {__version__}"

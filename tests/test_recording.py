@@ -210,7 +210,7 @@ def test_record_refuses_to_overwrite_and_bad_options(tmp_path):
     new = tmp_path / "new.csv"
     for args, message in (
         (["--robot", "ur5"], "unknown robot"),
-        (["--robot", "sim", "--url", "ws://a:9090"], "--robot rosbridge"),
+        (["--robot", "sim", "--url", "ws://a:9090"], "for a real robot"),
         (["--robot", "sim", "--input", "joy"], "rosbridge"),
         (["--robot", "sim", "--input", "web"], "unknown input"),
     ):

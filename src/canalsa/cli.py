@@ -26,16 +26,84 @@ console = Console()
 errors = Console(stderr=True)
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        from ._version import __version__
+
+        console.print(f"canalsa {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True, help="Print canalsa's version and exit."
+    ),
+) -> None:
+    """canalsa: shared-autonomy control of assistive robot arms with canal surfaces."""
+
+
 def _mount_sub_apps() -> None:
     from .study.cli import study_app
 
     from .evaluation.cli import eval_command
     from .recording.cli import record_command
+    from .robots.place_cli import place_command
 
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
     app.command("record")(record_command)
     app.command("eval")(eval_command)
+    app.command("place")(place_command)
 
+
+
+#: Readable names of the demonstration formats.
+FORMAT_NAMES = {
+    "geosacs-npz": "GeoSACS .npz",
+    "npz": "canalsa .npz",
+    "csv": "canalsa CSV",
+    "tlgc-mat": "TLGC .mat",
+    "rosbag": "ROS bag",
+}
+
+
+def _read_line(paths, forced: str | None, demonstrations) -> str:
+    """``read 2 demonstrations: a.csv (canalsa CSV), b.csv (canalsa CSV)``: what was detected."""
+    from .formats import detect_format
+
+    described = []
+    for path in paths:
+        kind = forced or detect_format(path)
+        described.append(f"{Path(path).name} ({FORMAT_NAMES.get(kind, kind)}{', forced' if forced else ''})")
+    return f"read {len(demonstrations)} demonstrations: " + ", ".join(described)
+
+
+def demonstration_agreement(canal) -> tuple[float, float] | None:
+    """Mean and largest distance between the aligned demonstrations at the disks, metres.
+
+    None when the canal keeps fewer than two demonstrations.
+    """
+    demos = canal.demonstrations
+    if demos is None or len(demos) < 2:
+        return None
+    import numpy as np
+
+    gaps = [np.linalg.norm(demos[i] - demos[j], axis=1) for i in range(len(demos)) for j in range(i + 1, len(demos))]
+    gaps = np.concatenate(gaps)
+    return float(gaps.mean()), float(gaps.max())
+
+
+def _agreement_text(canal) -> str | None:
+    agreement = demonstration_agreement(canal)
+    if agreement is None:
+        return None
+    mean, largest = agreement
+    text = f"{mean * 1000:.1f} mm apart on average, {largest * 1000:.1f} mm at most"
+    if mean > 0.1:
+        text += " (far apart: check that they show the same task, in the same units and frame)"
+    elif mean < 0.002:
+        text += " (almost identical: the canal will be narrow; demonstrate the room you want to allow)"
+    return text
 
 
 def canal_summary(canal, seconds: float | None = None) -> Table:
@@ -43,35 +111,50 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     table = Table(show_header=False, box=None, pad_edge=False)
     table.add_column(style="bold")
     table.add_column()
-    for name, value in _provenance_rows(canal.provenance):
+    provenance = canal.provenance
+    for name, value in _provenance_rows(provenance, _source_rows):
         table.add_row(name, value)
+    agreement = _agreement_text(canal)
+    if agreement is not None:
+        table.add_row("aligned" if provenance.get("sources") else "demonstrations", agreement)
     table.add_row("disks", f"{canal.n_disks} ({canal.spacing * 1000:.2f} mm apart)")
     table.add_row("length", f"{canal.length:.3f} m")
     table.add_row("radius", f"{canal.radii.min() * 1000:.1f} – {canal.radii.max() * 1000:.1f} mm")
     table.add_row("orientation spread", f"up to {canal.orientation_spread.max() * 57.29578:.1f}°")
     table.add_row("gripper", "from demonstrations" if canal.gripper is not None else "none demonstrated")
+    for name, value in _provenance_rows(provenance, _build_rows):
+        table.add_row(name, value)
     if seconds is not None:
-        table.add_row("time taken", f"{seconds * 1000:.1f} ms")
+        table.add_row("computed in", f"{seconds * 1000:.1f} ms (alignment, disks and smoothing; file reading excluded)")
     return table
 
 
-def _provenance_rows(provenance: dict) -> list[tuple[str, str]]:
-    """Rows about where a canal came from; a file with odd provenance says so instead of failing."""
+def _source_rows(provenance: dict) -> list[tuple[str, str]]:
+    if not provenance.get("sources"):
+        return []
+    return [("demonstrations", ", ".join(map(str, provenance["sources"]))),
+            ("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))]  # fmt: skip
+
+
+def _build_rows(provenance: dict) -> list[tuple[str, str]]:
     rows = []
-    try:
-        if provenance.get("sources"):
-            rows.append(("demonstrations", ", ".join(map(str, provenance["sources"]))))
-            rows.append(("samples in", " + ".join(str(n) for n in provenance.get("samples", []))))
-        if provenance.get("dtw_costs"):
-            reference = provenance.get("reference_demonstration")
-            costs = [float(c) for i, c in enumerate(provenance["dtw_costs"]) if i != reference]
-            rows.append(("DTW cost", ", ".join(f"{c:.3f} m" for c in costs) + f" (reference: demo {reference})"))
-        if "disk_intersections" in provenance:
-            before, after = provenance["disk_intersections"]
-            rows.append(("disk crossings", f"{before} before smoothing, {after} after"))
-    except (TypeError, ValueError, KeyError):
-        rows.append(("provenance", "not in the layout 'canalsa build' writes (the canal itself is usable)"))
+    if "placement" in provenance:
+        from .core.placement import Placement
+
+        placed = provenance["placement"]
+        rows.append(("placed", Placement(tuple(placed["translation"]), placed["yaw"]).describe() + " (x y z m, yaw)"))
+    if "disk_intersections" in provenance:
+        before, after = provenance["disk_intersections"]
+        rows.append(("disk crossings", f"{before} before smoothing, {after} after"))
     return rows
+
+
+def _provenance_rows(provenance: dict, rows) -> list[tuple[str, str]]:
+    """``rows(provenance)``; a file with provenance in another layout says so instead of failing."""
+    try:
+        return rows(provenance)
+    except (TypeError, ValueError, KeyError, IndexError, AttributeError):
+        return [("provenance", "not in the layout 'canalsa build' writes (the canal itself is usable)")]
 
 
 @app.command()
@@ -83,6 +166,9 @@ def build(
     topic: Optional[str] = typer.Option(None, help="ROS bag topic with geometry_msgs/PoseStamped."),
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
     force: bool = typer.Option(False, "--force", help="Overwrite the output canal if it exists."),
+    place: Optional[str] = typer.Option(
+        None, help='Move the canal into another arm\'s frame: "x y z yaw" (metres; radians, or degrees as 90deg).'
+    ),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
     from .core.canal_config import CanalConfig
@@ -93,19 +179,43 @@ def build(
         raise OutputError(f"a canal is saved as .npz, not {output.suffix or 'without suffix'!r}", str(output),
                           "Give -o a name ending in .npz, e.g. canal.npz")  # fmt: skip
     check_new_output(output, force, inputs=demos)
+    placement = None
+    if place is not None:
+        from .core.placement import Placement
+
+        placement = Placement.parse(place)
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
+    console.print(_read_line(demos, format, demonstrations))
     canal, seconds = _built_canal(demonstrations, CanalConfig(spacing=spacing), smooth)
+    if placement is not None:
+        from .core.placement import place_canal
+
+        canal = place_canal(canal, placement)
     canal.save(output)
     console.print(canal_summary(canal, seconds))
     console.print(f"saved [bold]{output}[/bold]")
 
 
 @app.command()
-def info(canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'.")) -> None:
-    """Print the summary of a saved canal."""
+def info(
+    canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
+    robot: Optional[str] = typer.Option(None, help="Also check the canal is within this arm's reach: sim."),
+) -> None:
+    """Print the summary of a saved canal (and, with --robot sim, how much of it the arm reaches)."""
     from .core.canal import Canal
 
-    console.print(canal_summary(Canal.load(canal_file)))
+    canal = Canal.load(canal_file)
+    console.print(canal_summary(canal))
+    if robot is not None:
+        from .robots.place_cli import PLACE_ROBOTS
+
+        if robot not in PLACE_ROBOTS:
+            from .errors import ConfigError
+
+            raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
+        from .robots.sim.reach import check_reach
+
+        console.print(f"reach ({robot}): {check_reach(canal).describe()}")
 
 
 @app.command()
@@ -172,6 +282,7 @@ _USER_HELP = "Where the user sits: front, left, right or rear."
 _OUT_HELP = "Folder below which each run gets its own folder (session log, summary, painting)."
 _PARTICIPANT_HELP = "Study participant (e.g. P01): the run goes to OUT/PARTICIPANT/CONDITION/TASK."
 _CONDITION_HELP = "Study condition (default: the mapping name); with --participant."
+_SPEECH_HELP = "Speak the run's events (espeak-ng); the profile's [speech] table sets voice, rate and events."
 
 
 def _launch(canal, task: str | None, **choices) -> None:
@@ -214,18 +325,19 @@ def demo(
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
     participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
     condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
+    speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed, participant=participant,
+            headless=headless, duration=duration, out=out, seed=seed, speech=speech, participant=participant,
             condition=condition)  # fmt: skip
 
 
 @app.command()
 def run(
     canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
-    robot: str = typer.Option("sim", help="The robot: sim or rosbridge."),
+    robot: str = typer.Option("sim", help="The robot: sim, rosbridge or ros2."),
     url: Optional[str] = typer.Option(None, help="rosbridge server ws://HOST:9090 (--robot rosbridge)."),
     config: Optional[Path] = typer.Option(None, help="Robot settings TOML (docs/ros.md)."),
     scene: Optional[str] = typer.Option(None, help="Simulated task scene: relocation, painting or laundry."),
@@ -238,15 +350,19 @@ def run(
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help=_OUT_HELP),
+    allow_unreachable: bool = typer.Option(
+        False, "--allow-unreachable", help="Run even if part of the canal is out of the arm's reach (sim check)."
+    ),
+    speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
     participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
     condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
 ) -> None:
-    """Run your own canal on the simulated robot or a real one through rosbridge."""
+    """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .core.canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
-            port=port, headless=headless, duration=duration, out=out, name=canal_file.stem, participant=participant,
-            condition=condition)  # fmt: skip
+            port=port, headless=headless, duration=duration, out=out, allow_unreachable=allow_unreachable,
+            speech=speech, name=canal_file.stem, participant=participant, condition=condition)  # fmt: skip
 
 
 _mount_sub_apps()

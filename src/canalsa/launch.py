@@ -55,7 +55,8 @@ class LaunchOptions:
     seed : int
         Seed of the task's randomised start.
     robot : str
-        ``sim`` (MuJoCo Panda) or ``rosbridge`` (a real robot through rosbridge).
+        ``sim`` (MuJoCo Panda), ``rosbridge`` (a real robot through rosbridge) or ``ros2`` (a
+        real robot on a native ROS 2 graph).
     url : str or None
         The rosbridge server, ``ws://HOST:9090``.
     robot_config : Path or None
@@ -67,6 +68,11 @@ class LaunchOptions:
         layout ``canalsa study import-log`` reads, and the log header records all three.
     condition : str or None
         The study condition (default: the mapping name); only with ``participant``.
+    allow_unreachable : bool
+        Run even when the reachability check finds part of the canal out of the arm's reach.
+    speech : bool
+        Speak the run's events, whatever the profile's ``[speech]`` table says about
+        ``enabled`` (its voice, rate and events still apply).
     """
 
     task: str | None = None
@@ -86,6 +92,8 @@ class LaunchOptions:
     name: str = "run"
     participant: str | None = None
     condition: str | None = None
+    allow_unreachable: bool = False
+    speech: bool = False
 
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
@@ -94,10 +102,14 @@ class LaunchOptions:
             )
         if self.duration is not None and not self.duration > 0:
             raise ConfigError(f"duration {self.duration} is not positive", "--duration", "Give seconds, e.g. 60")
-        if self.input == "joy" and self.robot != "rosbridge":
-            raise ConfigError("--input joy reads /joy through rosbridge", "--input", "Use it with --robot rosbridge")
+        if self.input == "joy" and self.robot not in ("rosbridge", "ros2"):
+            raise ConfigError(
+                "--input joy reads /joy from the robot's ROS graph", "--input", "Use it with --robot rosbridge or ros2"
+            )
         if self.task is not None and self.robot != "sim":
-            raise ConfigError("task scenes exist only in the simulator", "--scene", "Drop --scene with --robot rosbridge")
+            raise ConfigError(
+                "task scenes exist only in the simulator", "--scene", f"Drop --scene with --robot {self.robot}"
+            )
         if self.headless and self.input == "web":
             raise ConfigError("--input web needs the viewer", "--headless", "Drop --headless or pick another input")
         if self.condition is not None and self.participant is None:
@@ -161,7 +173,7 @@ def open_inputs(
 
     Devices are registered on ``stack`` so that they are closed however the run ends. The
     autopilot carries objects where ``canal``'s demonstrations did; ``robot`` is needed for
-    ``joy`` (it reads ``/joy`` through the robot's rosbridge connection).
+    ``joy`` (it reads ``/joy`` through the robot's rosbridge or ROS 2 connection).
     """
     kind = options.input
     if kind.startswith("script:"):
@@ -169,7 +181,7 @@ def open_inputs(
 
         return ScriptedInput(Path(kind.removeprefix("script:")))
     if kind == "autopilot":
-        return _autopilot(canal)
+        return _autopilot(canal, options.task)
     if kind == "joy":
         from .devices import load_profile
         from .devices.ros_joy import JoyInput
@@ -192,14 +204,14 @@ def open_inputs(
 
         sources.append(_register(stack, TerminalKeyboard()))
     if options.headless and not sources:
-        return _autopilot(canal)
+        return _autopilot(canal, options.task)
     if not sources:
         return None
     return sources[0] if len(sources) == 1 else MergedInput(sources)
 
 
-def _autopilot(canal: Canal | None) -> AutoPilot:
-    return AutoPilot() if canal is None else AutoPilot.for_canal(canal)
+def _autopilot(canal: Canal | None, task: str | None) -> AutoPilot:
+    return AutoPilot() if canal is None else AutoPilot.for_canal(canal, task)
 
 
 def _register(stack: contextlib.ExitStack, source):
@@ -229,6 +241,52 @@ class _NoInput:
         from .control import Intent
 
         return Intent()
+
+
+def check_reachable(canal: Canal, robot, allowed: bool, print_line: Callable[[str], None]) -> None:
+    """Refuse, before the first command, a canal partly out of reach of a robot with a model.
+
+    Robots without a kinematic model (``reach_solver``) are not checked here; the motion
+    envelope's workspace bounds still apply to them.
+
+    Raises
+    ------
+    ConfigError
+        Naming the stretches of arc length out of reach and how far, unless ``allowed``.
+    """
+    solver_for = getattr(robot, "reach_solver", None)
+    if solver_for is None:
+        return
+    from .robots.sim.reach import check_reach
+
+    report = check_reach(canal, solver_for(), step=0.05, boundary_points=4)
+    if report.all_reachable:
+        return
+    if allowed:
+        print_line(f"warning: part of the canal is out of reach ({report.describe()}); running anyway")
+        return
+    raise ConfigError(
+        f"part of the canal is out of the arm's reach: {report.describe()}",
+        "reachability check",
+        "Place it with 'canalsa place CANAL --robot sim -o placed.npz', or pass --allow-unreachable",
+    )
+def _speaker(options: LaunchOptions, stack: contextlib.ExitStack, print_line: Callable[[str], None]):
+    """The spoken-feedback speaker the profile or ``--speech`` asks for, or None."""
+    from .devices import load_profile
+
+    settings = load_profile(options.profile or "xbox").speech
+    if options.speech:
+        settings = dataclasses.replace(settings, enabled=True)
+    if not settings.enabled:
+        return None
+    from .feedback import Speaker
+    from .feedback.speech import espeak_program
+
+    espeak_program()  # a clear error now rather than silence later
+    speaker = Speaker(settings)
+    stack.callback(speaker.close)
+    print_line(f"spoken feedback on (voice {settings.voice}, {settings.rate} words a minute)")
+    return speaker
 
 
 def launch(
@@ -268,6 +326,7 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
     with contextlib.ExitStack() as stack:
         robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook)
         stack.callback(robot.close)
+        check_reachable(canal, robot, options.allow_unreachable, print_line)
         if episode is not None:
             episode.attach(robot)
         user_inputs = open_inputs(options, stack, canal, robot)
@@ -297,10 +356,12 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
             print_line(f"viewer: open {viewer.url} in a browser (Ctrl-C to end)")
             if viewer.token is not None:
                 print_line(f"access token: {viewer.token} (enter it in the page to control the robot)")
+        speaker = _speaker(options, stack, print_line)
         runner = Runner(
             controller,
             robot,
             inputs,
+            speaker=speaker,
             episode=episode,
             viewer=viewer,
             config=RunConfig(
