@@ -46,6 +46,10 @@ class RecorderState(str, Enum):
         return self.value
 
 
+#: Shortest time step a timeline is continued with after a clock jump, s.
+_MIN_STEP = 1e-6
+
+
 class _Sample(NamedTuple):
     t: float
     position: np.ndarray
@@ -254,7 +258,8 @@ class DemonstrationRecorder:
         steps = np.diff(self._times[-50:])
         if len(steps) == 0:
             steps = np.diff([s.t for s in self._pending])
-        return float(np.median(steps)) if len(steps) else self.max_gap
+        step = float(np.median(steps)) if len(steps) else self.max_gap
+        return min(max(step, _MIN_STEP), self.max_gap)
 
     def _off_timeline(self, sample: _Sample) -> bool:
         """Hold back a sample off the timeline; follow the held-back ones once they are a timeline."""
@@ -267,10 +272,16 @@ class DemonstrationRecorder:
             return False
         self._mark_gap()
         self.clock_jumps += 1
-        self._offset = self._times[-1] + self._typical_step() - self._pending[0].t
+        last = self._times[-1]
+        self._offset = last + self._typical_step() - self._pending[0].t
+        while self._pending[0].t + self._offset <= last:  # rounding of large stamps
+            self._offset = float(np.nextafter(self._offset, math.inf))
         held, self._pending = self._pending, []
         for pending in held:
-            self._store(pending)
+            if pending.t + self._offset > self._times[-1]:
+                self._store(pending)
+            else:  # two stamps closer than the offset's precision: keep the times increasing
+                self.skipped += 1
         return True
 
     def _checked(self, time, position, orientation, gripper):
