@@ -28,13 +28,11 @@ def place_command(
     """
     from ..core.canal import Canal
     from ..core.placement import place_canal
+    from ..files import check_new_output
 
     if robot not in PLACE_ROBOTS:
         raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
-    if output.exists() and not force:
-        raise ConfigError(f"{output} exists", "-o", "Choose another name, or pass --force to replace it")
-    if output.resolve() == canal_file.resolve():
-        raise ConfigError("the output is the input canal", "-o", "Write the placed canal to a new file")
+    check_new_output(output, force, inputs=[canal_file])
     canal = Canal.load(canal_file)
     from .sim.place import find_placement
     from .sim.reach import ReachSolver
