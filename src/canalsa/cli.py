@@ -146,6 +146,8 @@ def _build_rows(provenance: dict) -> list[tuple[str, str]]:
     if "disk_intersections" in provenance:
         before, after = provenance["disk_intersections"]
         rows.append(("disk crossings", f"{before} before smoothing, {after} after"))
+    if "smoothing" in provenance:
+        rows.append(("radius lowered", smoothing_radius_summary(provenance["smoothing"])))
     return rows
 
 
@@ -155,6 +157,15 @@ def _provenance_rows(provenance: dict, rows) -> list[tuple[str, str]]:
         return rows(provenance)
     except (TypeError, ValueError, KeyError, IndexError, AttributeError):
         return [("provenance", "not in the layout 'canalsa build' writes (the canal itself is usable)")]
+
+
+def smoothing_radius_summary(record: dict) -> str:
+    """What smoothing did to the radii, from ``provenance["smoothing"]``, e.g. "3 disks, by up to 1.2 %"."""
+    disks = int(record.get("radius_reduced_disks", 0))
+    if disks == 0:
+        return "no disk (smoothing kept every radius)"
+    reduction = record.get("max_radius_reduction", 1.0 - record.get("smallest_radius_ratio", 1.0))
+    return f"{disks} disk{'s' if disks != 1 else ''}, by up to {100.0 * reduction:.1f} % (to remove crossings)"
 
 
 @app.command()
