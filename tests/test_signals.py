@@ -27,6 +27,7 @@ from canalsa.formats import load_demonstrations
 from canalsa.runner import RunConfig, Runner
 from canalsa.tasks import bundled_demonstrations
 
+from conftest import only_run_folder
 from test_controller import make
 from test_faults import FakeRobot
 
@@ -131,6 +132,7 @@ def assert_one_line_and_status(status: int, stderr: str, signum: int) -> None:
 
 def assert_valid_log(out: Path, end_before: float = 600.0) -> SessionLog:
     """Every line of the session log is JSON; it reads back; the summary agrees with it."""
+    out = only_run_folder(out)
     lines = (out / "session.jsonl").read_text().splitlines()
     records = [json.loads(line) for line in lines]  # every line is JSON
     assert records[0]["event"] == "session" and records[-1]["event"] == "end"
@@ -176,7 +178,7 @@ def test_sigint_and_sigterm_end_a_cli_run_with_a_valid_log_and_summary(canal_and
         assert "wrote session_log" in stdout
         log = assert_valid_log(out)
         assert log.of_kind("start"), "the run loop ran"
-        summary = json.loads((out / "summary.json").read_text())
+        summary = json.loads((only_run_folder(out) / "summary.json").read_text())
         assert 0 < summary["ticks"] < 60_000
 
 
@@ -190,7 +192,7 @@ def test_repeated_sigterms_during_the_start_up_end_it_with_one_line_and_143(cana
     run.signal(signal.SIGTERM, times=3)
     status, stdout, stderr = run.finish()
     assert_one_line_and_status(status, stderr, signal.SIGTERM)
-    if (tmp_path / "out" / "session.jsonl").exists():  # the signals came once the robot was reached
+    if list((tmp_path / "out").glob("*/session.jsonl")):  # the signals came once the robot was reached
         assert_valid_log(tmp_path / "out")
     else:
         assert stderr.startswith("interrupted by SIGTERM during the start-up"), stderr

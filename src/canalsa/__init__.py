@@ -49,6 +49,7 @@ _EXPORTS = {
     "FormatError": "canalsa.errors",
     "InputError": "canalsa.errors",
     "InputTypeError": "canalsa.errors",
+    "OutputError": "canalsa.errors",
     "FORMATS": "canalsa.formats",
     "load_demonstrations": "canalsa.formats",
     "save_demonstration": "canalsa.formats",
@@ -97,6 +98,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
         FormatError,
         InputError,
         InputTypeError,
+        OutputError,
     )
     from .formats import FORMATS, load_demonstrations, save_demonstration
     from .robots import Robot, RobotState

@@ -23,6 +23,7 @@ __all__ = [
     "ConfigError",
     "InputError",
     "InputTypeError",
+    "OutputError",
     "MissingDependencyError",
     "RobotConnectionError",
     "brief",
@@ -88,6 +89,13 @@ def brief(value: object) -> str:
         return f"an integer of {len(str(abs(value)))} digits"
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+class OutputError(CanalsaError):
+    """A file or folder canalsa was asked to write cannot be written (full, read-only, in the way).
+
+    Nothing the user made is lost when it is raised: the previous file, if any, is intact.
+    """
 
 
 class MissingDependencyError(CanalsaError, ImportError):

@@ -15,8 +15,10 @@ from typing import Optional
 import typer
 from rich.console import Console
 
-from ..errors import ConfigError
+from ..errors import CanalsaError, ConfigError
+from ..files import check_new_output, check_writable_folder
 from ..stop_signals import current_stop_signals
+from .partial import PartialRecording
 
 __all__ = ["RECORD_INPUTS", "record_command", "check_output"]
 
@@ -29,13 +31,19 @@ console = Console()
 
 
 def check_output(path: Path, force: bool) -> None:
-    """Refuse a path with another suffix than .csv/.npz, or an existing file without ``force``."""
+    """Refuse a path that would lose something or cannot be written, before the robot moves.
+
+    Another suffix than .csv/.npz, a folder, an existing file without ``force``, a missing
+    folder, or a folder that is not writable (read-only, full, a file in the way).
+    """
     if path.suffix.lower() not in _SUFFIXES:
         raise ConfigError(f"cannot write a demonstration to {path.name!r}", "-o", "Use a name ending in .csv or .npz")
-    if path.exists() and not force:
+    if path.exists() and not path.is_dir() and not force:
         raise ConfigError(f"{path} exists already", "-o", "Choose another name, or add --force to overwrite it")
+    check_new_output(path, force=True)
     if not path.parent.is_dir():
         raise ConfigError(f"folder {path.parent} does not exist", "-o", "Create it first")
+    check_writable_folder(path.parent)
 
 
 def _open_inputs(kind: str, profile: Optional[str], stack: contextlib.ExitStack, client=None, config=None):
@@ -91,6 +99,9 @@ def record_command(
     profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
     user: str = typer.Option("front", help="Where you sit (sim): front, left, right or rear."),
     force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
+    allow_gaps: bool = typer.Option(
+        False, "--allow-gaps", help="Save a recording even if samples were skipped or the robot's clock jumped."
+    ),
 ) -> None:
     """Record a demonstration: start and stop with Enter or the pad's start button.
 
@@ -100,31 +111,54 @@ def record_command(
 
     Hold rotate-right, or press change-direction (R) once, to move it up/down instead; G: gripper.
 
+    Samples are streamed to OUTPUT-STEM.partial.csv while recording; it is deleted once the
+    recording is saved, and kept (the command says where) if anything goes wrong.
+
     Ctrl-C (SIGINT) or SIGTERM stops a recording in progress and saves it (exit status 130/143).
     """
+    if robot not in ("sim", "rosbridge", "ros2"):
+        raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim, rosbridge or ros2")
+    if robot == "sim" and (url is not None or config is not None or topic is not None or gripper_topic is not None):
+        raise ConfigError("--url, --config, --topic and --gripper-topic are for a real robot", "--robot sim")
+    if robot == "ros2" and url is not None:
+        raise ConfigError("--url is for --robot rosbridge", "--robot ros2", "Drop --url")
     check_output(output, force)
-    signals = current_stop_signals()
-    with signals.deferred():  # from before the robot is reached until the file is written
-        with contextlib.ExitStack() as stack:
-            if robot == "rosbridge":
-                demo = _record_rosbridge(output, url, config, topic, gripper_topic, input, profile, stack)
-            elif robot == "ros2":
-                if url is not None:
-                    raise ConfigError("--url is for --robot rosbridge", "--robot ros2", "Drop --url")
-                demo = _record_ros2(output, config, topic, gripper_topic, input, profile, stack)
-            elif robot == "sim":
-                if url is not None or config is not None or topic is not None or gripper_topic is not None:
-                    raise ConfigError(
-                        "--url, --config, --topic and --gripper-topic are for a real robot", "--robot sim"
-                    )
-                demo = _record_sim(output, input, profile, user, stack)
-            else:
-                raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim, rosbridge or ros2")
-        if demo is not None:  # None: a stop signal came before the recording started
-            _save(demo, output)
+    partial = PartialRecording(output, with_gripper=robot == "sim" or gripper_topic is not None)
+    with current_stop_signals().deferred():  # from before the robot is reached until the file is written
+        try:
+            with contextlib.ExitStack() as stack:
+                if robot == "sim":
+                    demo = _record_sim(output, input, profile, user, stack, partial)
+                else:
+                    connect = _rosbridge_client if robot == "rosbridge" else _ros2_client
+                    client, topics = connect(url, config, topic, gripper_topic, stack)
+                    demo = _record_from_client(client, topics, output, gripper_topic is not None, input, profile,
+                                               stack, partial, allow_gaps)  # fmt: skip
+            if demo is not None:  # None: a stop signal came before the recording started
+                _save(demo, output)
+        except BaseException as exc:
+            _keep_partial(partial, exc)
+            raise
+        partial.discard()
 
 
-def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, profile, stack):
+def _keep_partial(partial: PartialRecording, exc: BaseException) -> None:
+    """After a failure: keep the partial file if it holds samples and say where, else delete it."""
+    if partial.samples == 0:
+        partial.discard()
+        return
+    partial.close()
+    kept = f"{partial.samples} recorded samples are kept in {partial.path}"
+    if isinstance(exc, CanalsaError):
+        exc.fix = f"{exc.fix + '. ' if exc.fix else ''}{kept[0].upper()}{kept[1:]}"
+        exc.args = (exc._compose(),)
+    else:
+        Console(stderr=True).print(f"{'interrupted' if isinstance(exc, KeyboardInterrupt) else 'failed'}: {kept}",
+                                   highlight=False, soft_wrap=True)  # fmt: skip
+
+
+def _rosbridge_client(url, config_path, topic, gripper_topic, stack):
+    """A connected rosbridge client and the topic settings to record from."""
     from ..robots.rosbridge import RosbridgeClient, load_rosbridge_config
 
     config = _with_topics(load_rosbridge_config(config_path, url=url), topic, gripper_topic, "[rosbridge]")
@@ -132,10 +166,11 @@ def _record_rosbridge(output, url, config_path, topic, gripper_topic, input, pro
     stack.callback(client.close)
     client.connect()
     console.print(f"connected to {config.url}")
-    return _record_from_client(client, config, output, gripper_topic is not None, input, profile, stack)
+    return client, config
 
 
-def _record_ros2(output, config_path, topic, gripper_topic, input, profile, stack):
+def _ros2_client(url, config_path, topic, gripper_topic, stack):
+    """A ROS 2 client on the configured domain and the topic settings to record from."""
     from ..robots.ros2 import Ros2Client, load_ros2_config
 
     ros2 = load_ros2_config(config_path)
@@ -144,7 +179,7 @@ def _record_ros2(output, config_path, topic, gripper_topic, input, profile, stac
     stack.callback(client.close)
     client.connect()
     console.print(f"joined {client.description}")
-    return _record_from_client(client, config, output, gripper_topic is not None, input, profile, stack)
+    return client, config
 
 
 def _with_topics(config, topic, gripper_topic, table: str):
@@ -157,18 +192,19 @@ def _with_topics(config, topic, gripper_topic, table: str):
     return config
 
 
-def _record_from_client(client, config, output, record_gripper, input, profile, stack):
+def _record_from_client(client, config, output, record_gripper, input, profile, stack, partial, allow_gaps):
     from .rosbridge_feed import RosbridgeFeed
     from .session import record_from_rosbridge
 
-    feed = RosbridgeFeed(client, config, source=str(output), record_gripper=record_gripper)
+    feed = RosbridgeFeed(client, config, source=str(output), record_gripper=record_gripper, sink=partial.write)
     inputs = _open_inputs(input, profile, stack, client, config)
     signals = current_stop_signals()
     signals.check()  # a signal while connecting: nothing recorded
-    return record_from_rosbridge(feed, client, inputs, print_line=console.print, should_stop=lambda: signals.requested)
+    return record_from_rosbridge(feed, client, inputs, print_line=console.print, partial=partial,
+                                 allow_gaps=allow_gaps, should_stop=lambda: signals.requested)  # fmt: skip
 
 
-def _record_sim(output, input, profile, user, stack):
+def _record_sim(output, input, profile, user, stack, partial):
     from ..robots.sim import SimRobot  # first: it chooses MuJoCo's OpenGL backend
 
     from ..core.mapping import ViewFrame
@@ -181,7 +217,5 @@ def _record_sim(output, input, profile, user, stack):
     realtime = not input.startswith("script:")
     signals = current_stop_signals()
     signals.check()  # a signal during the start-up: nothing commanded
-    return record_from_sim(
-        robot, inputs, view, source=str(output), print_line=console.print, realtime=realtime,
-        should_stop=lambda: signals.requested,
-    )  # fmt: skip
+    return record_from_sim(robot, inputs, view, source=str(output), print_line=console.print, realtime=realtime,
+                           partial=partial, should_stop=lambda: signals.requested)  # fmt: skip
