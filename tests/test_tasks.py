@@ -203,13 +203,49 @@ def test_shipped_files_equal_the_generator_output(task, bundled_seed):
             np.testing.assert_allclose(getattr(loaded, name), getattr(made, name), rtol=0.0, atol=1e-9)
 
 
-def test_script_writes_exactly_the_shipped_files(tmp_path):
+#: How closely a regenerated value must match the shipped one: numpy/scipy builds differ in the
+#: last digit or two of a float (a few 1e-16 relative), a stale file differs by far more.
+REGENERATED_RTOL = 1e-9
+REGENERATED_ATOL = 1e-12
+
+
+def read_demonstration_csv(path: Path) -> tuple[list[str], list[str], np.ndarray]:
+    """The comment lines, the column names and the values, shape (N, columns), of a CSV file."""
+    lines = path.read_text().splitlines()
+    comments = [line for line in lines if line.startswith("#")]
+    rows = [line for line in lines if line and not line.startswith("#")]
+    header = rows[0].split(",")
+    values = np.array([[float(field) for field in row.split(",")] for row in rows[1:]])
+    return comments, header, values
+
+
+def test_script_writes_the_shipped_files(tmp_path):
     main = runpy.run_path(str(SCRIPT))["main"]
     main(["--output", str(tmp_path)])
     for task in TASKS:
         for shipped in bundled_demonstration_paths(task):
-            written = tmp_path / task / shipped.name
-            assert written.read_text() == shipped.read_text(), f"{shipped} is stale: run tools/make_task_demos.py"
+            stale = f"{shipped} is stale: run tools/make_task_demos.py"
+            comments, header, values = read_demonstration_csv(tmp_path / task / shipped.name)
+            shipped_comments, shipped_header, shipped_values = read_demonstration_csv(shipped)
+            assert comments == shipped_comments, stale
+            assert header == shipped_header, stale
+            assert values.shape == shipped_values.shape, stale
+            np.testing.assert_allclose(
+                values, shipped_values, rtol=REGENERATED_RTOL, atol=REGENERATED_ATOL, err_msg=stale
+            )
+
+
+def test_regenerated_files_are_compared_value_by_value(tmp_path):
+    """A last-digit difference passes; a changed sample, column or row count does not."""
+    shipped = bundled_demonstration_paths(TASKS[0])[0]
+    _, header, values = read_demonstration_csv(shipped)
+    last_digit = values * (1.0 + 4e-16)
+    np.testing.assert_allclose(last_digit, values, rtol=REGENERATED_RTOL, atol=REGENERATED_ATOL)
+    moved = values.copy()
+    moved[len(moved) // 2, 1] += 1e-6  # a micrometre on one sample is a real change
+    with pytest.raises(AssertionError):
+        np.testing.assert_allclose(moved, values, rtol=REGENERATED_RTOL, atol=REGENERATED_ATOL)
+    assert len(header) == values.shape[1]
 
 
 # --- what the demonstrations look like ---------------------------------------------------------
