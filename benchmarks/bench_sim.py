@@ -2,7 +2,9 @@
 
 Run ``python benchmarks/bench_sim.py``; prints one JSON object. The command loop runs the
 controller at 100 Hz and physics at 500 Hz (the defaults) along a 10 s circle of radius 10 cm at
-about 6 cm/s, the speed of the study tasks.
+about 6 cm/s, the speed of the study tasks. The autopilot run is the whole headless loop
+(``Runner`` with the shared controller, as ``canalsa run --headless`` without real-time pacing)
+along the painting canal to its far end and back; it must run faster than real time (factor > 1).
 """
 
 from __future__ import annotations
@@ -67,6 +69,26 @@ def _command_loop(robot: sim.SimRobot, seconds: float = 10.0) -> dict:
     }
 
 
+def _autopilot_run(robot: sim.SimRobot) -> dict:
+    from canalsa import SharedController, ViewFrame, build_canal, mapping_from_name
+    from canalsa.runner import AutoPilot, Runner, RunConfig
+    from canalsa.tasks import bundled_demonstrations
+
+    controller = SharedController(
+        build_canal(bundled_demonstrations("painting")), mapping_from_name("dynamic"), ViewFrame.front()
+    )
+    runner = Runner(controller, robot, AutoPilot(), config=RunConfig(realtime=False))
+    runner.approach()
+    pilot = runner.inputs
+    result = runner.run(until=lambda: pilot.finished, duration=120.0)
+    return {
+        "finished": pilot.finished,
+        "simulated_s": round(result.simulated_seconds, 2),
+        "wall_s": round(result.wall_seconds, 3),
+        "real_time_factor": round(result.real_time_factor, 2),
+    }
+
+
 def _render_seconds(robot: sim.SimRobot, camera: str, width: int, height: int, frames: int = 20) -> float:
     robot.render(camera, width, height)  # warm-up: creates the OpenGL context
     times = []
@@ -94,6 +116,7 @@ def run() -> dict:
         "ik_solve_median_ms": round(statistics.median(ik_times) * 1000, 3),
         "ik_solve_p99_ms": round(float(np.percentile(ik_times, 99)) * 1000, 3),
         "command_loop_100hz_control_500hz_physics": _command_loop(robot),
+        "autopilot_run_painting": _autopilot_run(robot),
         "render_front_640x480_ms": round(_render_seconds(robot, "front", 640, 480) * 1000, 2),
         "render_wrist_320x240_ms": round(_render_seconds(robot, "wrist", 320, 240) * 1000, 2),
     }

@@ -36,8 +36,11 @@ class Published:
     received: float
 
 
-def wait_until(condition: Callable[[], bool], timeout: float = 5.0, what: str = "condition") -> None:
-    """Poll ``condition`` every 10 ms until it holds; raise AssertionError after ``timeout`` seconds."""
+def wait_until(condition: Callable[[], bool], timeout: float = 60.0, what: str = "condition") -> None:
+    """Poll ``condition`` every 10 ms until it holds; raise AssertionError after ``timeout`` seconds.
+
+    ``timeout`` only guards against a hang: a loaded machine may take long to reach the state.
+    """
     deadline = time.monotonic() + timeout
     while not condition():
         if time.monotonic() > deadline:
@@ -71,6 +74,10 @@ class FakeRosbridge:
         Topic name to message type, for every ``advertise`` received (kept after unadvertise).
     ops : list of dict
         Every message received from clients, in order.
+    connections_made : int
+        WebSocket connections accepted so far.
+    connections_refused : int
+        Connection attempts turned away while refusing (see :meth:`drop_connections`).
     """
 
     def __init__(self) -> None:
@@ -82,6 +89,7 @@ class FakeRosbridge:
         self.advertised: dict[str, str] = {}
         self.ops: list[dict] = []
         self.connections_made = 0
+        self.connections_refused = 0
         self._loop: asyncio.AbstractEventLoop | None = None
         self._thread: threading.Thread | None = None
         self._ready = threading.Event()
@@ -177,6 +185,7 @@ class FakeRosbridge:
     def _admit(self, connection: ServerConnection, request: Any):
         with self._lock:
             accepting = self._accepting
+            self.connections_refused += not accepting
         if not accepting:
             return connection.respond(HTTPStatus.SERVICE_UNAVAILABLE, "the test refuses connections\n")
         return None

@@ -160,7 +160,7 @@ def test_parallel_episodes_give_the_same_results_as_one_process():
         assert result.simulated_seconds == pytest.approx(8.0, abs=0.02)
         assert result.measures.completed == 0 and result.measures.completion_time == 8.0
         assert result.measures.presses >= 1
-        assert result.real_time_factor > 1.0
+        assert 0.0 < result.run_seconds <= result.wall_seconds  # speed: benchmarks/bench_eval.py
     painting = next(r for r in alone if r.spec.task == "painting")
     assert painting.measures.success == 0.0  # nothing painted yet after 8 s
 

@@ -186,40 +186,36 @@ def test_record_refuses_to_overwrite_and_bad_options(tmp_path):
     assert not new.exists()
 
 
+def press_joy_start(server) -> None:
+    """Press and release the Xbox layout's start button on ``/joy`` (start, or stop when recording)."""
+    for buttons in ([7], []):
+        server.publish("/joy", {"axes": [0.0] * 8, "buttons": [1 if i in buttons else 0 for i in range(11)]})
+
+
 def test_record_from_rosbridge_with_header_stamps_and_gripper(tmp_path):
     output = tmp_path / "demo1.csv"
-    script = write_script(
-        tmp_path / "start_stop.jsonl", [{"t": 0.2, "press": ["start"]}, {"t": 0.8, "press": ["stop"]}]
-    )
     with FakeRosbridge() as server, PoseFeeder(server, position=line, stamp_step=0.004) as feeder:
 
-        def toggle_gripper():
-            wait_until(lambda: feeder.sent > 40, what="poses")
-            server.publish("/gripper_state", {"data": "toggle_gripper"})
+        def start_toggle_stop():  # each step waits for poses, however slowly a busy machine sends them
+            wait_until(lambda: server.subscribed("/joy") and server.subscribed("/gripper_state"), what="topics")
+            for step in (lambda: press_joy_start(server),
+                         lambda: server.publish("/gripper_state", {"data": "toggle_gripper"}),
+                         lambda: press_joy_start(server)):  # fmt: skip
+                mark = feeder.sent
+                wait_until(lambda mark=mark: feeder.sent >= mark + 20, what="more poses")
+                step()
 
-        toggler = threading.Thread(target=toggle_gripper)
-        toggler.start()
-        args = [
-            "-o",
-            str(output),
-            "--robot",
-            "rosbridge",
-            "--url",
-            server.url,
-            "--topic",
-            "/lio_1c/pose",
-            "--gripper-topic",
-            "/gripper_state",
-            "--input",
-            script,
-        ]
+        driver = threading.Thread(target=start_toggle_stop)
+        driver.start()
+        args = ["-o", str(output), "--robot", "rosbridge", "--url", server.url, "--topic", "/lio_1c/pose",
+                "--gripper-topic", "/gripper_state", "--input", "joy"]  # fmt: skip
         result = CliRunner().invoke(record_app(), args)
-        toggler.join(5.0)
+        driver.join(60.0)
     assert result.exit_code == 0, (result.output, result.exception)
     assert "wrote" in result.output and "stopped after" in result.output
     assert not server.published()  # recording publishes nothing
     (demo,) = load_demonstrations(output)
-    assert 20 < demo.n_samples < 100
+    assert demo.n_samples >= 30  # 40 poses were sent between start and stop; a few may be in flight
     np.testing.assert_allclose(np.diff(demo.times), 0.004, atol=1e-6)  # header stamps, not arrival times
     steps = np.diff(demo.positions[:, 1])
     np.testing.assert_allclose(steps, 0.001, atol=1e-12)  # consecutive messages, none lost or repeated
@@ -228,7 +224,7 @@ def test_record_from_rosbridge_with_header_stamps_and_gripper(tmp_path):
 
 def test_record_from_rosbridge_without_poses_fails_clearly(tmp_path):
     config = tmp_path / "robot.toml"
-    config.write_text("[rosbridge]\nconnect_timeout = 0.3\n")
+    config.write_text("[rosbridge]\nconnect_timeout = 2.0\n")  # long enough to connect on a busy machine
     script = write_script(tmp_path / "s.jsonl", [{"t": 0.0, "press": ["start"]}])
     with FakeRosbridge() as server:
         result = CliRunner().invoke(
@@ -306,7 +302,7 @@ def test_record_from_rosbridge_started_and_stopped_by_a_ros_joystick(tmp_path):
         result = CliRunner().invoke(
             record_app(), ["-o", str(output), "--robot", "rosbridge", "--url", server.url, "--input", "joy"]
         )
-        presser.join(5.0)
+        presser.join(60.0)
     assert result.exit_code == 0, (result.output, result.exception)
     (demo,) = load_demonstrations(output)
     first, last = np.rint(demo.positions[[0, -1], 1] / 0.001)  # indices of the first and last pose kept

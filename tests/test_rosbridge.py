@@ -6,7 +6,6 @@ import base64
 import io
 import math
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -87,14 +86,14 @@ def flush(robot: RosbridgeRobot, server: FakeRosbridge) -> None:
 
 def connect_robot(server, clock, **settings_) -> RosbridgeRobot:
     """A robot on ``server`` with a fake clock, its first pose already published."""
-    config = RosbridgeConfig(url=server.url, connect_timeout=3.0, reconnect_max_delay=0.2, **settings_)
+    config = RosbridgeConfig(url=server.url, connect_timeout=30.0, reconnect_max_delay=0.2, **settings_)
     made: list = []
     thread = threading.Thread(
         target=lambda: made.append(RosbridgeRobot(config, clock=clock, sleep=clock.sleep, wall_time=lambda: 1234.5))
     )
     thread.start()
     publish_pose(server, topic=config.pose_topic)
-    thread.join(5.0)
+    thread.join(60.0)  # a guard only: the robot returns as soon as the pose arrives
     assert made, "the robot did not connect"
     return made[0]
 
@@ -388,10 +387,10 @@ def test_dropped_connection_pauses_and_reconnects_without_replaying_commands(ser
     for _ in range(10):
         robot.command([0.43, 0.0, 0.3], HOME_Q, 1.0, 0.02)
     assert robot.client.dropped >= 10 and robot.client.disconnections == 1
-    time.sleep(0.6)  # several refused reconnection attempts (at most 0.2 s apart)
+    wait_until(lambda: server.connections_refused >= 3, what="several refused reconnection attempts")
     server.accept()
-    wait_until(lambda: robot.connected, timeout=5.0, what="the reconnection")
-    wait_until(lambda: server.subscribed(POSE_TOPIC), timeout=5.0, what="the new subscription")
+    wait_until(lambda: robot.connected, what="the reconnection")
+    wait_until(lambda: server.subscribed(POSE_TOPIC), what="the new subscription")
     assert len(server.published("/commanded_pose")) == before  # nothing queued was replayed
     clock.sleep(1.0)
     assert not robot.healthy and "old" in robot.state().error  # connected, but no fresh pose yet
@@ -447,7 +446,7 @@ def test_unhealthy_robot_pauses_the_controller_until_start(server, robot, clock,
 
 
 def test_no_pose_or_no_server_gives_a_clear_error(server):
-    config = RosbridgeConfig(url=server.url, connect_timeout=0.3)
+    config = RosbridgeConfig(url=server.url, connect_timeout=2.0)  # long enough to connect on a busy machine
     with pytest.raises(ConfigError, match="no geometry_msgs/PoseStamped arrived on /lio_1c/pose"):
         RosbridgeRobot(config)
     wait_until(lambda: server.client_count == 0, what="the client to close")
@@ -487,7 +486,7 @@ def test_make_robot(server, tmp_path):
     thread = threading.Thread(target=lambda: made.append(make_robot("rosbridge", url=server.url, config_path=path)))
     thread.start()
     publish_pose(server, topic="/arm/pose")
-    thread.join(5.0)
+    thread.join(60.0)  # a guard only: the robot returns as soon as the pose arrives
     try:
         assert isinstance(made[0], RosbridgeRobot) and made[0].config.url == server.url
     finally:

@@ -41,7 +41,8 @@ def test_autopilot_runs_to_the_far_end_and_back(robot, painting_canal):
     events = [r["event"] for r in controller.log.to_records()]
     assert "start" in events and "reverse" in events
     assert result.max_tracking_error < 0.01
-    assert result.real_time_factor > 1.0
+    # How fast this runs is measured by benchmarks/bench_sim.py, not asserted on a shared machine.
+    assert result.simulated_seconds == pytest.approx(result.ticks * runner.dt)
 
 
 def test_merged_input_prefers_a_pushed_stick_and_collects_actions():
