@@ -9,7 +9,7 @@ import termios
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from matplotlib.image import imread
 
@@ -23,6 +23,7 @@ from canalsa.devices import (
     ScriptRecorder,
     ScriptStep,
     SpeedLimits,
+    StickSettings,
     TerminalKeyboard,
     apply_speed_limits,
     bundled_profiles,
@@ -148,6 +149,9 @@ unit = st.floats(-1.0, 1.0)
 
 @settings(max_examples=200, deadline=None)
 @given(x=unit, y=unit, deadzone=st.floats(0.0, 0.9), exponent=st.floats(0.2, 5.0))
+@example(x=3e-66, y=3e-66, deadzone=0.0, exponent=4.9)  # a subnormal output: came out at 45.005 degrees
+@example(x=5e-324, y=5e-324, deadzone=0.0, exponent=0.5)  # a subnormal reading: its length rounds to 5e-324
+@example(x=1e-308, y=0.5, deadzone=0.0, exponent=5.0)  # a normal output with one subnormal component
 def test_shaping_keeps_direction_stays_in_the_unit_disk_and_zeroes_the_deadzone(x, y, deadzone, exponent):
     jx, jy = shape_stick(x, y, deadzone, exponent)
     magnitude = math.hypot(x, y)
@@ -176,6 +180,39 @@ def test_shaping_is_monotone_and_continuous_at_the_deadzone(angle, deadzone, exp
 def test_shaping_rejects_non_finite_readings():
     assert shape_stick(math.nan, 0.5, 0.1, 1.0) == (0.0, 0.0)
     assert shape_stick(math.inf, 0.0, 0.1, 1.0) == (0.0, 0.0)
+
+
+def test_readings_and_outputs_too_small_to_carry_a_direction_are_zero():
+    assert shape_stick(5e-324, 5e-324, 0.0, 1.0) == (0.0, 0.0)
+    assert shape_stick(3e-66, 3e-66, 0.0, 4.9) == (0.0, 0.0)  # 3e-321 out: subnormal
+    jx, jy = shape_stick(3e-60, 3e-60, 0.0, 4.9)  # 7e-292 out: normal, exactly 45 degrees
+    assert jx == jy > 0.0
+
+
+@pytest.mark.parametrize("deadzone, exponent", [(1.0, 1.0), (-0.1, 1.0), (math.nan, 1.0), (0.5, 0.0), (0.5, -1.0)])
+def test_shaping_refuses_a_deadzone_or_exponent_it_cannot_use(deadzone, exponent):
+    with pytest.raises(ConfigError, match="cannot shape a stick"):
+        shape_stick(0.99, 0.0, deadzone, exponent)
+
+
+@pytest.mark.parametrize(
+    "settings_, message",
+    [
+        ({"deadzone": 1.0}, "deadzone = 1.0 is out of range"),
+        ({"deadzone": -0.01}, "deadzone"),
+        ({"deadzone": math.nan}, "deadzone"),
+        ({"deadzone": True}, "deadzone"),
+        ({"exponent": 0.0}, "exponent = 0.0 is out of range"),
+        ({"exponent": 6.0}, "exponent"),
+        ({"exponent": math.inf}, "exponent"),
+        ({"side": "middle"}, "not a stick"),
+        ({"invert_x": "yes"}, "invert_x"),
+    ],
+)
+def test_stick_settings_refuse_values_out_of_range(settings_, message):
+    with pytest.raises(ConfigError, match=message):
+        StickSettings(**settings_)
+    assert StickSettings(deadzone=0.9, exponent=5.0).deadzone == 0.9  # the ends of the ranges are fine
 
 
 def test_profile_shape_applies_inversion_before_the_curve():

@@ -5,6 +5,10 @@ joystick, buttons and keyboard must move the robot through ``Viewer.web_intent``
 token, only after the page has entered it. Screenshots go
 to the test's temporary folder; with ``CANALSA_SAVE_SCREENSHOTS=1`` also to ``docs/images/``.
 Never run ``playwright install``: the test uses the system Chromium.
+
+Software rendering on a busy machine can stall the page for seconds, so every test waits for a
+state (a text shown, a controller state reached, a distance moved), never for a fixed time; the
+timeouts only end a test that hangs.
 """
 
 from __future__ import annotations
@@ -30,6 +34,10 @@ CHROMIUM_ARGS = [
 ]
 DOCS_IMAGES = Path(__file__).resolve().parents[1] / "docs" / "images"
 
+#: Longest wait for anything on the page, ms (Playwright's unit), and for a state of the loop, s.
+PAGE_TIMEOUT_MS = 120_000
+GIVE_UP_S = 120.0
+
 if not CHROMIUM.is_file():
     pytest.skip(f"{CHROMIUM} not found: install Debian's chromium (apt-get install chromium)", allow_module_level=True)
 sync_api = pytest.importorskip("playwright.sync_api", reason="the browser test needs playwright (pip install playwright)")
@@ -40,7 +48,7 @@ from canalsa.control import ControllerState, SharedController  # noqa: E402
 from canalsa.mapping import ViewFrame, mapping_from_name  # noqa: E402
 from canalsa.tasks import scene  # noqa: E402
 from canalsa.viewer import Viewer  # noqa: E402
-from canalsa.viewer.web_input import ACTION_BUTTON_LABELS, PAD_LABELS, RELEASE_AFTER  # noqa: E402
+from canalsa.viewer.web_input import ACTION_BUTTON_LABELS, PAD_LABELS  # noqa: E402
 
 
 def free_port() -> int:
@@ -73,20 +81,24 @@ class Page:
         self.page = self.context.new_page()
         self.page.on("websocket", lambda socket_: self.requests.append(socket_.url))
         self.page.goto(viewer.url)
-        self.page.wait_for_function("document.documentElement.dataset.canalsaKeys === 'ready'", timeout=60_000)
-        self.page.get_by_role("button", name=ACTION_BUTTON_LABELS["start"]).wait_for(timeout=30_000)
+        self.page.wait_for_function("document.documentElement.dataset.canalsaKeys === 'ready'", timeout=PAGE_TIMEOUT_MS)
+        self.page.get_by_role("button", name=ACTION_BUTTON_LABELS["start"]).wait_for(timeout=PAGE_TIMEOUT_MS)
 
-    def wait_for_smooth_frames(self) -> None:
-        """Wait until the page draws frames quickly again. The first frame with a new large mesh
-        (the robot) compiles shaders in software and blocks the page for seconds, and with it
-        the timers that send the held buttons' messages."""
+    def wait_for_smooth_frames(self, give_up_ms: int = 30_000) -> None:
+        """Wait until the page draws frames quickly again (or ``give_up_ms`` have passed: on a
+        busy machine frames may never be quick, and the tests do not depend on it). The first
+        frame with a new large mesh (the robot) compiles shaders in software and blocks the page
+        for seconds, and with it the timers that send the held buttons' messages."""
         self.page.evaluate(
-            """() => new Promise((resolve) => {
-                 let last = performance.now(), quick = 0;
+            """(giveUp) => new Promise((resolve) => {
+                 const begin = performance.now();
+                 let last = begin, quick = 0;
                  const frame = (t) => { quick = t - last < 100 ? quick + 1 : 0; last = t;
-                                        if (quick >= 5) resolve(); else requestAnimationFrame(frame); };
+                                        if (quick >= 5 || t - begin > giveUp) resolve();
+                                        else requestAnimationFrame(frame); };
                  requestAnimationFrame(frame);
-               })"""
+               })""",
+            give_up_ms,
         )
 
     def _route(self, route, local: str) -> None:
@@ -101,9 +113,11 @@ class Page:
         return [url for url in self.requests if not url.startswith("data:") and urlsplit(url).netloc != local]
 
     def close_notifications(self) -> None:
-        """Close viser's toasts (e.g. 'Software WebGL rendering detected') before a screenshot."""
-        for button in self.page.locator(".mantine-Notification-closeButton").all():
-            button.click()
+        """Close viser's toasts (e.g. 'Software WebGL rendering detected') before a screenshot.
+
+        Clicked from a script: Playwright's click waits for the toast to stop moving, which on a
+        busy machine (software rendering, sliding toasts) can take longer than any timeout."""
+        self.page.evaluate("document.querySelectorAll('.mantine-Notification-closeButton').forEach((b) => b.click())")
 
     def button_centre(self, label: str) -> tuple[float, float]:
         box = self.page.get_by_role("button", name=label, exact=True).bounding_box()
@@ -146,13 +160,23 @@ def canal_blue_pixels(png: bytes) -> int:
     return int(np.sum(np.all(np.abs(rgb - (40, 110, 200)) < (40, 40, 45), axis=-1)))
 
 
-def drive(viewer: Viewer, controller: SharedController, seconds: float, period: float = 0.01) -> list:
-    """Run the control loop on the page's input for ``seconds`` of wall time; returns (intent, command) pairs."""
+def wait_until(condition, what: str, timeout: float = GIVE_UP_S) -> None:
+    """Poll ``condition()`` every 50 ms until it holds; fail after ``timeout`` seconds."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, f"timed out after {timeout:g} s waiting for {what}"
+        time.sleep(0.05)
+
+
+def drive_until(viewer: Viewer, controller: SharedController, done, what: str, timeout: float = GIVE_UP_S) -> list:
+    """Run the control loop on the page's input until ``done(trace)``; returns the trace, a list
+    of (intent, command) pairs. Fails after ``timeout`` seconds of wall time."""
     trace = []
     last = time.monotonic()
-    end = last + seconds
-    while time.monotonic() < end:
-        time.sleep(period)
+    deadline = last + timeout
+    while not trace or not done(trace):
+        assert time.monotonic() < deadline, f"timed out after {timeout:g} s waiting for {what}"
+        time.sleep(0.01)
         now = time.monotonic()
         intent = viewer.web_intent(now)
         command = controller.tick(now - last, intent)
@@ -160,6 +184,42 @@ def drive(viewer: Viewer, controller: SharedController, seconds: float, period: 
         trace.append((intent, command))
         last = now
     return trace
+
+
+def drive(viewer: Viewer, controller: SharedController, seconds: float) -> list:
+    """Run the control loop on the page's input for ``seconds`` of wall time; returns the trace.
+
+    Only for checking that inputs are *ignored*: a busy machine can only make that check weaker
+    (an input arriving late), never make it fail.
+    """
+    end = time.monotonic() + seconds
+    return drive_until(viewer, controller, lambda trace: time.monotonic() >= end, f"{seconds} s")
+
+
+def corrected_right(samples) -> float:
+    """How far the robot moved to the user's right while correcting, m: the sum of the steps
+    between consecutive correcting ticks along each tick's "stick right" axis. ``samples`` are
+    (command, position) pairs; steps outside corrections (the canal's own progress) do not count."""
+    moved = 0.0
+    for (before, p0), (after, p1) in zip(samples, samples[1:]):
+        if before.state == after.state == ControllerState.CORRECTING:
+            right = np.asarray(before.mapped_axes.displacement(1.0, 0.0))
+            moved += float(np.subtract(p1, p0) @ right / np.linalg.norm(right))
+    return moved
+
+
+def commanded(trace) -> list:
+    """The (command, commanded position) pairs of a :func:`drive_until` trace."""
+    return [(command, command.position) for _, command in trace]
+
+
+def wait_for_blue_pixels(page: "Page", done, what: str) -> int:
+    """Screenshot the 3-D view until ``done(count)`` of the canal's blue pixels; returns the count."""
+    deadline = time.monotonic() + GIVE_UP_S
+    while not done(count := canal_blue_pixels(page.canvas_screenshot())):
+        assert time.monotonic() < deadline, f"timed out after {GIVE_UP_S:g} s waiting for {what} ({count} pixels)"
+        time.sleep(0.2)
+    return count
 
 
 def test_page_loads_from_localhost_only_and_shows_canal_and_cheat_sheet(browser, canal, tmp_path):
@@ -170,26 +230,21 @@ def test_page_loads_from_localhost_only_and_shows_canal_and_cheat_sheet(browser,
         controller = SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front())
         viewer.update(controller.tick(0.01))
         page = Page(browser, viewer)
-        page.page.get_by_text("Gamepad: Xbox controller").wait_for(timeout=20_000)  # raises if never shown
-        page.page.get_by_role("cell", name="open / close gripper").first.wait_for(timeout=20_000)
-        time.sleep(1.0)  # let the scene arrive and render
+        page.page.get_by_text("Gamepad: Xbox controller").wait_for(timeout=PAGE_TIMEOUT_MS)  # raises if never shown
+        page.page.get_by_role("cell", name="open / close gripper").first.wait_for(timeout=PAGE_TIMEOUT_MS)
         page.close_notifications()
-        with_canal = page.canvas_screenshot()
+        with_canal = wait_for_blue_pixels(page, lambda count: count > 300, "the canal to be drawn")
+        page.wait_for_smooth_frames()
         save_screenshot(page, tmp_path, "viewer_canal.png")
         for name in ("/canal/directrix", "/canal/rings", "/canal/disks", "/current"):
             viewer.drawing.handles[name].visible = False
-        time.sleep(1.0)
-        without_canal = page.canvas_screenshot()
-        assert canal_blue_pixels(with_canal) > canal_blue_pixels(without_canal) + 300
+        wait_for_blue_pixels(page, lambda count: count < with_canal - 300, "the hidden canal to vanish")
         assert page.requests, "the page made no request at all"
         assert page.foreign_requests(viewer) == []
         assert viewer.web_intent().connected
         page.close()
         page = None
-        deadline = time.monotonic() + 10.0
-        while viewer.web_intent().connected and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert not viewer.web_intent().connected  # closing the page is a disconnection
+        wait_until(lambda: not viewer.web_intent().connected, "the closed page to count as a disconnection")
     finally:
         if page is not None:
             page.close()
@@ -222,27 +277,24 @@ def test_on_screen_joystick_and_buttons_move_the_robot(input_page, canal):
     viewer, page = input_page
     controller = fresh_controller(viewer, canal)
     page.click(ACTION_BUTTON_LABELS["start"])
-    started = drive(viewer, controller, 0.5)
+    started = drive_until(viewer, controller, lambda trace: trace[-1][1].state == ControllerState.RUNNING, "start")
     assert all(intent.connected for intent, _ in started)  # the page is open
     assert any(intent.start for intent, _ in started)
-    assert started[-1][1].state == ControllerState.RUNNING
 
     page.page.mouse.move(*page.button_centre(PAD_LABELS["right"]))
     page.page.mouse.down()
-    held = drive(viewer, controller, 1.5)
+    held = drive_until(viewer, controller, lambda trace: corrected_right(commanded(trace)) > 0.02, "2 cm to the right")
     page.page.mouse.up()
-    released = drive(viewer, controller, RELEASE_AFTER + 0.5)
+    released = drive_until(
+        viewer, controller,
+        lambda trace: trace[-1][0].stick == (0.0, 0.0) and trace[-1][1].state == ControllerState.RUNNING,
+        "the release",
+    )  # fmt: skip
 
     sticks = np.array([intent.stick for intent, _ in held])
+    assert np.all(sticks[:, 1] == 0.0) and np.all(sticks[:, 0] >= 0.0), "only the right button was held"
     assert np.any(sticks[:, 0] > 0.99), "the pad's right button never reached web_intent"
-    correcting = [command for _, command in held if command.state == ControllerState.CORRECTING]
-    assert len(correcting) > 10
-    first, last = correcting[0], correcting[-1]
-    moved = np.subtract(last.position, first.position)
-    right = first.mapped_axes.displacement(1.0, 0.0)
-    assert moved @ right > 0.02, f"moved {moved} m, stick right is {right}"
-    assert released[-1][0].stick == (0.0, 0.0)
-    assert released[-1][1].state == ControllerState.RUNNING
+    assert released[-1][1].s >= held[-1][1].s  # resumed along the canal from the corrected point
     assert page.foreign_requests(viewer) == []
 
 
@@ -252,24 +304,31 @@ def test_browser_keyboard_presses_the_on_screen_buttons(input_page, canal):
     page.page.mouse.click(550, 600)  # focus the page (the 3-D view)
     page.page.keyboard.press("Enter")
     page.page.keyboard.down("w")
-    held = drive(viewer, controller, 1.0)
+    held = drive_until(
+        viewer, controller,
+        lambda trace: any(intent.stick[1] > 0.99 and command.state == ControllerState.CORRECTING
+                          for intent, command in trace),
+        "a forward correction from the w key",
+    )  # fmt: skip
     page.page.keyboard.up("w")
     page.page.keyboard.press("g")
-    after = drive(viewer, controller, RELEASE_AFTER + 0.3)
+    after = drive_until(
+        viewer, controller,
+        lambda trace: any(intent.gripper_toggle for intent, _ in trace) and trace[-1][0].stick == (0.0, 0.0),
+        "the gripper toggle from g and the release of w",
+    )  # fmt: skip
     assert any(intent.start for intent, _ in held)
-    assert any(intent.stick[1] > 0.99 for intent, _ in held)
-    assert any(command.state == ControllerState.CORRECTING for _, command in held)
-    assert any(intent.gripper_toggle for intent, _ in after)
-    assert after[-1][0].stick == (0.0, 0.0)
+    assert all(intent.stick[0] == 0.0 for intent, _ in held + after)  # w is forward only
 
 
-def run_simulated(viewer: Viewer, controller: SharedController, robot, seconds: float) -> list:
-    """The demo's loop (page input, controller, simulated robot, viewer) for ``seconds`` of
-    controller time, or ten times that in wall time on a very busy machine."""
+def run_simulated(viewer: Viewer, controller: SharedController, robot, done, what: str) -> list:
+    """The demo's loop (page input, controller, simulated robot, viewer) until ``done(trace)``;
+    returns the trace, (command, robot state) pairs. Fails after :data:`GIVE_UP_S` of wall time."""
     trace = []
     last = time.monotonic()
-    start, give_up = controller.time, last + 10.0 * seconds
-    while controller.time - start < seconds and time.monotonic() < give_up:
+    deadline = last + GIVE_UP_S
+    while not trace or not done(trace):
+        assert time.monotonic() < deadline, f"timed out after {GIVE_UP_S:g} s waiting for {what}"
         time.sleep(0.01)
         now = time.monotonic()
         command = controller.tick(now - last, viewer.web_intent(now))
@@ -300,25 +359,31 @@ def test_full_loop_with_the_simulated_robot_and_its_camera(browser, canal, tmp_p
         page.close_notifications()
         page.wait_for_smooth_frames()
         page.click(ACTION_BUTTON_LABELS["start"])
-        running = run_simulated(viewer, controller, robot, 2.0)
+        begin = controller.time
+        running = run_simulated(
+            viewer, controller, robot,
+            lambda trace: trace[-1][0].state == ControllerState.RUNNING and controller.time - begin >= 2.0,
+            "2 s of running",
+        )  # fmt: skip
         command, state = running[-1]
-        assert command.state == ControllerState.RUNNING and command.s > 0.0
+        assert command.s > 0.0
         assert np.linalg.norm(state.position - np.asarray(command.position)) < 0.05
         assert viewer.drawing.handles["/robot"].visible and viewer.panel.camera.visible
-        page.page.get_by_text("front camera").wait_for(timeout=20_000)  # raises if it never shows
-        page.page.locator("img[src^='blob:'], img[src^='data:image']").first.wait_for(timeout=20_000)
+        page.page.get_by_text("front camera").wait_for(timeout=PAGE_TIMEOUT_MS)  # raises if it never shows
+        page.page.locator("img[src^='blob:'], img[src^='data:image']").first.wait_for(timeout=PAGE_TIMEOUT_MS)
 
         page.page.mouse.move(*page.button_centre(PAD_LABELS["right"]))
         page.page.mouse.down()
-        held = run_simulated(viewer, controller, robot, 1.5)
+        held = run_simulated(
+            viewer, controller, robot,
+            lambda trace: corrected_right([(c, st.position) for c, st in trace]) > 0.01,
+            "the arm to move 1 cm to the right",
+        )  # fmt: skip
         page.page.mouse.up()
         viewer.server.scene.configure_default_lights(cast_shadow=True)  # for the picture
-        time.sleep(1.0)
+        page.wait_for_smooth_frames()
         save_screenshot(page, tmp_path, "viewer.png")  # the last update shows the correction
-        correcting = [(c, st) for c, st in held if c.state == ControllerState.CORRECTING]
-        assert len(correcting) > 5
-        right = correcting[0][0].mapped_axes.displacement(1.0, 0.0)
-        assert (correcting[-1][1].position - correcting[0][1].position) @ right > 0.01  # the arm moved right
+        assert corrected_right([(c, c.position) for c, _ in held]) > 0.01  # commanded, then measured
         assert page.foreign_requests(viewer) == []
     finally:
         if page is not None:
@@ -336,7 +401,7 @@ def test_a_page_controls_the_robot_only_after_entering_the_token(browser, canal)
         controller = SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front())
         viewer.update(controller.tick(0.01))
         operator = Page(browser, viewer, width=1100, height=720)
-        operator.page.get_by_text("Watching only").wait_for(timeout=20_000)
+        operator.page.get_by_text("Watching only").wait_for(timeout=PAGE_TIMEOUT_MS)
         operator.wait_for_smooth_frames()
         assert not viewer.web_intent().connected  # an open page without the token does not count
 
@@ -349,42 +414,40 @@ def test_a_page_controls_the_robot_only_after_entering_the_token(browser, canal)
         assert ignored[-1][1].state == ControllerState.IDLE
 
         # The page sends at most one message per 50 ms and drops the older one of two sent
-        # closer together: pause between inputs.
+        # closer together: space inputs out (a pause, not a wait for a result: a later page
+        # event can only come later, so a busy machine spaces them out more, never less).
         time.sleep(0.2)
         strength = operator.field("Stick strength")
         strength.fill("0.3")
         strength.press("Tab")
-        deadline = time.monotonic() + 10.0
-        while strength.input_value() != "1" and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert strength.input_value() == "1"  # the slider went back: the page may not change it
+        # The slider goes back: the page may not change it.
+        wait_until(lambda: strength.input_value() == "1", "the server to reset the slider")
         assert viewer.web_input.strength == 1.0
 
         operator.field("Access token").fill("wrong-Token-4")
-        operator.page.get_by_text("Wrong token (1 of 10 tries)").wait_for(timeout=20_000)
+        operator.page.get_by_text("Wrong token (1 of 10 tries)").wait_for(timeout=PAGE_TIMEOUT_MS)
         time.sleep(0.2)
         operator.field("Access token").fill(token)
-        operator.page.get_by_text("This page controls the robot").wait_for(timeout=20_000)
+        operator.page.get_by_text("This page controls the robot").wait_for(timeout=PAGE_TIMEOUT_MS)
         assert operator.page.locator("label", has_text="Access token").count() == 0  # the field is gone
         assert viewer.web_intent().connected
 
         # A second page sees its own empty field, not the token typed in the first.
         watcher = Page(browser, viewer, width=900, height=600)
-        watcher.page.get_by_text("Watching only").wait_for(timeout=20_000)
+        watcher.page.get_by_text("Watching only").wait_for(timeout=PAGE_TIMEOUT_MS)
         assert watcher.field("Access token").input_value() == ""
         for attempt in range(1, 11):  # ten wrong tokens lock the page out
             time.sleep(0.1)
             watcher.field("Access token").fill(f"wrong-Token-{attempt:02d}")
             expected = "Locked out" if attempt == 10 else f"Wrong token ({attempt} of 10 tries)"
-            watcher.page.get_by_text(expected).wait_for(timeout=20_000)
+            watcher.page.get_by_text(expected).wait_for(timeout=PAGE_TIMEOUT_MS)
         assert watcher.field("Access token").is_disabled()
         watcher.click(ACTION_BUTTON_LABELS["start"])
         assert not any(intent.start for intent, _ in drive(viewer, controller, 0.5))
 
         operator.click(ACTION_BUTTON_LABELS["start"])
-        started = drive(viewer, controller, 0.5)
+        started = drive_until(viewer, controller, lambda trace: trace[-1][1].state == ControllerState.RUNNING, "start")
         assert any(intent.start for intent, _ in started)
-        assert started[-1][1].state == ControllerState.RUNNING
         assert operator.foreign_requests(viewer) == [] and watcher.foreign_requests(viewer) == []
     finally:
         for page in (operator, watcher):

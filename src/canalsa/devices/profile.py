@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 import tomllib
 from dataclasses import dataclass, replace
 from importlib import resources
@@ -132,6 +133,15 @@ BUTTON_ALIASES = {
 #: Values of ``layout``: which names the cheat sheet prints on the buttons.
 LAYOUTS = ("xbox", "playstation", "access", "generic")
 
+#: Largest stick deadzone of a profile, fraction of full deflection.
+MAX_DEADZONE = 0.9
+
+#: Range of a profile's response curve exponent.
+MIN_EXPONENT, MAX_EXPONENT = 0.2, 5.0
+
+#: Smallest normal float: shorter deflections and outputs are zero (see :func:`shape_stick`).
+_SMALLEST_NORMAL = sys.float_info.min
+
 #: Named response curves and their exponents.
 CURVES = {"linear": 1.0, "quadratic": 2.0, "cubic": 3.0}
 
@@ -184,6 +194,28 @@ class StickSettings:
     exponent: float = 1.0
     invert_x: bool = False
     invert_y: bool = False
+
+    def __post_init__(self) -> None:
+        if self.side not in ("left", "right"):
+            raise ConfigError(f"side = {self.side!r} is not a stick", "StickSettings", 'Use "left" or "right"')
+        if not _is_number(self.deadzone) or not 0.0 <= self.deadzone <= MAX_DEADZONE:
+            raise ConfigError(
+                f"deadzone = {self.deadzone!r} is out of range", "StickSettings",
+                f"Use a fraction of full deflection from 0 to {MAX_DEADZONE} (e.g. 0.15)",
+            )  # fmt: skip
+        if not _is_number(self.exponent) or not MIN_EXPONENT <= self.exponent <= MAX_EXPONENT:
+            raise ConfigError(
+                f"exponent = {self.exponent!r} is out of range", "StickSettings",
+                f"Use a response curve exponent from {MIN_EXPONENT} to {MAX_EXPONENT} (1 is linear)",
+            )  # fmt: skip
+        for name in ("invert_x", "invert_y"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"{name} = {getattr(self, name)!r} is not true or false", "StickSettings")
+
+
+def _is_number(value: Any) -> bool:
+    """Whether ``value`` is a finite real number (not a bool)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 @dataclass(frozen=True)
@@ -287,6 +319,10 @@ def shape_stick(x: float, y: float, deadzone: float, exponent: float) -> tuple[f
     magnitude is ``((m - deadzone) / (1 - deadzone)) ** exponent`` along ``(x, y) / |(x, y)|``.
     The output is continuous in the input and never longer than 1.
 
+    A deflection or an output shorter than the smallest normal float (about 2.2e-308) gives
+    ``(0, 0)``: subnormal numbers have too few digits to carry a direction (a reading of
+    (3e-66, 3e-66) shaped with exponent 4.9 would otherwise come out at 45.005 degrees).
+
     Parameters
     ----------
     x, y : float
@@ -299,13 +335,24 @@ def shape_stick(x: float, y: float, deadzone: float, exponent: float) -> tuple[f
     Returns
     -------
     tuple of float
+
+    Raises
+    ------
+    ConfigError
+        If ``deadzone`` or ``exponent`` is outside its range.
     """
+    if not 0.0 <= deadzone < 1.0 or not exponent > 0.0:
+        raise ConfigError(
+            f"deadzone = {deadzone!r}, exponent = {exponent!r} cannot shape a stick", "shape_stick",
+            "Use a deadzone in [0, 1) and a positive exponent",
+        )  # fmt: skip
     magnitude = math.hypot(x, y)
-    if not math.isfinite(magnitude) or magnitude <= deadzone or magnitude == 0.0:
+    if not math.isfinite(magnitude) or magnitude <= deadzone or magnitude < _SMALLEST_NORMAL:
         return (0.0, 0.0)
-    scaled = (min(magnitude, 1.0) - deadzone) / (1.0 - deadzone)
-    gain = scaled**exponent / magnitude
-    return (x * gain, y * gain)
+    out = ((min(magnitude, 1.0) - deadzone) / (1.0 - deadzone)) ** exponent
+    if out < _SMALLEST_NORMAL:
+        return (0.0, 0.0)
+    return (x / magnitude * out, y / magnitude * out)
 
 
 def apply_speed_limits(config: ControllerConfig, speeds: SpeedLimits) -> ControllerConfig:
@@ -411,15 +458,15 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
 
 def _parse_stick(reader: "_Reader", table: Mapping[str, Any]) -> StickSettings:
     reader.check_keys("stick", table, {"side", "deadzone", "curve", "invert_x", "invert_y"})
-    deadzone = reader.number("stick", table, "deadzone", 0.15, 0.0, 0.9)
+    deadzone = reader.number("stick", table, "deadzone", 0.15, 0.0, MAX_DEADZONE)
     curve = table.get("curve", "linear")
     if isinstance(curve, str) and curve in CURVES:
         exponent = CURVES[curve]
-    elif isinstance(curve, (int, float)) and not isinstance(curve, bool) and 0.2 <= curve <= 5.0:
+    elif _is_number(curve) and MIN_EXPONENT <= curve <= MAX_EXPONENT:
         exponent = float(curve)
     else:
         raise reader.error(
-            "stick", "curve", f"curve {curve!r} is not one of {list(CURVES)} nor an exponent in [0.2, 5]"
+            "stick", "curve", f"curve {curve!r} is not one of {list(CURVES)} nor an exponent in [{MIN_EXPONENT}, {MAX_EXPONENT}]"
         )
     return StickSettings(
         side=reader.choice("stick", table, "side", ("left", "right"), "left"),
