@@ -11,11 +11,17 @@ from hypothesis import settings
 
 # CI runs the property tests on a fixed, reproducible set of examples (a fresh clone has no
 # example database, and a red CI must be reproducible); locally they explore new examples.
+#: Whether this is a CI run (``CI`` set to anything but empty, 0, false or no).
+ON_CI = os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
+
 settings.register_profile("ci", derandomize=True, print_blob=True)
-if os.environ.get("CI"):
+if ON_CI:
     settings.load_profile("ci")
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+#: The marker of a test that CI may skip; every other skip fails a CI run (docs/testing.md).
+ALLOWED_SKIP = "allowed_skip"
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 TLGC_DIR = REPO_ROOT.parent / "shared" / "data" / "tlgc"
@@ -53,3 +59,44 @@ except ImportError:  # the sim extra is not installed; those tests skip themselv
 
 # Wide terminal for rich tables printed by the CLI under test.
 os.environ.setdefault("COLUMNS", "200")
+
+
+# --- on CI, a skipped test is a failed test -----------------------------------------------------
+# A renamed module, a missing extra or a missing system package must not turn tests into skips
+# that nobody reads. A test that CI may skip says so with @pytest.mark.allowed_skip("why").
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", f"{ALLOWED_SKIP}(reason): CI may skip this test (every other skip fails a CI run)"
+    )
+
+
+def _skip_reason(report) -> str:
+    longrepr = report.longrepr
+    return longrepr[2] if isinstance(longrepr, tuple) and len(longrepr) == 3 else str(longrepr)
+
+
+def _fail_skip(report, what: str) -> None:
+    report.outcome = "failed"
+    report.longrepr = (
+        f"{what} was skipped on CI ({_skip_reason(report)}). Make CI install what it needs "
+        f"(pyproject.toml's dev extra, .ci/run's apt line), or mark the test "
+        f"@pytest.mark.{ALLOWED_SKIP}(\"why CI may skip it\")"
+    )
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if ON_CI and report.skipped and not hasattr(report, "wasxfail") and item.get_closest_marker(ALLOWED_SKIP) is None:
+        _fail_skip(report, item.nodeid)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    report = outcome.get_result()
+    if ON_CI and report.skipped:  # a module-level skip or importorskip: the whole file
+        _fail_skip(report, f"every test of {report.nodeid}")
