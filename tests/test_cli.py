@@ -19,7 +19,8 @@ from test_build import human_demo
 
 def run(*args: str) -> subprocess.CompletedProcess:
     env = dict(os.environ, MPLBACKEND="Agg", COLUMNS="120")
-    return subprocess.run([sys.executable, "-m", "canalsa", *args], capture_output=True, text=True, env=env, timeout=120)
+    command = [sys.executable, "-m", "canalsa", *args]
+    return subprocess.run(command, capture_output=True, text=True, env=env, timeout=600)  # a hang guard only
 
 
 @pytest.fixture

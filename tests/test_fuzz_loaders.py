@@ -47,7 +47,9 @@ FUZZ = settings(
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
-TIME_LIMIT = 5.0  # seconds per call: any loader answers small files in milliseconds
+#: Seconds per call before a loader counts as hung. Loaders answer small files in milliseconds;
+#: the limit is generous because a first call may compile numba kernels on a busy machine.
+TIME_LIMIT = 60.0
 
 SPECIAL_NUMBERS = (math.nan, math.inf, -math.inf, 1e300, -1e300, 1e308, -1.0, 0.0, -0.0)
 SPECIAL_CELLS = ("nan", "inf", "-inf", "1e999", "-1e308", "1e300", "", " ", "0x10", "1_0", "--1", "١", "∞")

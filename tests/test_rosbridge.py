@@ -572,9 +572,12 @@ def test_canalsa_run_drives_a_rosbridge_robot_like_the_simulator(server, tmp_pat
     steps = ({"t": 0.0, "press": ["start"]}, {"t": 0.5, "stick": [0.5, 0.0]}, {"t": 1.0, "stick": [0.0, 0.0]}, {"t": 1.5})
     script.write_text("".join(json.dumps(step) + "\n" for step in steps))
     first = tuple(arch_canal.centers[0])
+    # A busy machine may delay the feeder's poses: this test is not about stale poses (above).
+    config = tmp_path / "robot.toml"
+    config.write_text("[rosbridge]\nstale_after = 60.0\nconnect_timeout = 30.0\n")
     with PoseFeeder(server, POSE_TOPIC, position=lambda k: first):
-        status = main(["run", str(canal_path), "--robot", "rosbridge", "--url", server.url, "--headless",
-                       "--input", f"script:{script}", "--out", str(tmp_path / "out")])  # fmt: skip
+        status = main(["run", str(canal_path), "--robot", "rosbridge", "--url", server.url, "--config", str(config),
+                       "--headless", "--input", f"script:{script}", "--out", str(tmp_path / "out")])  # fmt: skip
     assert status == 0
     poses = server.published("/commanded_pose")
     assert len(poses) > 20

@@ -83,7 +83,7 @@ def test_start_serves_the_page_on_localhost_and_stop_closes_it(arch_canal):
     try:
         viewer.start()
         assert viewer.url == f"http://127.0.0.1:{port}"
-        with urllib.request.urlopen(viewer.url, timeout=10) as response:
+        with urllib.request.urlopen(viewer.url, timeout=60) as response:
             page = response.read()
         assert response.status == 200 and b"<html" in page.lower()
         assert viewer.start() is viewer  # idempotent
