@@ -196,21 +196,32 @@ def drive(viewer: Viewer, controller: SharedController, seconds: float) -> list:
     return drive_until(viewer, controller, lambda trace: time.monotonic() >= end, f"{seconds} s")
 
 
-def corrected_right(samples) -> float:
-    """How far the robot moved to the user's right while correcting, m: the sum of the steps
-    between consecutive correcting ticks along each tick's "stick right" axis. ``samples`` are
-    (command, position) pairs; steps outside corrections (the canal's own progress) do not count."""
-    moved = 0.0
-    for (before, p0), (after, p1) in zip(samples, samples[1:]):
-        if before.state == after.state == ControllerState.CORRECTING:
-            right = np.asarray(before.mapped_axes.displacement(1.0, 0.0))
-            moved += float(np.subtract(p1, p0) @ right / np.linalg.norm(right))
-    return moved
+def step_right(before, after, p0, p1) -> float:
+    """How far a step from ``p0`` to ``p1`` (m) between two correcting commands went along the
+    first one's "stick right" axis; 0 unless both commands are correcting (the canal's own
+    progress does not count)."""
+    if not before.state == after.state == ControllerState.CORRECTING:
+        return 0.0
+    right = np.asarray(before.mapped_axes.displacement(1.0, 0.0))
+    return float(np.subtract(p1, p0) @ right / np.linalg.norm(right))
 
 
-def commanded(trace) -> list:
-    """The (command, commanded position) pairs of a :func:`drive_until` trace."""
-    return [(command, command.position) for _, command in trace]
+class MovedRight:
+    """A ``done`` condition of :func:`drive_until` and :func:`run_simulated`: the robot has
+    corrected more than ``distance`` m to the user's right, summed over the correcting steps (so
+    a page stalled by software rendering, its held button released and pressed again, still
+    counts). ``sample`` gives a trace entry's (command, position); each call adds the new steps."""
+
+    def __init__(self, distance: float, sample):
+        self.distance, self.sample = distance, sample
+        self.moved, self._counted = 0.0, 1
+
+    def __call__(self, trace) -> bool:
+        for k in range(self._counted, len(trace)):
+            (before, p0), (after, p1) = self.sample(trace[k - 1]), self.sample(trace[k])
+            self.moved += step_right(before, after, p0, p1)
+        self._counted = max(len(trace), 1)
+        return self.moved > self.distance
 
 
 def wait_for_blue_pixels(page: "Page", done, what: str) -> int:
@@ -283,7 +294,7 @@ def test_on_screen_joystick_and_buttons_move_the_robot(input_page, canal):
 
     page.page.mouse.move(*page.button_centre(PAD_LABELS["right"]))
     page.page.mouse.down()
-    held = drive_until(viewer, controller, lambda trace: corrected_right(commanded(trace)) > 0.02, "2 cm to the right")
+    held = drive_until(viewer, controller, MovedRight(0.02, lambda pair: (pair[1], pair[1].position)), "2 cm right")
     page.page.mouse.up()
     released = drive_until(
         viewer, controller,
@@ -374,16 +385,13 @@ def test_full_loop_with_the_simulated_robot_and_its_camera(browser, canal, tmp_p
 
         page.page.mouse.move(*page.button_centre(PAD_LABELS["right"]))
         page.page.mouse.down()
-        held = run_simulated(
-            viewer, controller, robot,
-            lambda trace: corrected_right([(c, st.position) for c, st in trace]) > 0.01,
-            "the arm to move 1 cm to the right",
-        )  # fmt: skip
+        arm_moved = MovedRight(0.01, lambda pair: (pair[0], pair[1].position))  # measured positions
+        held = run_simulated(viewer, controller, robot, arm_moved, "the arm to move 1 cm to the right")
         page.page.mouse.up()
         viewer.server.scene.configure_default_lights(cast_shadow=True)  # for the picture
         page.wait_for_smooth_frames()
         save_screenshot(page, tmp_path, "viewer.png")  # the last update shows the correction
-        assert corrected_right([(c, c.position) for c, _ in held]) > 0.01  # commanded, then measured
+        assert MovedRight(0.01, lambda pair: (pair[0], pair[0].position))(held)  # commanded, then measured
         assert page.foreign_requests(viewer) == []
     finally:
         if page is not None:
