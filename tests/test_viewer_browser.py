@@ -75,6 +75,7 @@ class Page:
 
     def __init__(self, browser, viewer: Viewer, width: int = 1400, height: int = 900):
         self.context = browser.new_context(viewport={"width": width, "height": height})
+        self.context.set_default_timeout(PAGE_TIMEOUT_MS)  # screenshots wait for a frame: slow when busy
         self.requests: list[str] = []
         local = urlsplit(viewer.url).netloc
         self.context.route("**/*", lambda route: self._route(route, local))
