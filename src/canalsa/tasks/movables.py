@@ -6,7 +6,7 @@ metres; orientation, scalar-last quaternion), as the simulation reports it. From
 answers the two questions the tasks ask: how far a point is from the object (the grasp rule) and
 which points of the object to test against a target region (the scores).
 
-Pure numpy; :mod:`canalsa.tasks.sim_scenes` turns these shapes into MuJoCo bodies.
+Pure numpy; :mod:`canalsa.sim_tasks.mujoco_scenes` turns these shapes into MuJoCo bodies.
 """
 
 from __future__ import annotations
@@ -109,11 +109,6 @@ class Part:
         ends = [rim + [0.0, 0.0, z] for z in (-half[2], half[2])]
         return np.asarray(self.offset) + np.concatenate(ends)
 
-    @property
-    def bottom(self) -> float:
-        """Lowest body-frame z of the part, metres."""
-        return float(self.offset[2] - self.half[2])
-
 
 @dataclass(frozen=True)
 class Movable:
@@ -143,11 +138,6 @@ class Movable:
                 f"movable {self.name!r}",
                 "Fix its definition in canalsa/tasks",
             )
-
-    @property
-    def resting_height(self) -> float:
-        """Height of the body origin above a flat support it stands upright on, metres."""
-        return -min(part.bottom for part in self.parts)
 
     @property
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
