@@ -1,12 +1,11 @@
+import itertools
 import math
 
 import numpy as np
 import pytest
-import scipy.io
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from canalsa import Demonstration
 from canalsa.core.build import build_canal, canal_from_directrix
 from canalsa.core.canal_config import CanalConfig
 from canalsa.core.canal import Canal
@@ -23,7 +22,7 @@ from canalsa.core.smoothing import (
 )
 from canalsa.tasks import TASKS, bundled_demonstrations
 
-from conftest import arch_points
+from conftest import arch_points, tlgc_demonstrations
 
 SPACING = 0.005
 
@@ -438,7 +437,7 @@ def test_end_fraction_is_configurable():
     assert np.abs(result.canal.tangents[inside, 2]).max() < 0.999
 
 
-def test_optimiser_jacobian_matches_finite_differences():
+def test_optimiser_normal_equations_match_finite_differences():
     from canalsa.core import smoothing
 
     points = rounded_corner(radius=0.01, leg=0.08)
@@ -452,17 +451,39 @@ def test_optimiser_jacobian_matches_finite_differences():
     start[fixed] = reference[fixed]
     problem = smoothing._make_problem(canal, canal.radii, reference, start, fixed, config, 30.0, np.empty((0, 2), int))
     x = 0.2 * rng.normal(size=2 * len(problem.free))
-    tangents, derivative = smoothing._tangents_of(problem, x)
-    residuals, separation = smoothing._residuals(problem, tangents)
+    _, derivative, residuals, separation = smoothing._evaluate(problem, x)
     assert np.count_nonzero(residuals[-len(problem.pairs):]) > 10  # separation terms are active
-    jacobian = smoothing._jacobian(problem, derivative, separation).toarray()
-    numeric = np.empty_like(jacobian)
+    band, gradient = smoothing._normal_equations(problem, derivative, residuals, separation)
+    numeric = np.empty((len(residuals), len(x)))
     for k in range(len(x)):
         step = np.zeros_like(x)
         step[k] = 1e-7
-        moved = smoothing._residuals(problem, smoothing._tangents_of(problem, x + step)[0])[0]
+        moved = smoothing._evaluate(problem, x + step)[2]
         numeric[:, k] = (moved - residuals) / 1e-7
-    assert np.abs(jacobian - numeric).max() < 1e-5 * np.abs(jacobian).max()
+    normal = np.zeros((len(x), len(x)))
+    width = band.shape[1] - 1
+    for r, c in itertools.product(range(len(x)), repeat=2):  # row band storage: band[r, W - r + c]
+        if 0 <= r - c <= width:
+            normal[r, c] = normal[c, r] = band[r, width - r + c]
+    expected = numeric.T @ numeric
+    assert np.abs(normal - expected).max() < 1e-5 * np.abs(expected).max()
+    assert np.abs(gradient - numeric.T @ residuals).max() < 1e-5 * np.abs(gradient).max()
+
+
+def test_banded_cholesky_solves_like_a_dense_solver():
+    from canalsa.core.smoothing import _solve_banded_cholesky
+
+    rng = np.random.default_rng(3)
+    n, width = 40, 6
+    lower = np.tril(np.triu(rng.normal(size=(n, n)), -width))
+    matrix = lower @ lower.T + n * np.eye(n)  # banded (2 * width), positive definite
+    band = np.array([[matrix[i, k] if k >= 0 else 0.0 for k in range(i - 2 * width, i + 1)] for i in range(n)])
+    rhs = rng.normal(size=n)
+    x, solved = _solve_banded_cholesky(band, rhs)
+    assert solved
+    np.testing.assert_allclose(x, np.linalg.solve(matrix, rhs), rtol=1e-10)
+    _, solved = _solve_banded_cholesky(np.array([[0.0, 1.0], [1.0, 0.0]]), np.ones(2))
+    assert not solved
 
 
 # ------------------------------------------------------------------ bundled and real canals
@@ -483,8 +504,7 @@ def test_tlgc_canals_have_no_crossings_after_smoothing(tlgc_dir):
     assert paths
     crossed = 0
     for path in paths:
-        cells = scipy.io.loadmat(path)["smoothData"][0]
-        demos = [Demonstration(np.asarray(c, dtype=float), source=f"{path.name}[{k}]") for k, c in enumerate(cells)]
+        demos = tlgc_demonstrations(path)
         extent = max(d.extent for d in demos)
         canal = build_canal(demos, CanalConfig(spacing=extent / 200, radius_floor=extent / 500))
         result = smooth_canal(canal)

@@ -16,10 +16,11 @@
    that takes the first free disk's tangent onto the aligned one, over ``transition_fraction``
    of the length or longer where that turn needs it (at most ``max_transition_turn`` per disk).
 3. **Remove crossings by optimisation.** The tangents of every disk outside the aligned ends are
-   optimised (Levenberg-Marquardt on a sparse least-squares problem with an analytic
-   Jacobian): stay close to the reference, keep the tangents smooth (second differences), and
+   optimised (Levenberg-Marquardt with analytic, banded normal equations; numba kernels):
+   stay close to the reference, keep the tangents smooth (second differences), and
    keep every pair of disks within reach of each other *separated*: one of the two lies
-   entirely on its own side of the other's plane. The aligned ends are held fixed, so no pass
+   entirely on its own side of the other's plane, by a clearance of ``crossing_margin`` times
+   their distance along the canal. The aligned ends are held fixed, so no pass
    can undo them.
 4. **Last resort.** Where crossings remain (a bend sharper than the canal is wide with no room
    to spread the turn, or an end whose classification window itself turns, so that disks held
@@ -39,9 +40,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+import numba
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
 from scipy.spatial.transform import Rotation
 
 from .axes import correction_axes
@@ -71,6 +71,10 @@ _PARALLEL = 1e-12
 # Index offsets j - i of the pairs the optimiser separates (about 8 per doubling of distance);
 # the exact count checks every pair within reach, and crossing pairs left over are added.
 _OFFSETS = np.unique(np.round(np.geomspace(1, 4096, 40)).astype(int))
+# The sine of the angle between two disks is rounded off by this much, sqrt(sin^2 + e^2), so the
+# clearance stays smooth where the disks turn parallel (only pairs far from parallel ever meet
+# their margin: a disk of radius r clears a neighbour d away until sin ~ d / r).
+_SINE_ROUNDING = 1e-3
 # Crossing weight of the successive optimisation rounds, as multiples of the configured one.
 _WEIGHT_SCHEDULE = (0.01, 0.1, 1.0, 10.0)
 # An optimisation round stops when its last _STALL_STEPS accepted steps together lowered the
@@ -200,6 +204,9 @@ class SmoothingResult:
         :func:`disk_intersections` of the input and of the output canal.
     radius_reduced : int
         Number of disks whose radius was lowered as a last resort (0 almost always).
+    max_radius_reduction : float
+        Largest fraction by which a radius was lowered, ``max(1 - r_out / r_in)``, in [0, 1)
+        (0 when none was); ``canalsa build`` prints it with ``radius_reduced``.
     max_tangent_change : float
         Largest angle between an input and an output tangent, radians.
     evaluations : int
@@ -212,6 +219,7 @@ class SmoothingResult:
     intersections_before: int
     intersections_after: int
     radius_reduced: int
+    max_radius_reduction: float
     max_tangent_change: float
     evaluations: int
 
@@ -248,23 +256,46 @@ def disks_intersect(
     -------
     ndarray of bool, shape (P,)
     """
-    d = np.asarray(centers_b, dtype=float) - np.asarray(centers_a, dtype=float)
-    na = np.asarray(normals_a, dtype=float)
-    nb = np.asarray(normals_b, dtype=float)
-    ra = np.asarray(radii_a, dtype=float)
-    rb = np.asarray(radii_b, dtype=float)
-    u = np.cross(na, nb)
-    sine = np.linalg.norm(u, axis=-1)
-    along_nb = np.einsum("...k,...k->...", d, nb)  # S * (distance of c_a to L, signed)
-    along_na = np.einsum("...k,...k->...", d, na)
-    reach_a = (ra * sine) ** 2 - along_nb**2
-    reach_b = (rb * sine) ** 2 - along_na**2
-    chords = np.sqrt(np.maximum(reach_a, 0.0)) + np.sqrt(np.maximum(reach_b, 0.0))
-    crossing = (reach_a >= 0.0) & (reach_b >= 0.0) & (np.abs(np.einsum("...k,...k->...", d, u)) <= chords)
-    parallel = sine < _PARALLEL
-    coplanar = parallel & (np.abs(along_na) <= _PARALLEL * np.maximum(ra, rb))
-    near = np.linalg.norm(d, axis=-1) <= ra + rb
-    return np.where(parallel, coplanar & near, crossing & near)
+    vectors = [np.asarray(v, dtype=float) for v in (centers_a, normals_a, centers_b, normals_b)]
+    radii = [np.asarray(v, dtype=float) for v in (radii_a, radii_b)]
+    shape = np.broadcast_shapes(*(v.shape[:-1] for v in vectors), *(r.shape for r in radii))
+    ca, na, cb, nb = (np.broadcast_to(v, shape + (3,)).reshape(-1, 3).copy() for v in vectors)
+    ra, rb = (np.broadcast_to(r, shape).ravel().copy() for r in radii)
+    count = len(ca)
+    pairs = np.column_stack([np.arange(count), np.arange(count, 2 * count)])
+    centers, normals, radii = np.vstack([ca, cb]), np.vstack([na, nb]), np.concatenate([ra, rb])
+    return _pairs_intersect_kernel(pairs, centers, normals, radii).reshape(shape)
+
+
+@numba.njit(cache=True, inline="always")
+def _disk_pair_intersects(ca, na, ra, cb, nb, rb) -> bool:
+    """:func:`disks_intersect` of one pair: centres and unit normals (3,), radii (floats)."""
+    d0, d1, d2 = cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]
+    u0 = na[1] * nb[2] - na[2] * nb[1]
+    u1 = na[2] * nb[0] - na[0] * nb[2]
+    u2 = na[0] * nb[1] - na[1] * nb[0]
+    sine = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+    along_nb = d0 * nb[0] + d1 * nb[1] + d2 * nb[2]  # S * (distance of c_a to L, signed)
+    along_na = d0 * na[0] + d1 * na[1] + d2 * na[2]
+    if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) > ra + rb:
+        return False
+    if sine < _PARALLEL:
+        return abs(along_na) <= _PARALLEL * max(ra, rb)
+    reach_a = (ra * sine) ** 2 - along_nb * along_nb
+    reach_b = (rb * sine) ** 2 - along_na * along_na
+    if reach_a < 0.0 or reach_b < 0.0:
+        return False
+    return abs(d0 * u0 + d1 * u1 + d2 * u2) <= math.sqrt(reach_a) + math.sqrt(reach_b)
+
+
+@numba.njit(cache=True)
+def _pairs_intersect_kernel(pairs, centers, normals, radii):
+    """:func:`disks_intersect` of index pairs (P, 2) of disks, without gathering them first."""
+    hit = np.empty(pairs.shape[0], np.bool_)
+    for p in range(pairs.shape[0]):
+        i, j = pairs[p, 0], pairs[p, 1]
+        hit[p] = _disk_pair_intersects(centers[i], normals[i], radii[i], centers[j], normals[j], radii[j])
+    return hit
 
 
 def reach_pairs(s: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -322,9 +353,8 @@ def disk_intersections(canal: Canal) -> int:
 
 def _crossing_pairs(s, centers, tangents, radii) -> np.ndarray:
     pairs = reach_pairs(s, radii)
-    i, j = pairs[:, 0], pairs[:, 1]
-    hit = disks_intersect(centers[i], tangents[i], radii[i], centers[j], tangents[j], radii[j])
-    return pairs[hit]
+    arrays = (np.ascontiguousarray(v, dtype=float) for v in (centers, tangents, radii))
+    return pairs[_pairs_intersect_kernel(pairs, *arrays)]
 
 
 # ---------------------------------------------------------------------------- end alignment
@@ -511,16 +541,22 @@ def _make_problem(
     config: SmoothingConfig,
     crossing_weight: float,
     extra_pairs: np.ndarray,
+    candidates: np.ndarray | None = None,
 ) -> _Problem:
-    """The optimisation of the tangents of the disks not in ``fixed`` (N,), from ``start``."""
+    """The optimisation of the tangents of the disks not in ``fixed`` (N,), from ``start``.
+
+    The separated pairs are ``candidates`` (default :func:`_candidate_pairs`) and ``extra_pairs``
+    (P, 2), less those of two fixed disks.
+    """
     n = canal.n_disks
     free = np.flatnonzero(~fixed)
     column = np.full(n, -1)
     column[free] = 2 * np.arange(len(free))
     middle = np.arange(1, n - 1)
     triples = middle[~(fixed[middle - 1] & fixed[middle] & fixed[middle + 1])]
-    pairs = reach_pairs(canal.s, radii)
-    pairs = np.unique(np.vstack([pairs[np.isin(pairs[:, 1] - pairs[:, 0], _OFFSETS)], extra_pairs]), axis=0)
+    pairs = _candidate_pairs(canal.s, radii) if candidates is None else candidates
+    if len(extra_pairs):
+        pairs = _unique_pairs(np.vstack([pairs, extra_pairs]), n)
     pairs = pairs[~(fixed[pairs[:, 0]] & fixed[pairs[:, 1]])]
     chords = canal.centers[pairs[:, 1]] - canal.centers[pairs[:, 0]]
     spacing = canal.spacing
@@ -536,10 +572,22 @@ def _make_problem(
         pairs=pairs,
         chords=chords,
         chord_lengths=np.linalg.norm(chords, axis=1),
-        margin=config.crossing_margin**2 * (canal.s[pairs[:, 1]] - canal.s[pairs[:, 0]]),
+        margin=config.crossing_margin * (canal.s[pairs[:, 1]] - canal.s[pairs[:, 0]]),
         smoothness=scale * scale,
         crossing=crossing_weight / spacing,
     )
+
+
+def _candidate_pairs(s: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Pairs (P, 2) within reach (:func:`reach_pairs`) whose index offset is one of :data:`_OFFSETS`."""
+    pairs = reach_pairs(s, radii)
+    return pairs[np.isin(pairs[:, 1] - pairs[:, 0], _OFFSETS)]
+
+
+def _unique_pairs(pairs: np.ndarray, n: int) -> np.ndarray:
+    """The distinct rows of index pairs (P, 2) into ``n`` disks, sorted by ``i``, then ``j``."""
+    keys = np.unique(pairs[:, 0].astype(np.int64) * n + pairs[:, 1])
+    return np.column_stack([keys // n, keys % n])
 
 
 def _plane_basis(normals: np.ndarray) -> np.ndarray:
@@ -549,147 +597,279 @@ def _plane_basis(normals: np.ndarray) -> np.ndarray:
     return np.stack([first, np.cross(normals, first)], axis=2)
 
 
-def _tangents_of(problem: _Problem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """All tangents (N, 3) for unknowns ``x`` (2F,), and ``dn/da`` (N, 3, 2) (zero if fixed)."""
-    w = problem.start[problem.free] + np.einsum("fkc,fc->fk", problem.basis, x.reshape(-1, 2))
-    norms = np.linalg.norm(w, axis=1)
-    n_free = w / norms[:, None]
-    tangents = problem.start.copy()
-    tangents[problem.free] = n_free
-    derivative = np.zeros((len(tangents), 3, 2))
-    projector = np.eye(3)[None] - n_free[:, :, None] * n_free[:, None, :]
-    derivative[problem.free] = projector @ problem.basis / norms[:, None, None]
+def _evaluate(problem: _Problem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]:
+    """Tangents (N, 3) for unknowns ``x`` (2F,), ``dn/da`` (N, 3, 2) (zero if fixed), and their
+    residuals and separation pieces ``(slope, dM/dn_i, dM/dn_j)`` (:func:`_residuals_kernel`)."""
+    return _evaluate_kernel(
+        x, problem.start, problem.basis, problem.free, problem.reference, problem.triples, problem.pairs,
+        problem.chords, problem.chord_lengths, problem.radii, problem.margin, problem.smoothness, problem.crossing,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _evaluate_kernel(x, start, basis, free, reference, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
+    tangents, derivative = _tangents_kernel(x, start, basis, free)
+    residuals, slope, grad_i, grad_j = _residuals_kernel(
+        tangents, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing
+    )
+    return tangents, derivative, residuals, (slope, grad_i, grad_j)
+
+
+@numba.njit(cache=True, inline="always")
+def _tangents_kernel(x, start, basis, free):
+    tangents = start.copy()
+    derivative = np.zeros((start.shape[0], 3, 2))
+    for f in range(free.shape[0]):
+        disk = free[f]
+        for k in range(3):
+            tangents[disk, k] = start[disk, k] + basis[f, k, 0] * x[2 * f] + basis[f, k, 1] * x[2 * f + 1]
+        norm = math.sqrt(tangents[disk, 0] ** 2 + tangents[disk, 1] ** 2 + tangents[disk, 2] ** 2)
+        for k in range(3):
+            tangents[disk, k] /= norm
+        for c in range(2):
+            along = 0.0
+            for k in range(3):
+                along += tangents[disk, k] * basis[f, k, c]
+            for k in range(3):
+                derivative[disk, k, c] = (basis[f, k, c] - tangents[disk, k] * along) / norm
     return tangents, derivative
 
 
-def _separation(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """How well every pair of disks is kept apart by one of their planes, and gradient pieces.
+@numba.njit(cache=True, inline="always")
+def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
+    """Residuals: fidelity (3F), smoothness (3M), separation (P); and the separation's pieces.
 
-    Disk j lies entirely in front of the plane of disk i iff ``a = D . n_i >= r_j sin``, with
-    ``D = c_j - c_i`` and ``sin`` the sine of the angle between the disks; disk i lies behind
-    the plane of j iff ``b = D . n_j >= r_i sin``. Squared, these are smooth (no corner where
-    the disks turn parallel) with the same sign:
-    ``G_a = (a |a| - r_j^2 (1 - cos^2)) / |D|`` and ``G_b = (b |b| - r_i^2 (1 - cos^2)) / |D|``.
-    Either being positive keeps the pair apart; the separation is a smooth maximum that never
-    exceeds the larger, ``M = (G_a + G_b)/2 + sqrt(((G_a - G_b)/2)^2 + tau^2) - tau``, with
-    ``tau`` half the pair's margin.
+    Disk j lies in front of the plane of disk i with a clearance ``G_a = a - r_j sin``, with
+    ``a = D . n_i``, ``D = c_j - c_i`` and ``sin`` the sine of the angle between the disks
+    (rounded off by :data:`_SINE_ROUNDING`, ``sqrt(1 - cos^2 + e^2)``, so that it stays smooth
+    where the disks turn parallel); disk i lies behind the plane of j with a clearance
+    ``G_b = b - r_i sin``, ``b = D . n_j``. Either being positive keeps the pair apart; the
+    separation is a smooth maximum that never exceeds the larger,
+    ``M = (G_a + G_b)/2 + sqrt(((G_a - G_b)/2)^2 + tau^2) - tau``, with ``tau`` half the pair's
+    margin ``m`` (metres, ``crossing_margin`` times their distance along the canal). Its
+    residual is ``crossing * h(m - M)``, ``h`` the soft hinge: zero below 0, ``t^2 / (2 m)``
+    up to ``m``, then ``t - m / 2`` (C1, so pairs that meet the margin contribute nothing and the
+    Gauss-Newton model stays good at the corner).
 
-    Returns
-    -------
-    separation : ndarray, shape (P,)
-        ``M``, metres.
-    grad_i, grad_j : ndarray, shape (P, 3)
-        ``dM / dn_i`` and ``dM / dn_j``.
+    Returns ``residuals`` (3F + 3M + P,) and the separation's pieces: the hinge's slope ``h'``
+    (P,), ``dM / dn_i`` and ``dM / dn_j`` (P, 3).
     """
-    i, j = problem.pairs[:, 0], problem.pairs[:, 1]
-    d, length = problem.chords, problem.chord_lengths
-    ni, nj = n[i], n[j]
-    a = np.einsum("ij,ij->i", d, ni)
-    b = np.einsum("ij,ij->i", d, nj)
-    cos = np.einsum("ij,ij->i", ni, nj)
-    sin2 = np.maximum(1.0 - cos * cos, 0.0)
-    ri2, rj2 = problem.radii[i] ** 2, problem.radii[j] ** 2
-    g_a = (a * np.abs(a) - rj2 * sin2) / length
-    g_b = (b * np.abs(b) - ri2 * sin2) / length
-    half = 0.5 * (g_a - g_b)
-    tau = 0.5 * problem.margin
-    root = np.sqrt(half * half + tau * tau)
-    weight_a = 0.5 * (1.0 + half / root)
-    weight_b = 1.0 - weight_a
-    tilt = (2.0 * (weight_a * rj2 + weight_b * ri2) * cos / length)[:, None]
-    grad_i = (2.0 * weight_a * np.abs(a) / length)[:, None] * d + tilt * nj
-    grad_j = (2.0 * weight_b * np.abs(b) / length)[:, None] * d + tilt * ni
-    return 0.5 * (g_a + g_b) + root - tau, grad_i, grad_j
+    n_free, n_triples, n_pairs = free.shape[0], triples.shape[0], pairs.shape[0]
+    residuals = np.empty(3 * n_free + 3 * n_triples + n_pairs)
+    for f in range(n_free):
+        for k in range(3):
+            residuals[3 * f + k] = n[free[f], k] - reference[free[f], k]
+    row = 3 * n_free
+    for m in range(n_triples):
+        middle = triples[m]
+        for k in range(3):
+            residuals[row + 3 * m + k] = smoothness * (n[middle - 1, k] - 2.0 * n[middle, k] + n[middle + 1, k])
+    row += 3 * n_triples
+    slope = np.empty(n_pairs)
+    grad_i = np.empty((n_pairs, 3))
+    grad_j = np.empty((n_pairs, 3))
+    for p in range(n_pairs):
+        i, j = pairs[p, 0], pairs[p, 1]
+        a = b = cos = 0.0
+        for k in range(3):
+            a += chords[p, k] * n[i, k]
+            b += chords[p, k] * n[j, k]
+            cos += n[i, k] * n[j, k]
+        sine = math.sqrt(max(1.0 - cos * cos, 0.0) + _SINE_ROUNDING * _SINE_ROUNDING)
+        g_a = a - radii[j] * sine
+        g_b = b - radii[i] * sine
+        half = 0.5 * (g_a - g_b)
+        tau = 0.5 * margin[p]
+        root = math.sqrt(half * half + tau * tau)
+        weight_a = 0.5 * (1.0 + half / root)
+        weight_b = 1.0 - weight_a
+        tilt = (weight_a * radii[j] + weight_b * radii[i]) * cos / sine
+        for k in range(3):
+            grad_i[p, k] = weight_a * chords[p, k] + tilt * n[j, k]
+            grad_j[p, k] = weight_b * chords[p, k] + tilt * n[i, k]
+        t = margin[p] - (0.5 * (g_a + g_b) + root - tau)
+        inside = min(max(t / margin[p], 0.0), 1.0)
+        value = t - 0.5 * margin[p] if t >= margin[p] else 0.5 * margin[p] * inside * inside
+        residuals[row + p] = crossing * value
+        slope[p] = inside
+    return residuals, slope, grad_i, grad_j
 
 
-def _soft_hinge(t: np.ndarray, width: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``max(t, 0)`` with its corner rounded over ``[0, width]`` (C1), and its derivative.
+def _normal_equations(
+    problem: _Problem, derivative: np.ndarray, residuals: np.ndarray, separation: tuple
+) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Newton normal matrix ``J^T J`` (lower band, (2F, W + 1)) and gradient ``J^T r`` (2F,).
 
-    Zero for ``t <= 0``, ``t^2 / (2 width)`` up to ``width``, then ``t - width / 2``: pairs that
-    meet the margin contribute nothing, and the Gauss-Newton model stays good at the corner.
+    ``J`` (R, 2F) is the Jacobian of :func:`_residuals_kernel` from ``dn/da`` (N, 3, 2). It is never
+    formed: each residual depends on the unknowns of one (fidelity), three (smoothness) or two
+    disks (separation), so ``J^T J`` is summed block by block, straight into row band storage
+    (``band[r, W - r + c] = (J^T J)[r, c]`` for ``c <= r``; the diagonal is the last column).
+    Separation rows with no slope are empty; the bandwidth ``W`` follows the farthest coupled
+    disks, mostly a few neighbours.
     """
-    inside = np.clip(t / width, 0.0, 1.0)
-    value = np.where(t >= width, t - 0.5 * width, 0.5 * width * inside * inside)
-    return value, inside
+    slope, grad_i, grad_j = separation
+    return _normal_kernel(
+        derivative, residuals, slope, grad_i, grad_j, problem.free, problem.column, problem.triples,
+        problem.pairs, problem.smoothness, problem.crossing,
+    )  # fmt: skip
 
 
-def _residuals(problem: _Problem, n: np.ndarray) -> tuple[np.ndarray, tuple]:
-    """Residuals: fidelity (3F), smoothness (3M), separation (P); and :func:`_separation`."""
-    error = n - problem.reference
-    k = problem.triples
-    second = n[k - 1] - 2.0 * n[k] + n[k + 1]
-    separation = _separation(problem, n)
-    residuals = np.concatenate(
-        [
-            error[problem.free].ravel(),
-            problem.smoothness * second.ravel(),
-            problem.crossing * _soft_hinge(problem.margin - separation[0], problem.margin)[0],
-        ]
-    )
-    return residuals, separation
+@numba.njit(cache=True, inline="always")
+def _add_outer(band, c1, v1, c2, v2):
+    """Add the 2 x 2 block ``v1 v2^T`` at columns ``c1``, ``c2`` to the lower band of ``J^T J``."""
+    width = band.shape[1] - 1
+    for p in range(2):
+        for q in range(2):
+            if c1 + p >= c2 + q:
+                band[c1 + p, width - c1 - p + c2 + q] += v1[p] * v2[q]
 
 
-def _jacobian(problem: _Problem, derivative: np.ndarray, separation: tuple) -> scipy.sparse.csr_matrix:
-    """Sparse Jacobian (R, 2F) of :func:`_residuals` from ``dn/da`` and :func:`_separation`;
-    separation rows with no slope are empty."""
-    rows, cols, vals = [], [], []
+@numba.njit(cache=True, inline="always")
+def _add_rows(band, gradient, columns, rows, residual):
+    """Add one residual row to ``J^T J`` and ``J^T r``: its 1 x 2 blocks ``rows`` (K, 2) at the
+    unknowns of K disks, first columns ``columns`` (K,) (-1 for a fixed disk)."""
+    for e1 in range(columns.shape[0]):
+        if columns[e1] < 0:
+            continue
+        for c in range(2):
+            gradient[columns[e1] + c] += rows[e1, c] * residual
+        for e2 in range(columns.shape[0]):
+            if columns[e2] >= 0:
+                _add_outer(band, columns[e1], rows[e1], columns[e2], rows[e2])
 
-    def add(first_row: np.ndarray, disks: np.ndarray, blocks: np.ndarray) -> None:
-        """Rows ``first_row + (0..H-1)`` depend on the two unknowns of each disk: (K, H, 2)."""
-        keep = problem.column[disks] >= 0
-        first_row, disks, blocks = first_row[keep], disks[keep], blocks[keep]
-        r = first_row[:, None, None] + np.arange(blocks.shape[1])[None, :, None]
-        c = problem.column[disks][:, None, None] + np.arange(2)[None, None, :]
-        rows.append(np.broadcast_to(r, blocks.shape).ravel())
-        cols.append(np.broadcast_to(c, blocks.shape).ravel())
-        vals.append(blocks.ravel())
 
-    free = problem.free
-    add(3 * np.arange(len(free)), free, derivative[free])
-    row = 3 * len(free)
-    k = problem.triples
-    for offset, coefficient in ((-1, 1.0), (0, -2.0), (1, 1.0)):
-        add(row + 3 * np.arange(len(k)), k + offset, (problem.smoothness * coefficient) * derivative[k + offset])
-    row += 3 * len(k)
-    separation, grad_i, grad_j = separation
-    slope = _soft_hinge(problem.margin - separation, problem.margin)[1]
-    active = np.flatnonzero(slope > 0.0)
-    scale = (-problem.crossing * slope[active])[:, None]
-    for disks, grad in ((problem.pairs[active, 0], grad_i[active]), (problem.pairs[active, 1], grad_j[active])):
-        add(row + active, disks, np.einsum("pk,pkc->pc", scale * grad, derivative[disks])[:, None, :])
-    row += len(problem.pairs)
-    return scipy.sparse.csr_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(row, 2 * len(free))
-    )
+@numba.njit(cache=True, inline="always")
+def _band_width(column, triples, pairs, slope):
+    """Largest distance between coupled unknowns plus one (the lower bandwidth of ``J^T J``)."""
+    width = 1
+    for m in range(triples.shape[0]):
+        for o1 in range(-1, 2):
+            for o2 in range(-1, 2):
+                c1, c2 = column[triples[m] + o1], column[triples[m] + o2]
+                if c1 >= 0 and c2 >= 0:
+                    width = max(width, abs(c1 - c2) + 1)
+    for p in range(pairs.shape[0]):
+        c1, c2 = column[pairs[p, 0]], column[pairs[p, 1]]
+        if slope[p] > 0.0 and c1 >= 0 and c2 >= 0:
+            width = max(width, abs(c1 - c2) + 1)
+    return width
+
+
+@numba.njit(cache=True)
+def _normal_kernel(derivative, residuals, slope, grad_i, grad_j, free, column, triples, pairs, smoothness, crossing):
+    n_free, n_triples = free.shape[0], triples.shape[0]
+    band = np.zeros((2 * n_free, _band_width(column, triples, pairs, slope) + 1))
+    gradient = np.zeros(2 * n_free)
+    one = np.empty(1, np.int64)
+    rows1 = np.empty((1, 2))
+    for f in range(n_free):  # fidelity: three rows per free disk
+        one[0] = column[free[f]]
+        for h in range(3):
+            rows1[0, 0], rows1[0, 1] = derivative[free[f], h, 0], derivative[free[f], h, 1]
+            _add_rows(band, gradient, one, rows1, residuals[3 * f + h])
+    row = 3 * n_free
+    three = np.empty(3, np.int64)
+    rows3 = np.empty((3, 2))
+    coefficients = np.array([1.0, -2.0, 1.0])
+    for m in range(n_triples):  # smoothness: three rows per triple, three disks each
+        for e in range(3):
+            three[e] = column[triples[m] + e - 1]
+        for h in range(3):
+            for e in range(3):
+                for c in range(2):
+                    rows3[e, c] = smoothness * coefficients[e] * derivative[triples[m] + e - 1, h, c]
+            _add_rows(band, gradient, three, rows3, residuals[row + 3 * m + h])
+    row += 3 * n_triples
+    two = np.empty(2, np.int64)
+    rows2 = np.empty((2, 2))
+    for p in range(pairs.shape[0]):  # separation: one row per active pair, two disks
+        if slope[p] <= 0.0:
+            continue
+        scale = -crossing * slope[p]
+        for e in range(2):
+            disk = pairs[p, e]
+            two[e] = column[disk]
+            for c in range(2):
+                total = 0.0
+                for k in range(3):
+                    total += (grad_i[p, k] if e == 0 else grad_j[p, k]) * derivative[disk, k, c]
+                rows2[e, c] = scale * total
+        _add_rows(band, gradient, two, rows2, residuals[row + p])
+    return band, gradient
+
+
+@numba.njit(cache=True)
+def _solve_banded_cholesky(band, rhs):
+    """Solve ``A x = rhs`` for symmetric positive definite ``A`` in row band storage
+    (``band[i, W - i + k] = A[i, k]`` for ``i - W <= k <= i``, (n, W + 1)); ``band`` is
+    overwritten by the Cholesky factor.
+
+    Returns ``(x, True)``, or ``(rhs, False)`` when ``A`` is not positive definite (or not
+    finite). A profile (skyline) factorisation: row i of the factor is zero left of row i's first
+    non-zero ``f_i``, so only ``sum_i (i - f_i)^2 / 2`` multiply-adds are needed over contiguous
+    rows. Few rows reach far (the band's width comes from a handful of distant pairs), so this
+    is about 7 times fewer than the full band's ``n W^2 / 2``; single-threaded, it is also
+    faster for a few hundred unknowns than a threaded LAPACK call, whose threads compete for a
+    busy machine's cores.
+    """
+    n, width = band.shape[0], band.shape[1] - 1
+    first = np.empty(n, np.int64)
+    for i in range(n):
+        first[i] = i
+        for c in range(width + 1):
+            if band[i, c] != 0.0:
+                first[i] = max(i - width + c, 0)
+                break
+    for i in range(n):
+        row_i, offset_i = band[i], width - i
+        for k in range(first[i], i + 1):
+            row_k, offset_k = band[k], width - k
+            total = row_i[offset_i + k]
+            for m in range(max(first[i], first[k]), k):
+                total -= row_i[offset_i + m] * row_k[offset_k + m]
+            if k < i:
+                row_i[offset_i + k] = total / row_k[width]
+            elif total > 0.0:
+                row_i[width] = math.sqrt(total)
+            else:
+                return rhs, False
+    x = rhs.copy()
+    for i in range(n):  # L y = rhs
+        for k in range(first[i], i):
+            x[i] -= band[i, width - i + k] * x[k]
+        x[i] /= band[i, width]
+    for i in range(n - 1, -1, -1):  # L^T x = y, one row of L at a time
+        x[i] /= band[i, width]
+        for k in range(first[i], i):
+            x[k] -= band[i, width - i + k] * x[i]
+    return x, True
 
 
 def _levenberg_marquardt(problem: _Problem, max_evaluations: int) -> tuple[np.ndarray, int]:
     """Minimise the sum of squared residuals over the chart unknowns; tangents (N, 3), evaluations.
 
-    Levenberg-Marquardt with Nielsen's damping update and a sparse direct solve of the normal
-    equations: ``J^T J`` is block-banded (each disk is coupled only to disks within reach), so
-    one sparse factorisation per step is cheap, and unlike an iterative trust-region solver it
-    is unaffected by the stiffness of the second differences.
+    Levenberg-Marquardt with Nielsen's damping update and a banded Cholesky solve of the normal
+    equations: ``J^T J`` is banded (each disk is coupled only to disks within reach, and only
+    pairs near their margin couple at all), so one factorisation per step is cheap, and unlike
+    an iterative solver it is unaffected by the stiffness of the second differences.
     """
     x = np.zeros(2 * len(problem.free))
-    n, derivative = _tangents_of(problem, x)
-    residuals, separation = _residuals(problem, n)
+    n, derivative, residuals, separation = _evaluate(problem, x)
     cost = float(residuals @ residuals)
-    jacobian = _jacobian(problem, derivative, separation)
+    normal, gradient = _normal_equations(problem, derivative, residuals, separation)
     evaluations, damping, growth = 1, None, 2.0
     history = [cost]
     while evaluations < max_evaluations:
-        gradient = jacobian.T @ residuals
         if np.abs(gradient).max() <= 1e-12 * max(cost, 1.0):
             break
-        normal = (jacobian.T @ jacobian).tocsc()
-        diagonal = normal.diagonal()
         if damping is None:
-            damping = 1e-3 * diagonal.max()
-        normal.setdiag(diagonal + damping)
-        step = scipy.sparse.linalg.spsolve(normal, -gradient)
-        trial_n, trial_derivative = _tangents_of(problem, x + step)
-        trial_residuals, trial_separation = _residuals(problem, trial_n)
+            damping = 1e-3 * normal[:, -1].max()
+        damped = normal.copy()
+        damped[:, -1] += damping
+        step, solved = _solve_banded_cholesky(damped, -gradient)
+        if not solved:  # an overflowing damping: no step can be taken
+            break
+        trial_n, trial_derivative, trial_residuals, trial_separation = _evaluate(problem, x + step)
         trial_cost = float(trial_residuals @ trial_residuals)
         evaluations += 1
         predicted = float(step @ (damping * step - gradient))
@@ -707,7 +887,7 @@ def _levenberg_marquardt(problem: _Problem, max_evaluations: int) -> tuple[np.nd
             break  # the last few steps together gained too little: a minimum, closely enough
         damping *= max(1.0 / 3.0, 1.0 - (2.0 * gain - 1.0) ** 3)
         growth = 2.0
-        jacobian = _jacobian(problem, trial_derivative, trial_separation)
+        normal, gradient = _normal_equations(problem, trial_derivative, residuals, trial_separation)
     return n, evaluations
 
 
@@ -726,16 +906,17 @@ def _optimise_tangents(
     if fixed.all():
         return tangents, evaluations
     extra = np.empty((0, 2), dtype=int)
+    candidates = _candidate_pairs(canal.s, radii)
     for factor in _WEIGHT_SCHEDULE:
         weight = factor * config.crossing_weight
-        problem = _make_problem(canal, radii, reference, tangents, fixed, config, weight, extra)
+        problem = _make_problem(canal, radii, reference, tangents, fixed, config, weight, extra, candidates)
         tangents, used = _levenberg_marquardt(problem, config.max_iterations)
         evaluations += used
         if factor >= 1.0:
             crossing = _crossing_pairs(canal.s, canal.centers, tangents, radii)
             if len(crossing) == 0:
                 break
-            extra = np.unique(np.vstack([extra, crossing]), axis=0)
+            extra = _unique_pairs(np.vstack([extra, crossing]), canal.n_disks)
     return tangents, evaluations
 
 
@@ -888,6 +1069,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
     x_axes, y_axes, handedness = _snapped_axes(canal, tangents, ends, aligned, bands)
     after = len(_crossing_pairs(canal.s, canal.centers, tangents, radii))
     reduced = int(np.count_nonzero(radii < canal.radii))
+    reduction = float(np.max(1.0 - radii / canal.radii))
     change = float(np.max(np.arccos(np.clip(np.einsum("ij,ij->i", tangents, canal.tangents), -1.0, 1.0))))
     record = {
         "end_kinds": [ends[0].kind, ends[1].kind],
@@ -895,6 +1077,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         "aligned_disks": list(aligned),
         "transition_lengths_m": list(bands),
         "radius_reduced_disks": reduced,
+        "max_radius_reduction": reduction,
         "smallest_radius_ratio": float(np.min(radii / canal.radii)),
         "max_tangent_change_rad": change,
         "optimiser_evaluations": evaluations,
@@ -916,6 +1099,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         intersections_before=before,
         intersections_after=after,
         radius_reduced=reduced,
+        max_radius_reduction=reduction,
         max_tangent_change=change,
         evaluations=evaluations,
     )
