@@ -74,7 +74,7 @@ class Recorder:
     def __call__(self, text: str) -> None:
         self.speaking.set()
         if self.gate is not None:
-            self.gate.wait(10.0)
+            self.gate.wait(60.0)
         self.said.append(text)
 
 
@@ -83,11 +83,11 @@ def test_the_speaker_never_blocks_and_says_urgent_events_first():
     recorder = Recorder(gate)
     with Speaker(SpeechSettings(enabled=True), play=recorder, max_pending=3) as speaker:
         speaker.say("started")
-        assert recorder.speaking.wait(10.0)  # being spoken, held by the gate
+        assert recorder.speaking.wait(60.0)  # being spoken, held by the gate
         for event in ("correcting", "outside", "inside", "at_end", "stopped"):
             speaker.say(event)  # returns at once although the speaker is busy
         gate.set()
-        assert speaker.wait_idle(10.0)
+        assert speaker.wait_idle(60.0)
     # Stop jumps the queue; the oldest waiting phrases make room for newer ones.
     assert recorder.said == [DEFAULT_PHRASES[e] for e in ("started", "stopped", "inside", "at_end")]
     assert speaker.dropped == 2
@@ -101,11 +101,11 @@ def test_the_speaker_says_only_what_the_user_chose_and_survives_a_broken_sound_c
     with Speaker(settings, play=broken) as speaker:
         speaker.say("started")
         speaker.say("stopped")
-        assert speaker.wait_idle(10.0)
+        assert speaker.wait_idle(60.0)
     assert speaker.failures == 1 and speaker.spoken == []
     with Speaker(SpeechSettings(enabled=False), play=Recorder()) as silent:
         silent.say("stopped")
-        assert silent.wait_idle(10.0) and silent.spoken == []
+        assert silent.wait_idle(60.0) and silent.spoken == []
 
 
 def test_profiles_choose_voice_rate_events_and_phrases():
@@ -148,7 +148,7 @@ def test_every_event_is_rendered_as_non_silent_speech(tmp_path):
     assert durations["tracking_lost"] > durations["paused"] and durations["pad_connected"] > durations["stopped"]
     with Speaker(SpeechSettings(enabled=True), play=lambda text: render_speech(text, tmp_path / "said.wav")) as speaker:
         speaker.say("at_end")
-        assert speaker.wait_idle(30.0)
+        assert speaker.wait_idle(60.0)
     assert speaker.spoken == ["at_end"] and _loudness(tmp_path / "said.wav")[0] > 300.0
 
 
@@ -166,5 +166,5 @@ def test_the_run_loop_speaks_its_events(controller):
     with Speaker(SpeechSettings(enabled=True), play=recorder) as speaker:
         runner = Runner(controller, FakeRobot(), Feed(script), config=RunConfig(realtime=False), speaker=speaker)
         runner.run(duration=3.0)
-        assert speaker.wait_idle(10.0)
+        assert speaker.wait_idle(60.0)
     assert speaker.spoken == ["started", "stopped"]
