@@ -76,6 +76,13 @@ except ImportError:  # the sim extra is not installed; those tests skip themselv
 os.environ.setdefault("COLUMNS", "200")
 
 
+def only_run_folder(out: Path) -> Path:
+    """The one run folder a single ``canalsa demo`` / ``canalsa run`` made below ``out``."""
+    folders = [p for p in Path(out).iterdir() if p.is_dir()]
+    assert len(folders) == 1, folders
+    return folders[0]
+
+
 # --- on CI, a skipped test is a failed test -----------------------------------------------------
 # A renamed module, a missing extra or a missing system package must not turn tests into skips
 # that nobody reads. A test that CI may skip says so with @pytest.mark.allowed_skip("why").

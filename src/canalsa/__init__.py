@@ -47,6 +47,7 @@ _EXPORTS = {
     "ConfigError": "canalsa.errors",
     "DemonstrationError": "canalsa.errors",
     "FormatError": "canalsa.errors",
+    "OutputError": "canalsa.errors",
     "FORMATS": "canalsa.formats",
     "load_demonstrations": "canalsa.formats",
     "save_demonstration": "canalsa.formats",
@@ -87,7 +88,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
     )
     from .core.ratio import carry_point
     from .core.smoothing import SmoothingConfig, SmoothingResult, disk_intersections, smooth_canal
-    from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError
+    from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError, OutputError
     from .formats import FORMATS, load_demonstrations, save_demonstration
     from .robots import Robot, RobotState
     from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene

@@ -11,8 +11,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .core.canal import Canal  # noqa: E402
+from .errors import ConfigError  # noqa: E402
+from .files import save_figure  # noqa: E402
 
-__all__ = ["plot_canal", "fit_box", "view_facing", "DEMONSTRATION_COLOURS"]
+__all__ = ["MAX_PLOT_DISKS", "plot_canal", "fit_box", "view_facing", "DEMONSTRATION_COLOURS"]
+
+#: Most disks :func:`plot_canal` draws (more are unreadable, and slow to draw).
+MAX_PLOT_DISKS = 500
 
 #: Line colours of the demonstrations (distinct from the directrix, the disks and the axes).
 DEMONSTRATION_COLOURS = ("tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan")
@@ -36,14 +41,23 @@ def plot_canal(canal: Canal, path: str | Path, disks: int = 20, title: str | Non
     path : str or Path
         Output image (PNG, PDF or SVG by suffix).
     disks : int
-        Number of disks drawn, evenly spread along the canal.
+        Number of disks drawn, evenly spread along the canal: 1 to :data:`MAX_PLOT_DISKS`.
     title : str, optional
 
     Returns
     -------
     Path
         The written file.
+
+    Raises
+    ------
+    ConfigError
+        When ``disks`` is out of range.
+    OutputError
+        When the image cannot be written (an unsupported suffix, a folder, a full disk).
     """
+    if not 1 <= disks <= MAX_PLOT_DISKS:
+        raise ConfigError(f"cannot draw {disks} disks", "--disks", f"Give 1 to {MAX_PLOT_DISKS}")
     path = Path(path)
     figure = plt.figure(figsize=(8, 7), dpi=110)
     # Draw in the order given (matplotlib's depth sorting would bury the axes under the line).
@@ -68,8 +82,7 @@ def plot_canal(canal: Canal, path: str | Path, disks: int = 20, title: str | Non
     axes.set_zlabel("z [m]")
     axes.set_title(title or f"canal: {canal.n_disks} disks, {canal.length:.2f} m")
     axes.legend(loc="upper left", fontsize=8)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, bbox_inches="tight")
+    save_figure(figure, path, bbox_inches="tight")
     plt.close(figure)
     return path
 
