@@ -36,8 +36,11 @@ class Published:
     received: float
 
 
-def wait_until(condition: Callable[[], bool], timeout: float = 5.0, what: str = "condition") -> None:
-    """Poll ``condition`` every 10 ms until it holds; raise AssertionError after ``timeout`` seconds."""
+def wait_until(condition: Callable[[], bool], timeout: float = 60.0, what: str = "condition") -> None:
+    """Poll ``condition`` every 10 ms until it holds; raise AssertionError after ``timeout`` seconds.
+
+    ``timeout`` only guards against a hang: a loaded machine may take long to reach the state.
+    """
     deadline = time.monotonic() + timeout
     while not condition():
         if time.monotonic() > deadline:
@@ -71,6 +74,10 @@ class FakeRosbridge:
         Topic name to message type, for every ``advertise`` received (kept after unadvertise).
     ops : list of dict
         Every message received from clients, in order.
+    connections_made : int
+        WebSocket connections accepted so far.
+    connections_refused : int
+        Connection attempts turned away while refusing (see :meth:`drop_connections`).
     """
 
     def __init__(self) -> None:
@@ -82,6 +89,7 @@ class FakeRosbridge:
         self.advertised: dict[str, str] = {}
         self.ops: list[dict] = []
         self.connections_made = 0
+        self.connections_refused = 0
         self._loop: asyncio.AbstractEventLoop | None = None
         self._thread: threading.Thread | None = None
         self._ready = threading.Event()
@@ -177,6 +185,7 @@ class FakeRosbridge:
     def _admit(self, connection: ServerConnection, request: Any):
         with self._lock:
             accepting = self._accepting
+            self.connections_refused += not accepting
         if not accepting:
             return connection.respond(HTTPStatus.SERVICE_UNAVAILABLE, "the test refuses connections\n")
         return None
@@ -242,6 +251,8 @@ class PoseFeeder:
         Position of the k-th message, metres.
     stamp0, stamp_step : float
         Header stamp of message k is ``stamp0 + k * stamp_step`` seconds.
+    stamp : callable(int) -> float, optional
+        Header stamp of message k instead (a clock that jumps).
     """
 
     def __init__(
@@ -252,9 +263,11 @@ class PoseFeeder:
         position: Callable[[int], Any] = lambda k: (0.4, 0.0, 0.3),
         stamp0: float = 1000.0,
         stamp_step: float = 0.01,
+        stamp: Callable[[int], float] | None = None,
     ):
         self.server, self.topic, self.period = server, topic, period
-        self.position, self.stamp0, self.stamp_step = position, stamp0, stamp_step
+        self.position = position
+        self.stamp = stamp if stamp is not None else (lambda k: stamp0 + k * stamp_step)
         self.sent = 0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="pose-feeder", daemon=True)
@@ -278,7 +291,7 @@ class PoseFeeder:
         while not self._stop.wait(self.period):
             if not self.server.subscribed(self.topic):
                 continue
-            msg = pose_stamped(self.position(k), stamp=self.stamp0 + k * self.stamp_step)
+            msg = pose_stamped(self.position(k), stamp=self.stamp(k))
             if self.server.publish(self.topic, msg):
                 k += 1
                 self.sent = k

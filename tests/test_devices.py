@@ -9,7 +9,7 @@ import termios
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from matplotlib.image import imread
 
@@ -23,6 +23,7 @@ from canalsa.devices import (
     ScriptRecorder,
     ScriptStep,
     SpeedLimits,
+    StickSettings,
     TerminalKeyboard,
     apply_speed_limits,
     bundled_profiles,
@@ -35,7 +36,7 @@ from canalsa.devices import (
 )
 from canalsa.devices.keyboard import ACTION_KEYS, TerminalKeyDecoder
 from canalsa.devices.profile import BUTTON_ALIASES, BUTTONS, TRIGGER_BUTTONS
-from canalsa.errors import ConfigError
+from canalsa.errors import CanalsaError, ConfigError
 
 MINIMAL = '[buttons]\nstart = "start"\nb = "stop"\n'
 
@@ -148,6 +149,9 @@ unit = st.floats(-1.0, 1.0)
 
 @settings(max_examples=200, deadline=None)
 @given(x=unit, y=unit, deadzone=st.floats(0.0, 0.9), exponent=st.floats(0.2, 5.0))
+@example(x=3e-66, y=3e-66, deadzone=0.0, exponent=4.9)  # a subnormal output: came out at 45.005 degrees
+@example(x=5e-324, y=5e-324, deadzone=0.0, exponent=0.5)  # a subnormal reading: its length rounds to 5e-324
+@example(x=1e-308, y=0.5, deadzone=0.0, exponent=5.0)  # a normal output with one subnormal component
 def test_shaping_keeps_direction_stays_in_the_unit_disk_and_zeroes_the_deadzone(x, y, deadzone, exponent):
     jx, jy = shape_stick(x, y, deadzone, exponent)
     magnitude = math.hypot(x, y)
@@ -176,6 +180,39 @@ def test_shaping_is_monotone_and_continuous_at_the_deadzone(angle, deadzone, exp
 def test_shaping_rejects_non_finite_readings():
     assert shape_stick(math.nan, 0.5, 0.1, 1.0) == (0.0, 0.0)
     assert shape_stick(math.inf, 0.0, 0.1, 1.0) == (0.0, 0.0)
+
+
+def test_readings_and_outputs_too_small_to_carry_a_direction_are_zero():
+    assert shape_stick(5e-324, 5e-324, 0.0, 1.0) == (0.0, 0.0)
+    assert shape_stick(3e-66, 3e-66, 0.0, 4.9) == (0.0, 0.0)  # 3e-321 out: subnormal
+    jx, jy = shape_stick(3e-60, 3e-60, 0.0, 4.9)  # 7e-292 out: normal, exactly 45 degrees
+    assert jx == jy > 0.0
+
+
+@pytest.mark.parametrize("deadzone, exponent", [(1.0, 1.0), (-0.1, 1.0), (math.nan, 1.0), (0.5, 0.0), (0.5, -1.0)])
+def test_shaping_refuses_a_deadzone_or_exponent_it_cannot_use(deadzone, exponent):
+    with pytest.raises(ConfigError, match="cannot shape a stick"):
+        shape_stick(0.99, 0.0, deadzone, exponent)
+
+
+@pytest.mark.parametrize(
+    "settings_, message",
+    [
+        ({"deadzone": 1.0}, "deadzone = 1.0 is out of range"),
+        ({"deadzone": -0.01}, "deadzone"),
+        ({"deadzone": math.nan}, "deadzone"),
+        ({"deadzone": True}, "deadzone"),
+        ({"exponent": 0.0}, "exponent = 0.0 is out of range"),
+        ({"exponent": 6.0}, "exponent"),
+        ({"exponent": math.inf}, "exponent"),
+        ({"side": "middle"}, "not a stick"),
+        ({"invert_x": "yes"}, "invert_x"),
+    ],
+)
+def test_stick_settings_refuse_values_out_of_range(settings_, message):
+    with pytest.raises(ConfigError, match=message):
+        StickSettings(**settings_)
+    assert StickSettings(deadzone=0.9, exponent=5.0).deadzone == 0.9  # the ends of the ranges are fine
 
 
 def test_profile_shape_applies_inversion_before_the_curve():
@@ -342,6 +379,19 @@ SCRIPT_ERRORS = [
     ('{"t": 0, "connected": 1}\n', 1, "true or false"),
     ('{"t": 0,}\n', 1, "not valid JSON"),
     ("[1, 2]\n", 1, "JSON object"),
+    ('{"t": 0}\n{"t": 1, "stick": [1' + "0" * 400 + ', 0]}\n', 2, "stick jx = an integer of 401 digits is too large"),
+    ('{"t": 1' + "0" * 400 + "}\n", 1, "an integer of 401 digits is not a finite number"),
+    ('{"t": 0, "stick": [0.5, NaN]}\n', 1, "stick jy = nan is not finite"),
+    ('{"t": 0, "stick": [Infinity, 0]}\n', 1, "stick jx = inf is not finite"),
+    ('{"t": NaN}\n', 1, "not a finite number"),
+    ('{"t": 0}\n{"t": 2, "stick": [5, 0]}\n', 2, "stick jx = 5 is beyond full deflection"),
+    ('{"t": 0, "stick": [true, 0]}\n', 1, "stick jx = True is not a number"),
+    ('{"t": 0, "stick": ["0.5", 0]}\n', 1, "is not a number"),
+    ('{"t": 0, "stick": [0.5]}\n', 1, "is not a list of two numbers"),
+    ('{"t": 0, "press": [0.5]}\n', 1, "unknown action 0.5"),
+    ('{"t": 0, "press": [["start"]]}\n', 1, "unknown action"),
+    ('{"t": 0, "connected": 0.5}\n', 1, "true or false"),
+    ("[" * 100_000 + "]" * 100_000 + "\n", 1, "not a usable JSON line"),
 ]
 
 
@@ -351,6 +401,31 @@ def test_script_errors_name_the_line(text, line, words):
         parse_script(text, "run.jsonl")
     assert error.value.where == f"run.jsonl:{line}"
     assert words in str(error.value)
+
+
+def test_a_bad_script_is_one_line_from_the_command_line_before_the_robot_starts(tmp_path):
+    from canalsa.cli import main
+
+    script = tmp_path / "bad.jsonl"
+    script.write_text('{"t": 0, "press": ["start"]}\n{"t": 1, "stick": [1' + "0" * 400 + ", 0]}\n")
+    canal = tmp_path / "canal.npz"
+    from canalsa.core.build import canal_from_directrix
+
+    from conftest import arch_points
+
+    canal_from_directrix(arch_points(), 0.03).save(canal)
+    out = tmp_path / "out"
+    argv = ["run", str(canal), "--headless", "--input", f"script:{script}", "--out", str(out)]
+    assert main(argv) == 1
+    assert not out.exists(), "nothing ran"
+
+
+@pytest.mark.parametrize(
+    "step", [ScriptStep(0.0, stick=(5.0, 0.0)), ScriptStep(math.nan), ScriptStep(0.0, press=("jump",)), ScriptStep(0.0, connected=0.5)]
+)
+def test_steps_built_in_code_are_checked_when_the_input_is_made(step):
+    with pytest.raises(ConfigError, match="ScriptedInput step 1"):
+        ScriptedInput([ScriptStep(0.0), step])
 
 
 def test_an_empty_or_missing_script_is_an_error(tmp_path):
@@ -399,3 +474,74 @@ def test_cheat_sheet_pdf_and_unsupported_formats(tmp_path):
     assert buffer.getvalue().startswith(b"\x89PNG")
     with pytest.raises(ConfigError, match="cannot write"):
         render_cheat_sheet(load_profile("xbox"), tmp_path / "sheet.bmp")
+
+
+# ------------------------------------------------------------------------------ Intent checks
+BAD_INTENTS = [
+    (dict(speed_up=0.5), TypeError, "speed_up = 0.5 is not a bool"),
+    (dict(start="yes"), TypeError, "start = 'yes' is not a bool"),
+    (dict(connected=1), TypeError, "connected = 1 is not a bool"),
+    (dict(rotate_cw=math.nan), TypeError, "rotate_cw = nan is not a bool"),
+    (dict(stick=(10**400, 0.0)), ValueError, "an integer of 401 digits is too large"),
+    (dict(stick=(math.nan, 0.0)), ValueError, "jx = nan is not finite"),
+    (dict(stick=(0.0, -math.inf)), ValueError, "jy = -inf is not finite"),
+    (dict(stick=(5.0, 0.0)), ValueError, "jx = 5.0 is beyond full deflection"),
+    (dict(stick=(0.0, -1.01)), ValueError, "jy = -1.01 is beyond full deflection"),
+    (dict(stick="left"), TypeError, "is not a pair of numbers"),
+    (dict(stick=None), TypeError, "is not a pair of numbers"),
+    (dict(stick=(1.0, 2.0, 3.0)), TypeError, "is not a pair of numbers"),
+    (dict(stick=(True, 0.0)), TypeError, "jx = True is not a number"),
+    (dict(stick=("0.5", 0.0)), TypeError, "jx = '0.5' is not a number"),
+    (dict(stick_age=math.nan), ValueError, "stick_age = nan is not finite"),
+    (dict(stick_age=math.inf), ValueError, "stick_age = inf is not finite"),
+    (dict(stick_age=-0.1), ValueError, "stick_age = -0.1 s is negative"),
+    (dict(stick_age=None), TypeError, "stick_age = None is not a number"),
+]
+
+
+@pytest.mark.parametrize("values, kind, words", BAD_INTENTS, ids=[w for *_, w in BAD_INTENTS])
+def test_a_bad_intent_is_refused_at_construction_with_a_clear_error(values, kind, words):
+    with pytest.raises(kind) as error:
+        Intent(**values)
+    assert words in str(error.value) and str(error.value).startswith("Intent: ")
+    assert isinstance(error.value, CanalsaError)
+
+
+def test_intent_actions_from_names_are_checked_too():
+    with pytest.raises(ValueError, match="is not finite"):
+        Intent.from_actions((math.nan, 0.0), ("start",))
+
+
+def test_numpy_values_are_taken_as_plain_bools_and_floats():
+    intent = Intent(stick=np.array([0.25, -0.5], dtype=np.float32), start=np.bool_(True), stick_age=np.float64(0.1))
+    assert intent.stick == (0.25, -0.5) and type(intent.stick[0]) is float and type(intent.stick) is tuple
+    assert intent.start is True and intent.stop is False
+    assert type(intent.stick_age) is float
+
+
+finite = st.floats(allow_nan=False, allow_infinity=False)
+
+
+@given(st.tuples(finite | st.integers(-(10**500), 10**500), finite | st.integers(-(10**500), 10**500)))
+def test_a_stick_is_taken_within_full_deflection_and_refused_beyond(stick):
+    within = all(abs(v) <= 1.0 + 1e-6 for v in stick)
+    if within:
+        jx, jy = Intent(stick=stick).stick
+        assert -1.0 <= jx <= 1.0 and -1.0 <= jy <= 1.0
+        assert (jx, jy) == pytest.approx(stick, abs=1e-6)
+    else:
+        with pytest.raises(ValueError, match="beyond full deflection|too large"):
+            Intent(stick=stick)
+
+
+non_finite = st.sampled_from((math.nan, math.inf, -math.inf))
+
+
+@given(st.tuples(non_finite, st.floats()) | st.tuples(st.floats(), non_finite))
+def test_a_non_finite_stick_is_always_refused(stick):
+    with pytest.raises(ValueError, match="not finite|beyond full deflection"):
+        Intent(stick=stick)
+
+
+def test_a_device_rounding_just_past_full_deflection_is_clipped():
+    assert Intent(stick=(1.0 + 1e-12, -1.0 - 1e-9)).stick == (1.0, -1.0)

@@ -48,6 +48,9 @@ _EXPORTS = {
     "ConfigError": "canalsa.errors",
     "DemonstrationError": "canalsa.errors",
     "FormatError": "canalsa.errors",
+    "InputError": "canalsa.errors",
+    "InputTypeError": "canalsa.errors",
+    "OutputError": "canalsa.errors",
     "FORMATS": "canalsa.formats",
     "load_demonstrations": "canalsa.formats",
     "save_demonstration": "canalsa.formats",
@@ -89,7 +92,16 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
     )
     from .core.ratio import carry_point
     from .core.smoothing import SmoothingConfig, SmoothingResult, disk_intersections, smooth_canal
-    from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError
+    from .errors import (
+        CanalFileError,
+        CanalsaError,
+        ConfigError,
+        DemonstrationError,
+        FormatError,
+        InputError,
+        InputTypeError,
+        OutputError,
+    )
     from .formats import FORMATS, load_demonstrations, save_demonstration
     from .robots import Robot, RobotState
     from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene

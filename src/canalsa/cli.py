@@ -1,11 +1,14 @@
 """The ``canalsa`` command.
 
 User mistakes (a missing file, a bad demonstration, a wrong option) print one clear line and
-exit with status 1; they never show a traceback.
+exit with status 1; they never show a traceback. SIGINT and SIGTERM end a command with one line
+and status 130 or 143, after holding the arm and writing the log where a run had begun
+(:mod:`canalsa.stop_signals`).
 """
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from pathlib import Path
@@ -13,9 +16,11 @@ from typing import Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
-from .errors import CanalsaError
+from .errors import CanalsaError, OutputError
+from .stop_signals import Interrupted, StopSignals, current_stop_signals
 
 app = typer.Typer(
     add_completion=False,
@@ -113,9 +118,8 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     table.add_column(style="bold")
     table.add_column()
     provenance = canal.provenance
-    if provenance.get("sources"):
-        table.add_row("demonstrations", ", ".join(provenance["sources"]))
-        table.add_row("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))
+    for name, value in _provenance_rows(provenance, _source_rows):
+        table.add_row(name, value)
     agreement = _agreement_text(canal)
     if agreement is not None:
         table.add_row("aligned" if provenance.get("sources") else "demonstrations", agreement)
@@ -124,17 +128,50 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     table.add_row("radius", f"{canal.radii.min() * 1000:.1f} – {canal.radii.max() * 1000:.1f} mm")
     table.add_row("orientation spread", f"up to {canal.orientation_spread.max() * 57.29578:.1f}°")
     table.add_row("gripper", "from demonstrations" if canal.gripper is not None else "none demonstrated")
+    for name, value in _provenance_rows(provenance, _build_rows):
+        table.add_row(name, value)
+    if seconds is not None:
+        table.add_row("computed in", f"{seconds * 1000:.1f} ms (alignment, disks and smoothing; file reading excluded)")
+    return table
+
+
+def _source_rows(provenance: dict) -> list[tuple[str, str]]:
+    if not provenance.get("sources"):
+        return []
+    return [("demonstrations", ", ".join(map(str, provenance["sources"]))),
+            ("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))]  # fmt: skip
+
+
+def _build_rows(provenance: dict) -> list[tuple[str, str]]:
+    rows = []
     if "placement" in provenance:
         from .core.placement import Placement
 
         placed = provenance["placement"]
-        table.add_row("placed", Placement(tuple(placed["translation"]), placed["yaw"]).describe() + " (x y z m, yaw)")
+        rows.append(("placed", Placement(tuple(placed["translation"]), placed["yaw"]).describe() + " (x y z m, yaw)"))
     if "disk_intersections" in provenance:
         before, after = provenance["disk_intersections"]
-        table.add_row("disk crossings", f"{before} before smoothing, {after} after")
-    if seconds is not None:
-        table.add_row("computed in", f"{seconds * 1000:.1f} ms (alignment, disks and smoothing; file reading excluded)")
-    return table
+        rows.append(("disk crossings", f"{before} before smoothing, {after} after"))
+    if "smoothing" in provenance:
+        rows.append(("radius lowered", smoothing_radius_summary(provenance["smoothing"])))
+    return rows
+
+
+def _provenance_rows(provenance: dict, rows) -> list[tuple[str, str]]:
+    """``rows(provenance)``; a file with provenance in another layout says so instead of failing."""
+    try:
+        return rows(provenance)
+    except (TypeError, ValueError, KeyError, IndexError, AttributeError):
+        return [("provenance", "not in the layout 'canalsa build' writes (the canal itself is usable)")]
+
+
+def smoothing_radius_summary(record: dict) -> str:
+    """What smoothing did to the radii, from ``provenance["smoothing"]``, e.g. "3 disks, by up to 1.2 %"."""
+    disks = int(record.get("radius_reduced_disks", 0))
+    if disks == 0:
+        return "no disk (smoothing kept every radius)"
+    reduction = record.get("max_radius_reduction", 1.0 - record.get("smallest_radius_ratio", 1.0))
+    return f"{disks} disk{'s' if disks != 1 else ''}, by up to {100.0 * reduction:.1f} % (to remove crossings)"
 
 
 @app.command()
@@ -145,14 +182,20 @@ def build(
     format: Optional[str] = typer.Option(None, "--format", help="Force the file format instead of detecting it."),
     topic: Optional[str] = typer.Option(None, help="ROS bag topic with geometry_msgs/PoseStamped."),
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
+    force: bool = typer.Option(False, "--force", help="Overwrite the output canal if it exists."),
     place: Optional[str] = typer.Option(
         None, help='Move the canal into another arm\'s frame: "x y z yaw" (metres; radians, or degrees as 90deg).'
     ),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
     from .core.canal_config import CanalConfig
+    from .files import check_new_output
     from .formats import load_demonstrations
 
+    if output.suffix.lower() != ".npz":
+        raise OutputError(f"a canal is saved as .npz, not {output.suffix or 'without suffix'!r}", str(output),
+                          "Give -o a name ending in .npz, e.g. canal.npz")  # fmt: skip
+    check_new_output(output, force, inputs=demos)
     placement = None
     if place is not None:
         from .core.placement import Placement
@@ -253,6 +296,9 @@ def _bundled_canal(task: str):
 
 _INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
+_OUT_HELP = "Folder below which each run gets its own folder (session log, summary, painting)."
+_PARTICIPANT_HELP = "Study participant (e.g. P01): the run goes to OUT/PARTICIPANT/CONDITION/TASK."
+_CONDITION_HELP = "Study condition (default: the mapping name); with --participant."
 _SPEECH_HELP = "Speak the run's events (espeak-ng); the profile's [speech] table sets voice, rate and events."
 
 
@@ -260,11 +306,11 @@ def _launch(canal, task: str | None, **choices) -> None:
     from .launch import LaunchOptions, launch
 
     options = LaunchOptions(task=task, **choices)
-    result, files = launch(canal, options, print_line=console.print)
-    summary = canal_run_summary(result)
-    console.print(summary)
-    for name, path in files.items():
-        console.print(f"wrote {name}: {path}")
+    with current_stop_signals().deferred():  # a signal in the run ends the command after these lines
+        result, files = launch(canal, options, print_line=console.print)
+        console.print(canal_run_summary(result))
+        for name, path in files.items():
+            console.print(f"wrote {name}: {path}")
 
 
 def canal_run_summary(result) -> Table:
@@ -292,14 +338,17 @@ def demo(
     port: int = typer.Option(8080, help="Viewer port."),
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
-    out: Path = typer.Option(Path("out"), help="Folder for the session log, summary and painting."),
+    out: Path = typer.Option(Path("out"), help=_OUT_HELP),
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
+    condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
     speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed, speech=speech)  # fmt: skip
+            headless=headless, duration=duration, out=out, seed=seed, speech=speech, participant=participant,
+            condition=condition)  # fmt: skip
 
 
 @app.command()
@@ -317,40 +366,69 @@ def run(
     port: int = typer.Option(8080, help="Viewer port."),
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
-    out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
+    out: Path = typer.Option(Path("out"), help=_OUT_HELP),
     allow_unreachable: bool = typer.Option(
         False, "--allow-unreachable", help="Run even if part of the canal is out of the arm's reach (sim check)."
     ),
     speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
+    participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
+    condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
 ) -> None:
     """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .core.canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
             port=port, headless=headless, duration=duration, out=out, allow_unreachable=allow_unreachable,
-            speech=speech)  # fmt: skip
+            speech=speech, name=canal_file.stem, participant=participant, condition=condition)  # fmt: skip
 
 
 _mount_sub_apps()
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, signals: StopSignals | None = None) -> int:
     """Entry point of the console script; returns the exit status.
 
     Usage errors are reported by typer (status 2); canalsa's own errors print one line
-    (status 1).
+    (status 1); SIGINT and SIGTERM print one line (status 130 and 143).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments; by default the process's.
+    signals : StopSignals, optional
+        Handlers the entry point installed before its imports; by default installed here.
     """
+    signals = signals or StopSignals(ends_command=True)
+    with signals:
+        try:
+            status, error = _run_app(argv)
+        except Interrupted as exc:
+            errors.print(exc.message, highlight=False, soft_wrap=True)
+            return exc.exit_status
+        if signals.requested:  # the command also ended on a signal: one line says both
+            name = signal.Signals(signals.signum).name
+            line = Interrupted(signals.signum, during_startup=False).message if error is None else f"{error} (stopped by {name})"
+            _print_error(line, error is not None)
+            return 128 + signals.signum
+    if error is not None:
+        _print_error(error, True)
+    return status
+
+
+def _run_app(argv: list[str] | None) -> tuple[int, str | None]:
+    """The exit status of the command, and canalsa's error message if it ended on one."""
     try:
         app(args=argv, prog_name="canalsa")
     except SystemExit as exc:
-        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        return (exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)), None
     except CanalsaError as exc:
-        errors.print(f"[bold red]error:[/bold red] {exc}", highlight=False, soft_wrap=True)
-        return 1
-    except KeyboardInterrupt:  # Ctrl-C before the run loop took over the signal
-        errors.print("interrupted")
-        return 130
-    return 0
+        return 1, str(exc)
+    return 0, None
+
+
+def _print_error(line: str, is_error: bool) -> None:
+    prefix = "[bold red]error:[/bold red] " if is_error else ""
+    errors.print(prefix + escape(line), highlight=False, soft_wrap=True)
 
 
 if __name__ == "__main__":

@@ -3,9 +3,10 @@
 * :func:`record_from_rosbridge`: a kinesthetic demonstration on a real robot, poses from a topic.
 * :func:`record_from_sim`: teleoperating the simulated arm (:class:`~canalsa.recording.teleop.Teleop`).
 
-Both end when the user stops the recording (``start`` again, or ``stop``), or when a scripted
-input has played its last step (the recording then stops there). Both print what happens
-through ``print_line``.
+Both end when the user stops the recording (``start`` again, or ``stop``), when a scripted
+input has played its last step (the recording then stops there), or when ``should_stop()`` says
+so (SIGINT and SIGTERM, :mod:`canalsa.stop_signals`): a recording in progress then stops and is
+returned, one not started yet returns None. Both print what happens through ``print_line``.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from ..errors import ConfigError, RobotConnectionError
 from ..core.mapping import ViewFrame
 from ..robots.rosbridge.client import RosbridgeClient
 from ..runner import InputSource
+from .partial import PartialRecording
 from .recorder import DemonstrationRecorder, RecorderState
 from .rosbridge_feed import RosbridgeFeed
 from .teleop import Teleop, TeleopConfig
@@ -41,11 +43,38 @@ def _script_ended(inputs: InputSource, state: RecorderState) -> bool:
     return True
 
 
-def _report(state: RecorderState, samples: int, print_line: Callable[[str], None]) -> None:
+def _signalled(should_stop: Callable[[], bool] | None, stop: Callable[[], None], state: RecorderState) -> bool:
+    """Whether a stop signal ends the loop; a recording in progress is stopped first."""
+    if should_stop is None or not should_stop():
+        return False
+    if state is RecorderState.RECORDING:
+        stop()
+    return True
+
+
+def _report(state: RecorderState, samples: int, print_line: Callable[[str], None], gaps: str = "") -> None:
     if state is RecorderState.RECORDING:
         print_line(_STARTED)
     elif state is RecorderState.STOPPED:
-        print_line(f"stopped after {samples} samples")
+        print_line(f"stopped after {samples} samples" + (f"; {gaps}" if gaps else ""))
+
+
+class _PartialWatch:
+    """Says once, through ``print_line``, that the partial recording file could not be written."""
+
+    def __init__(self, partial: PartialRecording | None, print_line: Callable[[str], None]):
+        self.partial = partial
+        self.print_line = print_line
+        self.said = False
+
+    @property
+    def sink(self):
+        return None if self.partial is None else self.partial.write
+
+    def check(self) -> None:
+        if not self.said and self.partial is not None and self.partial.error is not None:
+            self.print_line(f"warning: {self.partial.error}")
+            self.said = True
 
 
 def record_from_rosbridge(
@@ -56,7 +85,10 @@ def record_from_rosbridge(
     poll_rate: float = 50.0,
     clock: Callable[[], float] = time.monotonic,
     sleep: Callable[[float], None] = time.sleep,
-) -> Demonstration:
+    partial: PartialRecording | None = None,
+    allow_gaps: bool = False,
+    should_stop: Callable[[], bool] | None = None,
+) -> Demonstration | None:
     """Record until the user stops, polling ``inputs`` ``poll_rate`` times a second.
 
     Parameters
@@ -68,6 +100,17 @@ def record_from_rosbridge(
         the connection is back).
     inputs : InputSource
         Start and stop come from its ``start`` and ``stop`` actions.
+    partial : PartialRecording, optional
+        The file the feed streams samples to (its ``sink``); a write failure is reported once.
+    allow_gaps : bool
+        Return a recording with skipped samples or clock jumps instead of refusing it.
+    should_stop : callable() -> bool, optional
+        Polled every loop: a stop signal (see the module notes).
+
+    Returns
+    -------
+    Demonstration or None
+        None if a stop signal came before the recording started.
 
     Raises
     ------
@@ -76,9 +119,10 @@ def record_from_rosbridge(
     ConfigError
         If a script ends before starting.
     DemonstrationError
-        If too few usable samples were recorded.
+        If too few usable samples were recorded, or there are gaps and not ``allow_gaps``.
     """
     config = feed.config
+    watch = _PartialWatch(partial, print_line)
     if not feed.wait_for_pose(config.connect_timeout):
         raise RobotConnectionError(
             f"no {config.pose_type} arrived on {config.pose_topic} within {config.connect_timeout:g} s",
@@ -89,18 +133,25 @@ def record_from_rosbridge(
     connected = True
     while True:
         if feed.handle(inputs.poll(clock())):
-            _report(feed.state, feed.n_samples, print_line)
+            _report(feed.state, feed.n_samples, print_line, feed.gap_report())
         if feed.state is RecorderState.STOPPED:
+            break
+        if _signalled(should_stop, feed.stop, feed.state):
+            if feed.state is not RecorderState.STOPPED:
+                return None
+            _report(feed.state, feed.n_samples, print_line, feed.gap_report())
             break
         if _script_ended(inputs, feed.state):
             feed.stop()
-            _report(feed.state, feed.n_samples, print_line)
+            _report(feed.state, feed.n_samples, print_line, feed.gap_report())
             break
+        watch.check()
         if client.connected != connected:
             connected = client.connected
             print_line("connection to the robot back" if connected else "connection to the robot lost; reconnecting")
         sleep(1.0 / poll_rate)
-    return feed.demonstration()
+    watch.check()
+    return feed.demonstration(allow_gaps)
 
 
 def record_from_sim(
@@ -112,7 +163,9 @@ def record_from_sim(
     realtime: bool = True,
     control_rate: float = 100.0,
     teleop: TeleopConfig = TeleopConfig(),
-) -> Demonstration:
+    partial: PartialRecording | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> Demonstration | None:
     """Teleoperate the simulated arm and record its measured poses and the gripper.
 
     Parameters
@@ -132,6 +185,16 @@ def record_from_sim(
     control_rate : float
         Commands per simulated second, Hz.
     teleop : TeleopConfig
+    partial : PartialRecording, optional
+        Every recorded sample is streamed to it; a write failure is reported once.
+    should_stop : callable() -> bool, optional
+        Polled every tick: a stop signal (see the module notes). The arm is then told to hold
+        where it is.
+
+    Returns
+    -------
+    Demonstration or None
+        None if a stop signal came before the recording started.
 
     Raises
     ------
@@ -142,7 +205,8 @@ def record_from_sim(
     """
     state = robot.reset()
     driver = Teleop(view, state.position, state.orientation, teleop)
-    recorder = DemonstrationRecorder(source, with_gripper=True)
+    watch = _PartialWatch(partial, print_line)
+    recorder = DemonstrationRecorder(source, with_gripper=True, sink=watch.sink)
     dt = 1.0 / control_rate
     next_tick = time.monotonic()
     print_line("simulator ready; press start (Enter, or the pad's start button) to record")
@@ -151,6 +215,12 @@ def record_from_sim(
         if recorder.handle(intent):
             _report(recorder.state, recorder.n_samples, print_line)
         if recorder.state is RecorderState.STOPPED:
+            break
+        if _signalled(should_stop, recorder.stop, recorder.state):
+            robot.command(state.position, state.orientation, state.gripper, 0.0)  # hold
+            if recorder.state is not RecorderState.STOPPED:
+                return None
+            _report(recorder.state, recorder.n_samples, print_line)
             break
         if _script_ended(inputs, recorder.state):
             recorder.stop()
@@ -162,6 +232,7 @@ def record_from_sim(
             print_line("stick forward/back: " + ("up/down" if driver.height_mode else "away/towards you"))
         state = robot.command(position, orientation, gripper, dt)
         recorder.add(state.time, state.position, state.orientation, gripper)
+        watch.check()
         if realtime:
             next_tick += dt
             delay = next_tick - time.monotonic()

@@ -23,6 +23,7 @@ the fingers close through them. The rule is deterministic: the same motion gives
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 from ..robots.sim import PANDA, SimRobot  # first: chooses MUJOCO_GL before mujoco loads
 
@@ -187,7 +188,13 @@ class TaskEpisode:
         self._held = None
         return state
 
-    def approach_start(self, canal: Canal, speed: float = APPROACH_SPEED, dt: float = 0.01) -> RobotState:
+    def approach_start(
+        self,
+        canal: Canal,
+        speed: float = APPROACH_SPEED,
+        dt: float = 0.01,
+        should_stop: Callable[[], bool] | None = None,
+    ) -> RobotState:
         """Drive the robot, gripper open, to the canal's start by a path that clears the furniture.
 
         A straight move from the home pose to the start can sweep the hand through furniture
@@ -203,11 +210,14 @@ class TaskEpisode:
             Tool speed, m/s.
         dt : float
             Command period, seconds.
+        should_stop : callable() -> bool, optional
+            Polled before each command; when it is true the approach ends where the robot is
+            (SIGINT and SIGTERM, :mod:`canalsa.stop_signals`).
 
         Returns
         -------
         RobotState
-            At the start, gripper open.
+            At the start, gripper open (where the robot stopped, if it was stopped).
         """
         robot = self._robot()
         top = canal.disk_at(min(self.rules.scene.start.clearance, canal.length))
@@ -220,6 +230,8 @@ class TaskEpisode:
             poses.append((np.asarray(disk.center), np.asarray(disk.orientation)))
         poses += [poses[-1]] * int(round(SETTLE_TIME / dt))
         for position, orientation in poses:
+            if should_stop is not None and should_stop():
+                break
             state = robot.command(position, orientation, 0.0, dt)
             self.step(state, 0.0)
         return state
@@ -260,20 +272,22 @@ class TaskEpisode:
         """Name of the object in the gripper, or None."""
         return None if self._held is None else self.rules.movables[self._held].name
 
-    def object_poses(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """Bounding box of every object now, by name (what the viewer draws).
+    def object_poses(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, tuple[float, float, float]]]:
+        """Bounding box and colour of every object now, by name (what the viewer draws).
 
         Returns
         -------
-        dict of str to (center, orientation, size)
+        dict of str to (center, orientation, size, colour)
             ``center`` shape (3,), metres; ``orientation`` shape (4,), scalar-last quaternion;
-            ``size`` shape (3,), full edge lengths along the object's axes, metres.
+            ``size`` shape (3,), full edge lengths along the object's axes, metres; ``colour``
+            RGB of its first part, each in [0, 1] (as in the simulation and its camera).
         """
         positions, orientations = self.body_poses()
         boxes = {}
         for movable, position, orientation in zip(self.rules.movables, positions, orientations):
             offset, size = movable.bounding_box
-            boxes[movable.name] = (position + Rotation.from_quat(orientation).apply(offset), orientation, size)
+            centre = position + Rotation.from_quat(orientation).apply(offset)
+            boxes[movable.name] = (centre, orientation, size, tuple(movable.parts[0].rgba[:3]))
         return boxes
 
     def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
