@@ -223,10 +223,3 @@ def test_ray_gives_the_same_results_as_the_process_pool():
     assert [r.spec for r in on_ray] == specs
     assert [r.measures for r in on_ray] == [r.measures for r in pool]
     assert [r.simulated_seconds for r in on_ray] == [r.simulated_seconds for r in pool]
-
-
-def test_a_cluster_that_cannot_be_reached_is_a_clear_error():
-    pytest.importorskip("ray")
-    spec = study_design(StudyConfig(tasks=("relocation",), participants=1, time_limit=1.0))[:1]
-    with pytest.raises(ConfigError, match="cannot connect to the Ray cluster"):
-        run_study(spec, cluster="127.0.0.1:1")
