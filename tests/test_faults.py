@@ -31,7 +31,7 @@ OVERSHOOT = 0.03  # the default elastic overshoot, m
 
 
 class FakeRobot:
-    """A robot that tracks every command perfectly, and fails on request.
+    """A robot that tracks every command perfectly, and fails on request; it starts at ``position``.
 
     Attributes
     ----------
@@ -43,11 +43,12 @@ class FakeRobot:
         Non-empty: the robot says ``ok=False`` with this reason and holds its last pose.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, position=ARCH.centers[0], orientation=ARCH.orientations[0]) -> None:
         self.commands: list[tuple] = []
         self.frozen = False
         self.error = ""
-        self._state = RobotState(np.array([0.45, 0.0, 0.5]), np.array([0.0, 0.0, 0.0, 1.0]), 0.0, np.zeros(7), 0.0)
+        # At the arch canal's start, where an approach would have brought it.
+        self._state = RobotState(position, orientation, 0.0, np.zeros(7), 0.0)
 
     def reset(self) -> RobotState:
         return self.state()
@@ -399,19 +400,6 @@ def test_a_stalled_run_loop_neither_jumps_nor_catches_up():
 
 
 # ---------------------------------------------------------------------------------- robot
-def test_a_robot_whose_pose_goes_stale_does_not_stop_the_loop():
-    """A robot that keeps saying ok with a frozen pose cannot be told apart; the loop goes on."""
-    robot = FakeRobot()
-    runner = loop(Feed(lambda now: Intent(start=now < DT / 2)), robot)
-    tick_for(runner, 1.0)
-    robot.frozen = True
-    frozen_time = runner.robot_state.time
-    commands = tick_for(runner, 1.0)
-    assert commands[-1].s > commands[0].s and commands[-1].state == "running"
-    assert runner.robot_state.time == frozen_time and len(robot.commands) == runner.ticks
-    assert_safe(commands)
-
-
 def test_a_failing_robot_does_not_crash_the_loop_and_gets_no_hold_command():
     robot = FakeRobot()
     runner = loop(Feed(lambda now: Intent(start=now < DT / 2)), robot)

@@ -152,6 +152,7 @@ def _bundled_canal(task: str):
 
 _INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
+_APPROACH_FAR_HELP = "Drive to a canal whose start is more than 0.5 m from the arm (still speed-limited)."
 
 
 def _launch(canal, task: str | None, **choices) -> None:
@@ -174,6 +175,8 @@ def canal_run_summary(result) -> Table:
     table.add_row("simulated", f"{result.simulated_seconds:.1f} s in {result.ticks} ticks")
     table.add_row("real-time factor", f"{result.real_time_factor:.1f}×")
     table.add_row("largest IK tracking error", f"{result.max_tracking_error * 1000:.1f} mm")
+    if result.tracking_loss is not None:
+        table.add_row("tracking", result.tracking_loss)
     if result.score is not None:
         table.add_row("task score", f"{result.score.value:g} of {result.score.maximum:g}")
     return table
@@ -192,11 +195,12 @@ def demo(
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log, summary and painting."),
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    approach_far: bool = typer.Option(False, "--approach-far", help=_APPROACH_FAR_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed)  # fmt: skip
+            headless=headless, duration=duration, out=out, seed=seed, approach_far=approach_far)  # fmt: skip
 
 
 @app.command()
@@ -215,12 +219,13 @@ def run(
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
+    approach_far: bool = typer.Option(False, "--approach-far", help=_APPROACH_FAR_HELP),
 ) -> None:
     """Run your own canal on the simulated robot or a real one through rosbridge."""
     from .canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
-            port=port, headless=headless, duration=duration, out=out)  # fmt: skip
+            port=port, headless=headless, duration=duration, out=out, approach_far=approach_far)  # fmt: skip
 
 
 _mount_sub_apps()

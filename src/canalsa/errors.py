@@ -13,6 +13,7 @@ __all__ = [
     "FormatError",
     "CanalFileError",
     "ConfigError",
+    "SafetyError",
 ]
 
 
@@ -58,3 +59,8 @@ class CanalFileError(CanalsaError):
 
 class ConfigError(CanalsaError):
     """A configuration value is out of range or of the wrong type."""
+
+
+class SafetyError(CanalsaError):
+    """A motion the safety envelope refuses: a canal outside the robot's workspace, a start too
+    far from the arm, or an arm that stopped following its commands."""

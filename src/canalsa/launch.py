@@ -58,6 +58,9 @@ class LaunchOptions:
         The rosbridge server, ``ws://HOST:9090``.
     robot_config : Path or None
         Robot settings TOML (``docs/ros.md``).
+    approach_far : bool
+        Let the approach drive to a canal whose start is farther from the arm than
+        ``approach_max_distance`` (``--approach-far``; the speed limits hold all the same).
     """
 
     task: str | None = None
@@ -74,6 +77,7 @@ class LaunchOptions:
     robot: str = "sim"
     url: str | None = None
     robot_config: Path | None = None
+    approach_far: bool = False
 
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
@@ -202,7 +206,7 @@ def launch(
         episode = make_episode(options.task, seed=options.seed)
         scene_hook = episode.add_to_spec
     with contextlib.ExitStack() as stack:
-        robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook)
+        robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook, limits=controller.config)
         stack.callback(robot.close)
         if episode is not None:
             episode.attach(robot)
@@ -247,11 +251,9 @@ def launch(
             raise ConfigError(
                 "a headless run with this input never ends by itself", "--duration", "Give --duration SECONDS"
             )
-        if episode is not None:
-            # The task knows a way to its start that clears its furniture (the basket's wall).
-            runner.robot_state = episode.approach_start(canal, dt=runner.dt)
-        else:
-            runner.approach()
+        # A task knows where to join its canal so that the approach clears its furniture.
+        entry_s = episode.approach_entry(canal) if episode is not None else 0.0
+        runner.approach(entry_s=entry_s, allow_far=options.approach_far)
         result = runner.run(duration=options.duration, until=until)
         files = runner.write_outputs(options.out, result)
     return result, files

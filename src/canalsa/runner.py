@@ -3,6 +3,11 @@
 This is the edge of the system where clocks, devices and the simulator meet the pure core. One
 :meth:`Runner.tick` reads every input source, ticks the controller with the control period, sends
 the command to the robot and lets the task, the viewer and the log see the result.
+
+The robot is always driven through the motion envelope (:class:`canalsa.robots.GuardedRobot`):
+a robot given unguarded is wrapped with the controller's limits. When its tracking watchdog
+trips, the run pauses (``pause`` event with reason ``tracking_lost``, and a ``tracking_lost``
+event with the errors), the arm is held where it is, and only ``start`` resumes.
 """
 
 from __future__ import annotations
@@ -20,8 +25,8 @@ from typing import Any, Callable, Protocol, Sequence
 import numpy as np
 
 from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Intent, SharedController
-from .errors import ConfigError
-from .robots import Robot, RobotState
+from .errors import ConfigError, SafetyError
+from .robots import Robot, RobotState, guarded
 
 __all__ = ["InputSource", "AutoPilot", "MergedInput", "RunConfig", "RunResult", "Runner"]
 
@@ -153,7 +158,11 @@ class RunConfig:
 
 @dataclass(frozen=True)
 class RunResult:
-    """What a run did: its length, last command, task score and where the files went."""
+    """What a run did: its length, last command, task score and where the files went.
+
+    ``tracking_loss`` is the watchdog's reason the last time the arm stopped following its
+    commands (None if it always followed).
+    """
 
     ticks: int
     simulated_seconds: float
@@ -163,6 +172,7 @@ class RunResult:
     score: Any = None
     files: dict[str, str] = field(default_factory=dict)
     max_tracking_error: float = 0.0
+    tracking_loss: str | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -177,6 +187,8 @@ class Runner:
     ----------
     controller : SharedController
     robot : Robot
+        Driven through the motion envelope: wrapped in a :class:`~canalsa.robots.GuardedRobot`
+        with the controller's limits unless it is one already.
     inputs : InputSource
     episode : optional
         A task episode with ``step(robot_state, command)`` and ``score()``.
@@ -198,7 +210,7 @@ class Runner:
         clock: Callable[[], float] = time.monotonic,
     ):
         self.controller = controller
-        self.robot = robot
+        self.robot = guarded(robot, controller.config)
         self.config = config or RunConfig()
         if viewer is not None:
             inputs = MergedInput([inputs, _ViewerInput(viewer, pauses_when_closed=self.config.web_only)])
@@ -209,7 +221,8 @@ class Runner:
         self._stop_requested = False
         self.ticks = 0
         self.max_tracking_error = 0.0
-        self.robot_state = robot.reset()
+        self.tracking_loss: str | None = None
+        self.robot_state = self.robot.reset()
         self.command: Command | None = None
 
     @property
@@ -224,7 +237,14 @@ class Runner:
     def tick(self, now: float) -> Command:
         """One control period: input, controller, robot, task, viewer."""
         intent = self.inputs.poll(now)
-        if not self.robot_state.ok and intent.connected:
+        held = self.robot.tracking_loss is not None
+        if held and intent.start:
+            self.robot_state = self.robot.resume()
+            self.controller.log.record("tracking_resumed", self.controller.time)
+            held = False
+        if held:
+            intent = Intent(stop=intent.stop)  # held after a tracking loss: only start and stop act
+        elif not self.robot_state.ok and intent.connected:
             # A robot that reports a problem pauses the run, like a disconnected device.
             intent = dataclasses.replace(intent, connected=False)
         command = self.controller.tick(self.dt, intent)
@@ -232,6 +252,8 @@ class Runner:
         if observe is not None:
             observe(command)
         self.robot_state = self.robot.command(command.position, command.orientation, command.gripper, self.dt)
+        if not held and self.robot.tracking_loss is not None:
+            self._tracking_lost()
         self.max_tracking_error = max(self.max_tracking_error, float(self.robot_state.position_error))
         if self.episode is not None:
             self.episode.step(self.robot_state, command)
@@ -241,32 +263,83 @@ class Runner:
         self.ticks += 1
         return command
 
-    def approach(self, seconds: float = 3.0, settle: float = 0.5) -> RobotState:
+    def approach(self, entry_s: float = 0.0, allow_far: bool = False, settle: float = 0.5) -> RobotState:
         """Bring the robot from where it is to the canal's start pose before the run begins.
 
-        The controller is not ticked: the approach is not part of the session. Positions are
-        interpolated with a smooth (minimum-jerk) profile, orientations by slerp.
-        """
-        from scipy.spatial.transform import Rotation, Slerp
+        First refuses a canal outside the robot's workspace and an entry farther from the arm
+        than ``approach_max_distance`` (unless ``allow_far``); then drives straight to the disk
+        at ``entry_s`` and along the canal to its start, at the approach speeds
+        (:mod:`canalsa.control.approach`): the duration follows from the distance. The
+        controller is not ticked: the approach is not part of the session.
 
-        target = self.controller.tick(0.0, Intent())
+        Parameters
+        ----------
+        entry_s : float
+            Where the approach joins the canal, m along it (a task's path that clears its
+            furniture: :meth:`canalsa.tasks.episode.TaskEpisode.approach_entry`).
+        allow_far : bool
+            Accept a far entry (``--approach-far``); the speed limits hold all the same.
+        settle : float
+            Seconds to hold at the start at the end.
+
+        Raises
+        ------
+        ConfigError
+            If the robot is not ready.
+        SafetyError
+            For a canal outside the workspace, a start too far away, or when the arm stops
+            following (the tracking watchdog; the arm is then held where it is).
+        """
+        from .control.approach import approach_poses, check_approach
+
+        controller = self.controller
+        goal = controller.current_command()
         start = self.robot_state
         if not start.ok:
             raise ConfigError(
                 f"the robot is not ready ({start.error})", "approach to the canal's start", "Check the robot and retry"
             )
-        steps = max(1, int(round(seconds / self.dt)))
-        rotations = Slerp([0.0, 1.0], Rotation.from_quat([start.orientation, target.orientation]))
-        p0, p1 = np.asarray(start.position, dtype=float), np.asarray(target.position, dtype=float)
+        check_approach(controller.canal, start.position, self.robot.workspace, controller.config, entry_s, allow_far)
+        poses = approach_poses(
+            controller.canal,
+            (start.position, start.orientation),
+            (np.asarray(goal.position), np.asarray(goal.orientation)),
+            controller.config,
+            self.dt,
+            entry_s,
+        )
+        poses += [poses[-1] if poses else (goal.position, goal.orientation)] * int(round(settle / self.dt))
         with self._stop_signals():
-            for k in range(1, steps + int(round(settle / self.dt)) + 1):
+            for position, orientation in poses:
                 if self._stop_requested:  # SIGINT/SIGTERM: stop where the robot is; run() logs it
                     break
-                u = min(k / steps, 1.0)
-                u = u**3 * (10 - 15 * u + 6 * u**2)
-                position = p0 + u * (p1 - p0)
-                self.robot_state = self.robot.command(position, rotations(u).as_quat(), target.gripper, self.dt)
+                self.robot_state = self.robot.command(position, orientation, goal.gripper, self.dt)
+                if self.episode is not None:
+                    self.episode.step(self.robot_state, goal.gripper)
+                loss = self.robot.tracking_loss
+                if loss is not None:
+                    raise SafetyError(
+                        f"{loss.reason}, during the approach to the canal's start",
+                        "approach",
+                        "Check that nothing blocks the arm and that it is the robot the canal was made for, "
+                        "then run again",
+                    )
         return self.robot_state
+
+    def _tracking_lost(self) -> None:
+        """The watchdog tripped on this tick: log it, pause the controller (the arm is held)."""
+        loss = self.robot.tracking_loss
+        self.tracking_loss = loss.reason
+        controller = self.controller
+        controller.log.record(
+            "tracking_lost",
+            controller.time,
+            position_error=loss.position_error,
+            orientation_error=loss.orientation_error,
+            duration=loss.duration,
+            reason=loss.reason,
+        )
+        controller.pause("tracking_lost")
 
     @contextlib.contextmanager
     def _stop_signals(self):
@@ -306,10 +379,11 @@ class Runner:
             ticks=self.ticks,
             simulated_seconds=self.controller.time,
             wall_seconds=self._clock() - started,
-            last_command=self.command if self.command is not None else self.controller.tick(0.0, Intent()),
+            last_command=self.command if self.command is not None else self.controller.current_command(),
             robot_state=self.robot_state,
             score=self.episode.score() if self.episode is not None else None,
             max_tracking_error=self.max_tracking_error,
+            tracking_loss=self.tracking_loss,
         )
 
     def _loop(self, duration: float | None, until: Callable[[], bool] | None, started: float) -> None:
@@ -332,9 +406,7 @@ class Runner:
 
     def _hold(self) -> None:
         """Command the robot to stay where it is (after the loop ends, however it ends)."""
-        state = self.robot_state
-        if state is not None and state.ok:
-            self.robot_state = self.robot.command(state.position, state.orientation, state.gripper, 0.0)
+        self.robot_state = self.robot.hold()
 
     def write_outputs(self, out: Path, result: RunResult) -> dict[str, str]:
         """Write the session log, its summary and the task's artefacts into ``out``."""

@@ -66,6 +66,27 @@ class ControllerConfig:
         speed level and ``sqrt(2) * correction_speed``, so that it only catches faults.
     max_acceleration : float
         Limit on the commanded Cartesian acceleration, m/s^2 (``inf`` disables it).
+    max_angular_speed : float
+        Limit on the commanded tool's angular speed, rad/s (``inf`` disables it); at least
+        ``rotation_rate``. Applied by the motion envelope (:mod:`canalsa.control.envelope`).
+    max_jump : float
+        Largest distance between two consecutive commanded positions, m, whatever ``dt``.
+    max_angular_jump : float
+        Largest angle between two consecutive commanded orientations, rad, whatever ``dt``.
+    tracking_position_limit : float
+        The tracking watchdog trips when the measured position is farther than this from the
+        command for longer than ``tracking_grace``, m (``inf`` disables it).
+    tracking_orientation_limit : float
+        The same for the angle between measured and commanded orientation, rad.
+    tracking_grace : float
+        How long the tracking error may stay above its limits before the watchdog trips, s.
+    approach_speed : float
+        Top tool speed of the approach to the canal's start, m/s, at most ``max_speed``.
+    approach_angular_speed : float
+        Top angular speed of the approach, rad/s, at most ``max_angular_speed``.
+    approach_max_distance : float
+        The approach refuses a start farther than this from the arm (unless asked for a far
+        approach, ``--approach-far``), m.
 
     Raises
     ------
@@ -91,6 +112,15 @@ class ControllerConfig:
     max_dt: float = 0.1
     max_speed: float = 0.25
     max_acceleration: float = 2.0
+    max_angular_speed: float = 1.5
+    max_jump: float = 0.02
+    max_angular_jump: float = 0.1
+    tracking_position_limit: float = 0.03
+    tracking_orientation_limit: float = 0.35
+    tracking_grace: float = 0.2
+    approach_speed: float = 0.15
+    approach_angular_speed: float = 0.5
+    approach_max_distance: float = 0.5
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "speed_levels", _speed_levels(self.speed_levels))
@@ -116,6 +146,11 @@ class ControllerConfig:
         _positive(self, "max_dt")
         _positive(self, "max_speed", allow_inf=True)
         _positive(self, "max_acceleration", allow_inf=True)
+        for name in ("max_angular_speed", "max_jump", "max_angular_jump", "tracking_position_limit",
+                     "tracking_orientation_limit"):
+            _positive(self, name, allow_inf=True)
+        for name in ("tracking_grace", "approach_speed", "approach_angular_speed", "approach_max_distance"):
+            _positive(self, name)
         for name in ("end_zone_factor", "wide_zone_factor", "spread_zone_factor"):
             value = _number(self, name)
             if not 0.01 <= value <= 1.0:
@@ -128,6 +163,9 @@ class ControllerConfig:
                 _WHERE,
                 "Raise max_speed or lower the speed levels and correction_speed, so the limit only catches faults",
             )
+        _at_most(self, "approach_speed", "max_speed")
+        _at_most(self, "approach_angular_speed", "max_angular_speed")
+        _at_most(self, "rotation_rate", "max_angular_speed")
         quantile = _number(self, "wide_quantile")
         if not 0.0 <= quantile < 1.0:
             raise ConfigError(f"wide_quantile = {quantile!r} is outside [0, 1)", _WHERE, "Use e.g. 0.8")
@@ -161,6 +199,15 @@ def _number(config: ControllerConfig, name: str, allow_inf: bool = False) -> flo
 def _positive(config: ControllerConfig, name: str, allow_inf: bool = False) -> None:
     if not _number(config, name, allow_inf) > 0.0:
         raise ConfigError(f"{name} = {getattr(config, name)!r} must be positive", _WHERE)
+
+
+def _at_most(config: ControllerConfig, name: str, limit: str) -> None:
+    if getattr(config, name) > getattr(config, limit):
+        raise ConfigError(
+            f"{name} = {getattr(config, name)} is above {limit} = {getattr(config, limit)}",
+            _WHERE,
+            f"Lower {name} or raise {limit}",
+        )
 
 
 def _at_least_zero(config: ControllerConfig, name: str) -> None:

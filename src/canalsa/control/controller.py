@@ -250,6 +250,23 @@ class SharedController:
         self._homing = False
         self._log.record("reset", self._time, s=self._s)
 
+    def current_command(self) -> Command:
+        """The command of the current state, without a tick: no time passes, nothing is counted.
+
+        What the robot is to hold before the first tick (the canal's start, for the approach)
+        or after the last.
+        """
+        return self._command(0.0)
+
+    def pause(self, reason: str) -> None:
+        """Pause as the pause action does, for a reason found outside the controller.
+
+        The run loop calls it when the tracking watchdog trips (``reason="tracking_lost"``).
+        Only a moving state (running, correcting, at the end) pauses; ``start`` resumes.
+        """
+        if self._state in _MOVING:
+            self._pause(self._time, str(reason))
+
     def tick(self, dt: float, intent: Intent = _NOTHING) -> Command:
         """Advance the controller by ``dt`` seconds with the user's ``intent``.
 

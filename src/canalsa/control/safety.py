@@ -28,6 +28,10 @@ Vector3 = tuple[float, float, float]
 #: Relative slack on the distance limit of :func:`clamp_to_disk` (rounding, not motion).
 _DISTANCE_SLACK = 1e-9
 
+#: Relative slack of the speed and acceleration limits: a command that meets them up to rounding
+#: (one already limited upstream) passes unchanged.
+_LIMIT_SLACK = 1e-12
+
 #: Time steps this short (s) integrate nothing in :class:`MotionLimiter`: ``1 / dt`` would overflow.
 _SHORTEST_DT = 1e-300
 
@@ -182,14 +186,23 @@ class MotionLimiter:
         ``v_max``, m/s, may be ``inf``.
     max_acceleration : float
         ``a``, m/s^2, may be ``inf``.
+    max_jump : float
+        Largest step between two commands, metres, whatever ``dt`` (the speed limit on a tick
+        is ``min(v_max, max_jump / dt)``); ``inf`` (default) for none.
+
+    Attributes
+    ----------
+    max_speed : float
+        ``v_max``; may be changed between steps.
     """
 
-    def __init__(self, position: Vector3, max_speed: float, max_acceleration: float) -> None:
+    def __init__(self, position: Vector3, max_speed: float, max_acceleration: float, max_jump: float = math.inf) -> None:
         self.position = position
         self.velocity: Vector3 = (0.0, 0.0, 0.0)
         self._target = position
-        self._v_max = max_speed
+        self.max_speed = max_speed
         self._a_max = max_acceleration
+        self._jump = max_jump
         self.speed_limited = 0
         self.acceleration_limited = 0
 
@@ -220,14 +233,15 @@ class MotionLimiter:
         dvx, dvy, dvz = wx - v[0], wy - v[1], wz - v[2]
         change = math.sqrt(dvx * dvx + dvy * dvy + dvz * dvz)
         allowed = self._a_max * dt
-        if change > allowed:
+        if change > allowed * (1.0 + _LIMIT_SLACK):
             scale = allowed / change
             wx, wy, wz = v[0] + dvx * scale, v[1] + dvy * scale, v[2] + dvz * scale
             clipped = True
             self.acceleration_limited += 1
         speed = math.sqrt(wx * wx + wy * wy + wz * wz)
-        if speed > self._v_max:
-            scale = self._v_max / speed
+        v_max = min(self.max_speed, self._jump * inv)
+        if speed > v_max * (1.0 + _LIMIT_SLACK):
+            scale = v_max / speed
             wx, wy, wz = wx * scale, wy * scale, wz * scale
             clipped = True
             self.speed_limited += 1

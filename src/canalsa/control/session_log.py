@@ -37,7 +37,8 @@ class SessionSummary:
     Attributes
     ----------
     completed : bool
-        Whether the robot reached the far end of the canal.
+        Whether the robot reached the far end of the canal, and the arm followed its commands
+        throughout (no ``tracking_lost`` event).
     completion_time : float or None
         Time from the first ``start`` to the first arrival at the far end, s (None if never).
     total_time : float
@@ -56,6 +57,10 @@ class SessionSummary:
         Numbers of those events (a disconnection counts as a pause).
     safety_events : int
         Number of safety episodes (rejected, clamped or stale input).
+    tracking_losses : int
+        Times the tracking watchdog tripped (the arm did not follow; the run was paused).
+    incomplete_reason : str or None
+        Why the session is not ``completed`` (None when it is).
     """
 
     completed: bool
@@ -71,6 +76,8 @@ class SessionSummary:
     gripper_toggles: int
     stops: int
     safety_events: int
+    tracking_losses: int = 0
+    incomplete_reason: str | None = None
 
 
 class SessionLog:
@@ -173,8 +180,15 @@ class SessionLog:
         total = self.end_time - started if started is not None else 0.0
         corrections = self.of_kind("correction")
         correction_time = math.fsum(e["duration"] for e in corrections)
+        losses = self.of_kind("tracking_lost")
+        if losses:
+            reason = f"{losses[0].get('reason', 'tracking lost')} (at t = {losses[0]['t']:.2f} s)"
+        elif completion is None:
+            reason = "never reached the far end of the canal"
+        else:
+            reason = None
         return SessionSummary(
-            completed=completion is not None,
+            completed=reason is None,
             completion_time=completion,
             total_time=total,
             correction_time=correction_time,
@@ -187,4 +201,6 @@ class SessionLog:
             gripper_toggles=len(self.of_kind("gripper")),
             stops=len(self.of_kind("stop")),
             safety_events=len(self.of_kind("safety")),
+            tracking_losses=len(losses),
+            incomplete_reason=reason,
         )

@@ -292,6 +292,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
     Every object is built here, so episodes can run in separate processes.
     """
     from ..robots.sim import SimRobot  # first: chooses the OpenGL backend before mujoco loads
+    from ..robots import GuardedRobot
     from ..control import SharedController
     from ..runner import RunConfig, Runner
     from ..tasks.episode import make_episode
@@ -302,7 +303,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
     started = time.perf_counter()
     canal = task_canal(spec.task)
     episode = make_episode(spec.task, seed=spec.layout_seed)
-    robot = SimRobot(scene=episode.add_to_spec)
+    robot = GuardedRobot(SimRobot(scene=episode.add_to_spec))
     try:
         episode.attach(robot)
         view = ViewFrame.from_name(spec.view)

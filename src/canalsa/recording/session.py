@@ -10,6 +10,7 @@ through ``print_line``.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Callable
 
@@ -17,6 +18,7 @@ from ..control.intent import Intent
 from ..demos import Demonstration
 from ..errors import ConfigError
 from ..mapping import ViewFrame
+from ..robots import guarded
 from ..robots.rosbridge.client import RosbridgeClient
 from ..runner import InputSource
 from .recorder import DemonstrationRecorder, RecorderState
@@ -116,7 +118,10 @@ def record_from_sim(
     Parameters
     ----------
     robot : SimRobot
-        Reset here. Its simulated time is the clock of ``inputs`` and of the samples.
+        Reset here. Its simulated time is the clock of ``inputs`` and of the samples. Driven
+        through the motion envelope (:func:`canalsa.robots.guarded`): when the arm stops
+        following the stick, it is held where it is until ``start`` is pressed (that press
+        resumes; it does not stop the recording).
     inputs : InputSource
         Stick and buttons (see :mod:`canalsa.recording.teleop`); ``start`` and ``stop`` start and
         stop the recording.
@@ -138,6 +143,7 @@ def record_from_sim(
     DemonstrationError
         If too few usable samples were recorded.
     """
+    robot = guarded(robot)
     state = robot.reset()
     driver = Teleop(view, state.position, state.orientation, teleop)
     recorder = DemonstrationRecorder(source, with_gripper=True)
@@ -146,6 +152,11 @@ def record_from_sim(
     print_line("simulator ready; press start (Enter, or the pad's start button) to record")
     while True:
         intent: Intent = inputs.poll(robot.time)
+        if robot.tracking_loss is not None and intent.start:
+            state = robot.resume()
+            driver.position = state.position.copy()
+            print_line("resumed")
+            intent = dataclasses.replace(intent, start=False)
         if recorder.handle(intent):
             _report(recorder.state, recorder.n_samples, print_line)
         if recorder.state is RecorderState.STOPPED:
@@ -158,7 +169,10 @@ def record_from_sim(
         position, orientation, gripper = driver.tick(dt, intent, state.position)
         if driver.height_mode != height_mode:
             print_line("stick forward/back: " + ("up/down" if driver.height_mode else "away/towards you"))
+        held = robot.tracking_loss is not None
         state = robot.command(position, orientation, gripper, dt)
+        if not held and robot.tracking_loss is not None:
+            print_line(f"{robot.tracking_loss.reason}: press start (Enter) to resume")
         recorder.add(state.time, state.position, state.orientation, gripper)
         if realtime:
             next_tick += dt

@@ -16,7 +16,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Robot", "RobotState"]
+__all__ = ["Robot", "RobotState", "GuardedRobot", "guarded"]
 
 
 def _frozen(values, shape: tuple[int, ...] | None = None) -> np.ndarray:
@@ -114,3 +114,6 @@ class Robot(Protocol):
     def state(self) -> RobotState:
         """The latest measured state, without moving the robot."""
         ...
+
+
+from .guarded import GuardedRobot, guarded  # noqa: E402  (it uses Robot and RobotState)

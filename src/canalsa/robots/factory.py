@@ -8,8 +8,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..control.config import ControllerConfig
 from ..errors import ConfigError
-from . import Robot
+from .guarded import GuardedRobot
 
 __all__ = ["ROBOT_KINDS", "make_robot"]
 
@@ -17,8 +18,14 @@ __all__ = ["ROBOT_KINDS", "make_robot"]
 ROBOT_KINDS = ("sim", "rosbridge")
 
 
-def make_robot(kind: str, url: str | None = None, config_path: str | Path | None = None, scene=None) -> Robot:
-    """Open a robot.
+def make_robot(
+    kind: str,
+    url: str | None = None,
+    config_path: str | Path | None = None,
+    scene=None,
+    limits: ControllerConfig | None = None,
+) -> GuardedRobot:
+    """Open a robot, behind the motion envelope.
 
     Parameters
     ----------
@@ -30,11 +37,14 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
         TOML file with ``[rosbridge]`` and ``[joy]`` tables (``docs/ros.md``); defaults without.
     scene : callable(mujoco.MjSpec) -> None, optional
         Task scene added to the simulation (``--robot sim`` only).
+    limits : ControllerConfig, optional
+        The motion envelope's limits (default: the defaults).
 
     Returns
     -------
-    Robot
-        Connected and reset; close it with ``robot.close()``.
+    GuardedRobot
+        Connected and reset, every command limited and watched
+        (:class:`~canalsa.robots.guarded.GuardedRobot`); close it with ``robot.close()``.
 
     Raises
     ------
@@ -49,7 +59,7 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
             )
         from .sim import SimRobot
 
-        return SimRobot(scene=scene)
+        return GuardedRobot(SimRobot(scene=scene), limits)
     if kind == "rosbridge":
         if scene is not None:
             raise ConfigError(
@@ -57,5 +67,5 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
             )
         from .rosbridge import RosbridgeRobot, load_rosbridge_config
 
-        return RosbridgeRobot(load_rosbridge_config(config_path, url=url))
+        return GuardedRobot(RosbridgeRobot(load_rosbridge_config(config_path, url=url)), limits)
     raise ConfigError(f"unknown robot {kind!r}", "--robot", f"Use one of {', '.join(ROBOT_KINDS)}")

@@ -28,12 +28,13 @@ from ..robots.sim import PANDA, SimRobot  # first: chooses MUJOCO_GL before mujo
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy.spatial.transform import Rotation, Slerp  # noqa: E402
+from scipy.spatial.transform import Rotation  # noqa: E402
 
 from ..canal import Canal  # noqa: E402
+from ..control.config import ControllerConfig  # noqa: E402
 from ..errors import ConfigError  # noqa: E402
 from ..geometry import quaternions_wxyz_to_xyzw, quaternions_xyzw_to_wxyz  # noqa: E402
-from ..robots import RobotState  # noqa: E402
+from ..robots import GuardedRobot, RobotState  # noqa: E402
 from .movables import GRASP_REACH, nearest_within  # noqa: E402
 from .painting import PaintCanvas  # noqa: E402
 from .rules import TaskRules, task_rules  # noqa: E402
@@ -41,13 +42,10 @@ from .scenes import TASKS  # noqa: E402
 from .score import TaskScore  # noqa: E402
 from .sim_scenes import GRASP_WELD_PREFIX, add_task_scene  # noqa: E402
 
-__all__ = ["TaskEpisode", "PaintingEpisode", "make_episode", "GRIPPER_CLOSED", "APPROACH_SPEED"]
+__all__ = ["TaskEpisode", "PaintingEpisode", "make_episode", "GRIPPER_CLOSED"]
 
 #: A commanded or measured gripper closure at or above this counts as closed (0 open, 1 closed).
 GRIPPER_CLOSED = 0.5
-
-#: Tool speed of :meth:`TaskEpisode.approach_start`, m/s.
-APPROACH_SPEED = 0.2
 
 #: How long :meth:`TaskEpisode.approach_start` holds at the start, seconds.
 SETTLE_TIME = 0.3
@@ -124,7 +122,7 @@ class TaskEpisode:
         """
         ee_site = robot_options.get("ee_site") or robot_options.get("description", PANDA).ee_site
         episode = make_episode(task, seed, ee_site)
-        episode.attach(SimRobot(scene=episode.add_to_spec, **robot_options))
+        episode.attach(GuardedRobot(SimRobot(scene=episode.add_to_spec, **robot_options)))
         return episode
 
     def add_to_spec(self, spec: mujoco.MjSpec) -> None:
@@ -184,38 +182,47 @@ class TaskEpisode:
         self._held = None
         return state
 
-    def approach_start(self, canal: Canal, speed: float = APPROACH_SPEED, dt: float = 0.01) -> RobotState:
-        """Drive the robot, gripper open, to the canal's start by a path that clears the furniture.
+    def approach_entry(self, canal: Canal) -> float:
+        """Where the approach joins ``canal``, m along it: the top of the start's straight stretch.
 
         A straight move from the home pose to the start can sweep the hand through furniture
-        (in the laundry scene, through the basket's wall). This goes straight to the top of the
-        start target's straight stretch (the disk at ``s = scene.start.clearance``), turning the
-        hand on the way, then down the canal to ``s = 0``, and holds there for a moment.
+        (in the laundry scene, through the basket's wall); joining the canal at the top of the
+        start target's straight stretch, then going down the canal, clears it.
+        """
+        return min(self.rules.scene.start.clearance, canal.length)
+
+    def approach_start(self, canal: Canal, dt: float = 0.01, config: ControllerConfig | None = None) -> RobotState:
+        """Drive the robot to the canal's start by a path that clears the furniture.
+
+        Straight to the disk at :meth:`approach_entry`, turning the hand on the way, then down
+        the canal to ``s = 0``, at the approach speeds of ``config``
+        (:func:`canalsa.control.approach.approach_poses`), and holds there for a moment. The
+        attached robot should be guarded (:class:`canalsa.robots.GuardedRobot`; the
+        evaluation and the command line attach one), so the envelope limits these poses too.
 
         Parameters
         ----------
         canal : Canal
             The canal the controller will run (its start should be the task's start target).
-        speed : float
-            Tool speed, m/s.
         dt : float
             Command period, seconds.
+        config : ControllerConfig, optional
+            ``approach_speed`` and ``approach_angular_speed``; the defaults when omitted.
 
         Returns
         -------
         RobotState
             At the start, gripper open.
         """
+        from ..control.approach import approach_poses
+
         robot = self._robot()
-        top = canal.disk_at(min(self.rules.scene.start.clearance, canal.length))
         state = robot.state()
-        first, second = state.position, np.asarray(top.center)
-        turn = Slerp([0.0, 1.0], Rotation.from_quat([state.orientation, top.orientation]))
-        poses = [(first + t * (second - first), turn(t).as_quat()) for t in self._fractions(second - first, speed * dt)]
-        for s in top.s * (1.0 - self._fractions([top.s], speed * dt)):
-            disk = canal.disk_at(s)
-            poses.append((np.asarray(disk.center), np.asarray(disk.orientation)))
-        poses += [poses[-1]] * int(round(SETTLE_TIME / dt))
+        start = canal.disk_at(0.0)
+        goal = (np.asarray(start.center), np.asarray(start.orientation))
+        config = config if config is not None else ControllerConfig()
+        poses = approach_poses(canal, (state.position, state.orientation), goal, config, dt, self.approach_entry(canal))
+        poses += [goal] * int(round(SETTLE_TIME / dt))
         for position, orientation in poses:
             state = robot.command(position, orientation, 0.0, dt)
             self.step(state, 0.0)
@@ -299,12 +306,6 @@ class TaskEpisode:
 
     def _layout(self, seed: int) -> tuple[np.ndarray, np.ndarray]:
         return self.rules.start_poses(np.random.default_rng([seed, TASKS.index(self.rules.task)]))
-
-    @staticmethod
-    def _fractions(span, step: float) -> np.ndarray:
-        """Fractions (0, 1] that cut a move of length ``|span|`` into steps of at most ``step``."""
-        count = max(1, int(np.ceil(np.linalg.norm(span) / step)))
-        return np.arange(1, count + 1) / count
 
     def _grasp(self, tool_position: np.ndarray) -> None:
         positions, orientations = self.body_poses()

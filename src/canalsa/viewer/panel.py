@@ -51,7 +51,9 @@ def format_timer(seconds: float) -> str:
     return f"{hours}:{minutes:02d}:{secs:02d}" if hours else f"{minutes:02d}:{secs:02d}"
 
 
-def status_markdown(command: Command, canal_length: float, score=None, timer: float | None = None) -> str:
+def status_markdown(
+    command: Command, canal_length: float, score=None, timer: float | None = None, alert: str | None = None
+) -> str:
     """The status text (Markdown) of one command, always :data:`STATUS_LINES` short lines.
 
     A fixed number of lines keeps the on-screen joystick below it from moving under the user's
@@ -66,6 +68,9 @@ def status_markdown(command: Command, canal_length: float, score=None, timer: fl
         The task's score so far, shown as given (e.g. ``2`` or ``"2 / 3"``).
     timer : float, optional
         Task time, seconds.
+    alert : str, optional
+        What the robot reports as wrong (``RobotState.error``, e.g. the tracking watchdog's
+        "tracking lost … press start to resume"): shown on the state line instead of the heading.
 
     Returns
     -------
@@ -75,8 +80,9 @@ def status_markdown(command: Command, canal_length: float, score=None, timer: fl
     heading = "towards the end" if command.direction > 0 else "back to the start"
     gripper = "closed" if command.gripper >= 0.5 else "open"
     canal = "⚠ **OUTSIDE**: glides back on release" if command.out_of_canal else "inside"
+    state = _STATE_TEXT.get(command.state, str(command.state))
     lines = [
-        f"**State:** {_STATE_TEXT.get(command.state, str(command.state))}, {heading}",
+        f"**State:** {state} · ⚠ **{alert}**" if alert else f"**State:** {state}, {heading}",
         f"**Progress:** {progress:.0f} % ({command.s:.2f} of {canal_length:.2f} m)",
         f"**Speed level:** {command.speed_level + 1} ({100.0 * command.speed:.1f} cm/s now)",
         f"**Gripper:** {gripper} · **Tool turned:** {math.degrees(command.rotation_offset):+.0f}°",
@@ -174,9 +180,9 @@ class StatusPanel:
         left.dock_left()
         left.set_width(LEFT_PANEL_WIDTH)
 
-    def show_status(self, command: Command, score=None, timer: float | None = None) -> None:
-        """Show the state, progress, speed, gripper, score and timer of ``command``."""
-        text = status_markdown(command, self._canal_length, score, timer)
+    def show_status(self, command: Command, score=None, timer: float | None = None, alert: str | None = None) -> None:
+        """Show the state, progress, speed, gripper, score and timer of ``command``, and an alert."""
+        text = status_markdown(command, self._canal_length, score, timer, alert)
         if text != self._status_text:
             self._status_text = text
             self.status.content = text

@@ -286,7 +286,8 @@ class Viewer:
         if self._due("scene", now):
             self.drawing.update(command, robot_state, scene_objects)
         if self._due("panel", now):
-            self.panel.show_status(command, score, timer)
+            alert = None if robot_state is None or robot_state.ok else robot_state.error
+            self.panel.show_status(command, score, timer, alert)
         if camera_image is not None and self._due("camera", now):
             self.panel.show_camera(camera_image() if callable(camera_image) else camera_image)
 

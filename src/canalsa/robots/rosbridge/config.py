@@ -15,6 +15,12 @@ on ``/lio_1c/pose``. A TOML file changes any of them::
     gripper_closed_value = 0.0
     camera_topic = "/camera/color/image_raw/compressed"
 
+    [workspace]                    # where the tool may be commanded (docs/safety.md)
+    box_min = [-0.2, -0.8, 0.0]
+    box_max = [0.9, 0.8, 1.2]
+    reach_center = [0.0, 0.0, 0.33]
+    reach = 0.9
+
     [joy]                          # sensor_msgs/Joy indices of your joystick driver
     left_stick_axes = [0, 1]
     buttons = { a = 0, b = 1, start = 7 }
@@ -32,6 +38,7 @@ from pathlib import Path
 from urllib.parse import urlsplit
 
 from ...config import config_from_mapping
+from ...control.envelope import Workspace
 from ...devices.profile import BUTTONS
 from ...errors import ConfigError
 
@@ -71,7 +78,7 @@ XPAD_BUTTONS = {
     "rightstick": 10,
 }
 
-_TABLES = ("rosbridge", "joy")
+_TABLES = ("rosbridge", "joy", "workspace")
 
 
 @dataclass(frozen=True)
@@ -171,6 +178,9 @@ class RosbridgeConfig:
         Longest wait between two reconnection attempts, seconds.
     joy : JoyLayout
         The ``[joy]`` table.
+    workspace : Workspace
+        The ``[workspace]`` table: where the motion envelope lets the tool go (default: 1.5 m
+        around the base; set it for your arm).
     """
 
     url: str = "ws://localhost:9090"
@@ -191,6 +201,7 @@ class RosbridgeConfig:
     connect_timeout: float = 5.0
     reconnect_max_delay: float = 2.0
     joy: JoyLayout = field(default_factory=JoyLayout)
+    workspace: Workspace = field(default_factory=Workspace)
 
     def __post_init__(self) -> None:
         where = "[rosbridge]"
@@ -231,6 +242,10 @@ class RosbridgeConfig:
             )
         if not isinstance(self.joy, JoyLayout):
             raise ConfigError("joy settings belong in their own [joy] table", where, "Move them under [joy]")
+        if not isinstance(self.workspace, Workspace):
+            raise ConfigError(
+                "workspace settings belong in their own [workspace] table", where, "Move them under [workspace]"
+            )
 
 
 def parse_url(url: str) -> tuple[str, int]:
@@ -283,10 +298,14 @@ def load_rosbridge_config(path: str | Path | None = None, url: str | None = None
             )
     where = str(path) if path is not None else "robot configuration"
     joy = config_from_mapping(JoyLayout, data.get("joy", {}), f"{where} [joy]")
+    table = data.get("workspace", {})
+    if not isinstance(table, dict):
+        raise ConfigError("workspace is not a table", where, "Write the settings under a [workspace] line")
+    workspace = Workspace.from_mapping(table, f"{where} [workspace]")
     bridge = data.get("rosbridge", {})
     if not isinstance(bridge, dict):
         raise ConfigError("rosbridge is not a table", where, "Write the settings under a [rosbridge] line")
     if url is not None:
         bridge = {**bridge, "url": url}
     config = config_from_mapping(RosbridgeConfig, bridge, f"{where} [rosbridge]")
-    return dataclasses.replace(config, joy=joy)
+    return dataclasses.replace(config, joy=joy, workspace=workspace)

@@ -228,6 +228,11 @@ class RosbridgeRobot:
             error=error,
         )
 
+    @property
+    def workspace(self):
+        """Where the tool may be commanded (``[workspace]`` of the configuration)."""
+        return self.config.workspace
+
     # --- health -----------------------------------------------------------------------------
 
     @property

@@ -30,6 +30,7 @@ from typing import Callable
 import mujoco
 import numpy as np
 
+from ...control.envelope import PANDA_WORKSPACE, Workspace
 from ...errors import ConfigError, FormatError
 from ...geometry import quaternions_xyzw_to_wxyz
 from .cameras import FRONT_VIEW, CameraView, look_at_orientation
@@ -104,6 +105,9 @@ class RobotDescription:
         Point the wrist camera looks at, in ``wrist_camera_body``'s frame, metres.
     armature : float
         Rotor inertia added to each arm joint, kg m^2 (steadies the stiff position servos).
+    workspace : Workspace or None
+        Where the tool may be commanded (:class:`~canalsa.control.envelope.Workspace`); None
+        for the generic default (1.5 m around the base).
     """
 
     name: str
@@ -124,6 +128,7 @@ class RobotDescription:
     wrist_camera_offset: tuple[float, float, float] = (0.07, 0.0, 0.03)
     wrist_camera_target: tuple[float, float, float] = (0.0, 0.0, 0.3)
     armature: float = 0.1
+    workspace: Workspace | None = None
 
     def __post_init__(self) -> None:
         n = len(self.arm_joints)
@@ -173,6 +178,7 @@ PANDA = RobotDescription(
     wrist_camera_body="panda_hand",
     wrist_camera_offset=(0.07, 0.0, 0.03),
     wrist_camera_target=(0.0, 0.0, 0.3),
+    workspace=PANDA_WORKSPACE,
 )
 
 

@@ -197,6 +197,11 @@ class SimRobot:
         return float(self.data.time)
 
     @property
+    def workspace(self):
+        """Where the tool may be commanded (the description's), or None for the default."""
+        return self.description.workspace
+
+    @property
     def joint_targets(self) -> np.ndarray:
         """The IK's arm configuration, shape (n_arm,), radians: what the servos pursue."""
         return self._ik.configuration.q[self._arm_qpos].copy()
