@@ -170,7 +170,7 @@ def test_a_canal_beyond_reach_is_refused_before_anything_moves():
     with pytest.raises(SafetyError, match="leaves the robot's workspace at disk 0.*x = 5e\\+05 m is outside"):
         runner.approach(allow_far=True)
     assert robot.robot.commands == []
-    reach = canal_from_directrix(arch_points() * [1.0, 3.0, 1.0], 0.03)  # 1.2 m to each side
+    reach = canal_from_directrix(arch_points() * [1.0, 2.2, 1.0], 0.03)  # 0.88 m to each side: in the box
     with pytest.raises(SafetyError, match="beyond its reach of 0.96 m"):
         check_approach(reach, (0.45, 0.0, 0.45), PANDA_WORKSPACE, CONFIG, allow_far=True)
 
@@ -293,9 +293,11 @@ def test_a_start_farther_than_the_limit_is_accepted_with_approach_far_on_the_com
     pytest.importorskip("mujoco")
     from canalsa.cli import main
 
-    down = np.tile([1.0, 0.0, 0.0, 0.0], (60, 1))  # the tool pointing down, as at the Panda's home
-    canal = canal_from_directrix(np.c_[np.full(60, 0.5), np.linspace(-0.45, -0.25, 60), np.full(60, 0.85)], 0.03, down)
-    path = canal.save(tmp_path / "high.npz")  # its start is 0.59 m from the Panda's home pose
+    from canalsa.build import build_canal
+    from canalsa.tasks import bundled_demonstrations
+
+    canal = build_canal(bundled_demonstrations("laundry"))
+    path = canal.save(tmp_path / "laundry.npz")  # its start, in the basket, is 0.55 m from the Panda's home pose
     args = ["run", str(path), "--headless", "--input", "autopilot", "--duration", "0.5", "--out", str(tmp_path / "o")]
     assert main(args) == 1
     assert main(args + ["--approach-far"]) == 0

@@ -325,7 +325,7 @@ class MotionEnvelope:
             p, q = self._good_target  # keep going to the last good target: no sudden stop
         self._good_target = (p, q)
         if not (isinstance(dt, (int, float)) and dt > 0.0 and math.isfinite(dt)):
-            dt = 0.0
+            return self.position, self.orientation  # no time passes: nothing moves
         target, clamped = self.workspace.clamp(p)
         limiter = self._limiter
         before = (limiter.speed_limited, limiter.acceleration_limited)
