@@ -17,7 +17,7 @@ from canalsa.control import ControllerState, Intent, SharedController
 from canalsa.devices import load_profile
 from canalsa.errors import ConfigError, FormatError
 from canalsa.mapping import ViewFrame, mapping_from_name
-from canalsa.robots import Robot
+from canalsa.robots import GuardedRobot, Robot
 from canalsa.robots.factory import make_robot
 from canalsa.robots.rosbridge import (
     JoyInput,
@@ -423,21 +423,25 @@ class Presses:
 def test_unhealthy_robot_pauses_the_controller_until_start(server, robot, clock, arch_canal):
     controller = SharedController(arch_canal, mapping_from_name("dynamic"), ViewFrame.front())
     user = Presses()
+    at_start = tuple(arch_canal.centers[0])  # the arm is where the approach brought it
+    publish_pose(server, position=at_start, orientation=(0.0, 0.0, 0.0, 1.0))
+    wait_until(lambda: np.allclose(robot.state().position, at_start), what="the pose at the canal's start")
     runner = Runner(controller, robot, MergedInput([user, RobotHealthInput(robot)]), config=RunConfig(realtime=False))
     user.start()
     for k in range(10):
         if k % 3 == 0:
-            publish_pose(server)
+            publish_pose(server, position=at_start, orientation=(0.0, 0.0, 0.0, 1.0))
         runner.tick(clock.now)
     assert controller.state is ControllerState.RUNNING
     # Let every pose in flight arrive first: a late one would be stamped inside the silence.
-    last = np.asarray(HOME) + 0.01
-    publish_pose(server, position=last)
+    last = np.asarray(at_start) + 0.001
+    publish_pose(server, position=last, orientation=(0.0, 0.0, 0.0, 1.0))
     wait_until(lambda: np.allclose(robot.state().position, last), what="the last pose before the silence")
     for _ in range(60):  # 0.6 s of silence on the pose topic
         runner.tick(clock.now)
     assert controller.state is ControllerState.PAUSED and not runner.robot_state.ok
-    publish_pose(server)
+    assert controller.log.of_kind("pause")[0]["reason"] == "disconnected", "the stale pose paused it"
+    publish_pose(server, position=last, orientation=(0.0, 0.0, 0.0, 1.0))
     wait_until(lambda: robot.healthy)
     runner.tick(clock.now)
     assert controller.state is ControllerState.PAUSED  # back, but waiting for the user
@@ -489,7 +493,8 @@ def test_make_robot(server, tmp_path):
     publish_pose(server, topic="/arm/pose")
     thread.join(5.0)
     try:
-        assert isinstance(made[0], RosbridgeRobot) and made[0].config.url == server.url
+        assert isinstance(made[0], GuardedRobot) and isinstance(made[0].robot, RosbridgeRobot)
+        assert made[0].config.url == server.url
     finally:
         made[0].close()
 
@@ -573,7 +578,12 @@ def test_canalsa_run_drives_a_rosbridge_robot_like_the_simulator(server, tmp_pat
     steps = ({"t": 0.0, "press": ["start"]}, {"t": 0.5, "stick": [0.5, 0.0]}, {"t": 1.0, "stick": [0.0, 0.0]}, {"t": 1.5})
     script.write_text("".join(json.dumps(step) + "\n" for step in steps))
     first = tuple(arch_canal.centers[0])
-    with PoseFeeder(server, POSE_TOPIC, position=lambda k: first):
+
+    def follow(k):  # the arm follows its commands, like a real one
+        sent = server.published("/commanded_pose")
+        return tuple(sent[-1].msg["pose"]["position"][a] for a in "xyz") if sent else first
+
+    with PoseFeeder(server, POSE_TOPIC, position=follow):
         status = main(["run", str(canal_path), "--robot", "rosbridge", "--url", server.url, "--headless",
                        "--input", f"script:{script}", "--out", str(tmp_path / "out")])  # fmt: skip
     assert status == 0
@@ -582,3 +592,29 @@ def test_canalsa_run_drives_a_rosbridge_robot_like_the_simulator(server, tmp_pat
     assert all(p.msg["header"]["frame_id"] == RosbridgeConfig().frame_id for p in poses)
     events = [json.loads(line)["event"] for line in (tmp_path / "out" / "session.jsonl").read_text().splitlines()]
     assert "start" in events and any(e.startswith("correction") for e in events)
+    assert "tracking_lost" not in events and "safety" not in events
+
+
+def test_a_frozen_measured_pose_over_rosbridge_pauses_the_run_and_holds_the_arm(server, robot, clock, arch_canal):
+    """The driver keeps publishing, but the pose no longer moves (the arm is blocked)."""
+    controller = SharedController(arch_canal, mapping_from_name("dynamic"), ViewFrame.front())
+    frozen = tuple(arch_canal.centers[0])
+    publish_pose(server, position=frozen, orientation=(0.0, 0.0, 0.0, 1.0))
+    wait_until(lambda: np.allclose(robot.state().position, frozen), what="the frozen pose")
+    user = Presses()
+    runner = Runner(controller, robot, MergedInput([user, RobotHealthInput(robot)]), config=RunConfig(realtime=False))
+    user.start()
+    for _ in range(300):
+        publish_pose(server, position=frozen, orientation=(0.0, 0.0, 0.0, 1.0))  # fresh, never stale
+        runner.tick(clock.now)
+        if controller.state is ControllerState.PAUSED:
+            break
+    assert controller.state is ControllerState.PAUSED
+    assert controller.log.of_kind("pause")[-1]["reason"] == "tracking_lost" and controller.log.of_kind("tracking_lost")
+    assert robot.healthy, "the robot itself is fine: only the watchdog saw it"
+    for _ in range(10):
+        runner.tick(clock.now)
+    flush(robot, server)
+    held = server.published("/commanded_pose")[-1].msg["pose"]["position"]
+    assert np.allclose([held[a] for a in "xyz"], frozen), "the arm is held where it is"
+    assert not controller.log.summary().completed

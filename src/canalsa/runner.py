@@ -269,8 +269,8 @@ class Runner:
         First refuses a canal outside the robot's workspace and an entry farther from the arm
         than ``approach_max_distance`` (unless ``allow_far``); then drives straight to the disk
         at ``entry_s`` and along the canal to its start, at the approach speeds
-        (:mod:`canalsa.control.approach`): the duration follows from the distance. The
-        controller is not ticked: the approach is not part of the session.
+        (:mod:`canalsa.control.approach`): the duration follows from the distance. The gripper
+        stays as it is. The controller is not ticked: the approach is not part of the session.
 
         Parameters
         ----------
@@ -313,9 +313,9 @@ class Runner:
             for position, orientation in poses:
                 if self._stop_requested:  # SIGINT/SIGTERM: stop where the robot is; run() logs it
                     break
-                self.robot_state = self.robot.command(position, orientation, goal.gripper, self.dt)
+                self.robot_state = self.robot.command(position, orientation, start.gripper, self.dt)
                 if self.episode is not None:
-                    self.episode.step(self.robot_state, goal.gripper)
+                    self.episode.step(self.robot_state, start.gripper)
                 loss = self.robot.tracking_loss
                 if loss is not None:
                     raise SafetyError(
