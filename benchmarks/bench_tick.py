@@ -3,8 +3,11 @@
 The canal is built from the bundled relocation demonstrations; the controller ticks at 1 kHz.
 "Running" ticks advance along the canal (disk interpolation, mapping, ratio rule, safety);
 "correcting" ticks move the target on the disk with a stick that circles, so the target goes in
-and out of the canal through the elastic boundary. Run ``python benchmarks/bench_tick.py``;
-prints one JSON object.
+and out of the canal through the elastic boundary. Each tick also passes its command through the
+motion envelope (speed, acceleration, jump, turn and workspace limits) and the tracking watchdog
+(``MotionEnvelope.limit`` and ``watch``, with the command as the measured pose: a perfect arm),
+as every command does on its way to a robot; ``envelope_only`` is their share. Run
+``python benchmarks/bench_tick.py``; prints one JSON object.
 """
 
 from __future__ import annotations
@@ -15,7 +18,8 @@ import statistics
 import time
 
 from canalsa.build import build_canal
-from canalsa.control import Intent, SharedController
+from canalsa.control import ControllerConfig, Intent, SharedController
+from canalsa.control.envelope import PANDA_WORKSPACE, EnvelopeCounts, MotionEnvelope
 from canalsa.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
 from canalsa.tasks import bundled_demonstrations
 
@@ -23,12 +27,32 @@ DT = 0.001
 TICKS = 5000
 
 
-def _latencies_us(controller: SharedController, intents: list[Intent]) -> list[float]:
-    tick, clock = controller.tick, time.perf_counter_ns
+def _envelope(controller: SharedController) -> MotionEnvelope:
+    command = controller.current_command()
+    return MotionEnvelope(controller.config, PANDA_WORKSPACE, command.position, command.orientation)
+
+
+def _latencies_us(controller: SharedController, envelope: MotionEnvelope, intents: list[Intent]) -> list[float]:
+    """Tick, then limit and watch the command, as the run loop and the guarded robot do."""
+    tick, limit, watch, clock = controller.tick, envelope.limit, envelope.watch, time.perf_counter_ns
     latencies = []
     for intent in intents:
         started = clock()
-        tick(DT, intent)
+        command = tick(DT, intent)
+        position, orientation = limit(command.position, command.orientation, DT)
+        watch(position, orientation, DT)
+        latencies.append((clock() - started) / 1000.0)
+    return latencies
+
+
+def _envelope_only_us(commands: list) -> list[float]:
+    envelope = MotionEnvelope(ControllerConfig(), PANDA_WORKSPACE, commands[0].position, commands[0].orientation)
+    limit, watch, clock = envelope.limit, envelope.watch, time.perf_counter_ns
+    latencies = []
+    for command in commands:
+        started = clock()
+        position, orientation = limit(command.position, command.orientation, DT)
+        watch(position, orientation, DT)
         latencies.append((clock() - started) / 1000.0)
     return latencies
 
@@ -52,12 +76,16 @@ def run() -> dict:
     results = {"canal": {"disks": canal.n_disks, "length_m": round(canal.length, 3)}, "rate_hz": 1.0 / DT}
     for name in MAPPING_NAMES:
         controller = SharedController(canal, mapping_from_name(name), ViewFrame.front())
-        controller.tick(DT, Intent(start=True))
-        _latencies_us(controller, nothing[:500])  # warm-up
-        running = _latencies_us(controller, nothing)
+        envelope = _envelope(controller)
+        _latencies_us(controller, envelope, [Intent(start=True)] + nothing[:500])  # warm-up
+        running = _latencies_us(controller, envelope, nothing)
         assert controller.state == "running", "the canal is too short for the benchmark"
-        correcting = _latencies_us(controller, circling)
+        correcting = _latencies_us(controller, envelope, circling)
+        assert envelope.counts() == EnvelopeCounts(), "the envelope acted on the controller's commands"
         results[name] = {"running": _stats(running), "correcting": _stats(correcting)}
+    controller = SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front())
+    commands = [controller.tick(DT, Intent(start=True))] + [controller.tick(DT) for _ in range(TICKS)]
+    results["envelope_only"] = _stats(_envelope_only_us(commands))
     return results
 
 

@@ -32,6 +32,9 @@ _DISTANCE_SLACK = 1e-9
 #: (one already limited upstream) passes unchanged.
 _LIMIT_SLACK = 1e-12
 
+#: Rounding of a position, metres: velocities differ by this over ``dt`` from rounding alone.
+_ROUNDING = 1e-15
+
 #: Time steps this short (s) integrate nothing in :class:`MotionLimiter`: ``1 / dt`` would overflow.
 _SHORTEST_DT = 1e-300
 
@@ -233,7 +236,7 @@ class MotionLimiter:
         dvx, dvy, dvz = wx - v[0], wy - v[1], wz - v[2]
         change = math.sqrt(dvx * dvx + dvy * dvy + dvz * dvz)
         allowed = self._a_max * dt
-        if change > allowed * (1.0 + _LIMIT_SLACK):
+        if change > allowed * (1.0 + _LIMIT_SLACK) + _ROUNDING * inv:
             scale = allowed / change
             wx, wy, wz = v[0] + dvx * scale, v[1] + dvy * scale, v[2] + dvz * scale
             clipped = True
