@@ -60,11 +60,14 @@ class Drive:
 
     def __init__(self, episode: TaskEpisode):
         self.episode = episode
+        # The bare arm, not its motion envelope: these tests place the tool pose by pose, exactly
+        # (the envelope's smoothing of their sudden starts is tested in test_envelope.py).
+        self.robot = episode.robot.robot
         self.worst_error = 0.0
 
     def to(self, position, orientation, gripper: float, seconds: float = DT):
         for _ in range(max(1, int(round(seconds / DT)))):
-            state = self.episode.robot.command(np.asarray(position), np.asarray(orientation), gripper, DT)
+            state = self.robot.command(np.asarray(position), np.asarray(orientation), gripper, DT)
             self.episode.step(state, gripper)
         self.worst_error = max(self.worst_error, state.position_error)
         return state
