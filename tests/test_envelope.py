@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from canalsa.build import canal_from_directrix
+from canalsa.core.build import canal_from_directrix
 from canalsa.control import ControllerConfig, Intent
 from canalsa.control.approach import approach_poses, check_approach, motion_profile
 from canalsa.control.envelope import PANDA_WORKSPACE, MotionEnvelope, Workspace
@@ -293,7 +293,7 @@ def test_a_start_farther_than_the_limit_is_accepted_with_approach_far_on_the_com
     pytest.importorskip("mujoco")
     from canalsa.cli import main
 
-    from canalsa.build import build_canal
+    from canalsa.core.build import build_canal
     from canalsa.tasks import bundled_demonstrations
 
     canal = build_canal(bundled_demonstrations("laundry"))

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .canal import Canal
+from .core.canal import Canal
 from .control import ControllerConfig, SharedController
-from .errors import ConfigError
-from .mapping import ViewFrame, mapping_from_name
+from .errors import ConfigError, MissingDependencyError
+from .core.mapping import ViewFrame, mapping_from_name
 from .runner import AutoPilot, InputSource, MergedInput, RunConfig, RunResult, Runner
 
 __all__ = ["LaunchOptions", "INPUT_KINDS", "open_inputs", "launch"]
@@ -53,7 +53,8 @@ class LaunchOptions:
     seed : int
         Seed of the task's randomised start.
     robot : str
-        ``sim`` (MuJoCo Panda) or ``rosbridge`` (a real robot through rosbridge).
+        ``sim`` (MuJoCo Panda), ``rosbridge`` (a real robot through rosbridge) or ``ros2`` (a
+        real robot on a native ROS 2 graph).
     url : str or None
         The rosbridge server, ``ws://HOST:9090``.
     robot_config : Path or None
@@ -61,6 +62,8 @@ class LaunchOptions:
     approach_far : bool
         Let the approach drive to a canal whose start is farther from the arm than
         ``approach_max_distance`` (``--approach-far``; the speed limits hold all the same).
+    allow_unreachable : bool
+        Run even when the reachability check finds part of the canal out of the arm's reach.
     """
 
     task: str | None = None
@@ -78,6 +81,7 @@ class LaunchOptions:
     url: str | None = None
     robot_config: Path | None = None
     approach_far: bool = False
+    allow_unreachable: bool = False
 
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
@@ -86,10 +90,14 @@ class LaunchOptions:
             )
         if self.duration is not None and not self.duration > 0:
             raise ConfigError(f"duration {self.duration} is not positive", "--duration", "Give seconds, e.g. 60")
-        if self.input == "joy" and self.robot != "rosbridge":
-            raise ConfigError("--input joy reads /joy through rosbridge", "--input", "Use it with --robot rosbridge")
+        if self.input == "joy" and self.robot not in ("rosbridge", "ros2"):
+            raise ConfigError(
+                "--input joy reads /joy from the robot's ROS graph", "--input", "Use it with --robot rosbridge or ros2"
+            )
         if self.task is not None and self.robot != "sim":
-            raise ConfigError("task scenes exist only in the simulator", "--scene", "Drop --scene with --robot rosbridge")
+            raise ConfigError(
+                "task scenes exist only in the simulator", "--scene", f"Drop --scene with --robot {self.robot}"
+            )
         if self.headless and self.input == "web":
             raise ConfigError("--input web needs the viewer", "--headless", "Drop --headless or pick another input")
 
@@ -99,7 +107,7 @@ def _gamepad(profile: str | None, required: bool) -> InputSource | None:
         from .devices import Gamepad, list_gamepads, load_profile, suggest_profile
     except ImportError as exc:
         if required:
-            raise ConfigError(
+            raise MissingDependencyError(
                 f"gamepad support is not installed ({exc})", "--input gamepad", "pip install 'canalsa[gamepad]'"
             ) from None
         return None
@@ -117,7 +125,7 @@ def open_inputs(
 
     Devices are registered on ``stack`` so that they are closed however the run ends. The
     autopilot carries objects where ``canal``'s demonstrations did; ``robot`` is needed for
-    ``joy`` (it reads ``/joy`` through the robot's rosbridge connection).
+    ``joy`` (it reads ``/joy`` through the robot's rosbridge or ROS 2 connection).
     """
     kind = options.input
     if kind.startswith("script:"):
@@ -128,7 +136,7 @@ def open_inputs(
         return _autopilot(canal)
     if kind == "joy":
         from .devices import load_profile
-        from .robots.rosbridge import JoyInput
+        from .devices.ros_joy import JoyInput
 
         layout, topic = robot.config.joy, robot.config.joy_topic
         return JoyInput.subscribed(robot.client, load_profile(options.profile or "xbox"), layout, topic)
@@ -187,6 +195,35 @@ class _NoInput:
         return Intent()
 
 
+def check_reachable(canal: Canal, robot, allowed: bool, print_line: Callable[[str], None]) -> None:
+    """Refuse, before the first command, a canal partly out of reach of a robot with a model.
+
+    Robots without a kinematic model (``reach_solver``) are not checked here; the motion
+    envelope's workspace bounds still apply to them.
+
+    Raises
+    ------
+    ConfigError
+        Naming the stretches of arc length out of reach and how far, unless ``allowed``.
+    """
+    solver_for = getattr(robot, "reach_solver", None)
+    if solver_for is None:
+        return
+    from .robots.sim.reach import check_reach
+
+    report = check_reach(canal, solver_for(), step=0.05, boundary_points=4)
+    if report.all_reachable:
+        return
+    if allowed:
+        print_line(f"warning: part of the canal is out of reach ({report.describe()}); running anyway")
+        return
+    raise ConfigError(
+        f"part of the canal is out of the arm's reach: {report.describe()}",
+        "reachability check",
+        "Place it with 'canalsa place CANAL --robot sim -o placed.npz', or pass --allow-unreachable",
+    )
+
+
 def launch(
     canal: Canal,
     options: LaunchOptions,
@@ -201,13 +238,14 @@ def launch(
     episode = None
     scene_hook = None
     if options.task is not None:
-        from .tasks.episode import make_episode
+        from .sim_tasks.episode import make_episode
 
         episode = make_episode(options.task, seed=options.seed)
         scene_hook = episode.add_to_spec
     with contextlib.ExitStack() as stack:
         robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook, limits=controller.config)
         stack.callback(robot.close)
+        check_reachable(canal, robot, options.allow_unreachable, print_line)
         if episode is not None:
             episode.attach(robot)
         user_inputs = open_inputs(options, stack, canal, robot)
@@ -216,7 +254,7 @@ def launch(
         inputs = user_inputs or _NoInput()
         if hasattr(robot, "healthy"):
             # A real robot: a lost connection or a stale pose pauses the controller.
-            from .robots.rosbridge import RobotHealthInput
+            from .devices.robot_health import RobotHealthInput
 
             inputs = MergedInput([inputs, RobotHealthInput(robot)])
         viewer = None

@@ -276,7 +276,7 @@ class Runner:
         ----------
         entry_s : float
             Where the approach joins the canal, m along it (a task's path that clears its
-            furniture: :meth:`canalsa.tasks.episode.TaskEpisode.approach_entry`).
+            furniture: :meth:`canalsa.sim_tasks.episode.TaskEpisode.approach_entry`).
         allow_far : bool
             Accept a far entry (``--approach-far``); the speed limits hold all the same.
         settle : float

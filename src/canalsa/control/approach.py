@@ -20,9 +20,9 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from ..canal import Canal
+from ..core.canal import Canal
 from ..errors import SafetyError
-from .config import ControllerConfig
+from .controller_config import ControllerConfig
 from .envelope import Workspace
 
 __all__ = ["APPROACH_RAMP", "check_approach", "approach_poses", "motion_profile"]

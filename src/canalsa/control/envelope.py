@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ConfigError
-from .config import ControllerConfig
+from .controller_config import ControllerConfig
 from .safety import MotionLimiter
 
 __all__ = ["Workspace", "PANDA_WORKSPACE", "TrackingLoss", "TrackingWatchdog", "MotionEnvelope", "EnvelopeCounts"]
@@ -125,7 +125,7 @@ class Workspace:
     @classmethod
     def from_mapping(cls, mapping, where: str = "[workspace]", name: str = "robot") -> "Workspace":
         """From a TOML table with ``box_min``, ``box_max``, ``reach_center``, ``reach`` (all optional)."""
-        from ..config import config_from_mapping
+        from ..typed_config import config_from_mapping
 
         return config_from_mapping(cls, {"name": name, **dict(mapping)}, where)
 

@@ -18,7 +18,7 @@ import dataclasses
 
 import numpy as np
 
-from ..control.config import ControllerConfig
+from ..control.controller_config import ControllerConfig
 from ..control.envelope import MotionEnvelope, TrackingLoss, Workspace
 from . import Robot, RobotState
 

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from ...config import config_from_mapping
+from ...typed_config import config_from_mapping
 from ...control.envelope import Workspace
 from ...devices.profile import BUTTONS
 from ...errors import ConfigError
@@ -78,7 +78,7 @@ XPAD_BUTTONS = {
     "rightstick": 10,
 }
 
-_TABLES = ("rosbridge", "joy", "workspace")
+_TABLES = ("rosbridge", "ros2", "joy", "workspace")  # [ros2] is read by the ROS 2 robot
 
 
 @dataclass(frozen=True)

@@ -21,9 +21,9 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ...errors import ConfigError
-from ...geometry import quaternions_wxyz_to_xyzw
+from ...core.geometry import quaternions_wxyz_to_xyzw
 from .. import RobotState
-from ..commands import MAX_COMMAND_DT, checked_pose, dt_problem
+from ..command_checks import MAX_COMMAND_DT, checked_pose, dt_problem
 from .cameras import FRONT_VIEW, CameraView, Cameras
 from .ik import DifferentialIK, IKSettings
 from .model import PANDA, RobotDescription, SceneHook, build_spec, compile_model
@@ -182,6 +182,17 @@ class SimRobot:
         else:
             self._advance(float(dt))
         return self.state()
+
+    def reach_solver(self):
+        """A static IK solver of this arm in this scene, for reachability checks before moving.
+
+        Returns
+        -------
+        canalsa.robots.sim.reach.ReachSolver
+        """
+        from .reach import ReachSolver
+
+        return ReachSolver(self.description, self.model)
 
     def render(self, camera: str = "front", width: int = 640, height: int = 480) -> np.ndarray:
         """Camera image of the current state, shape (height, width, 3), uint8; see :class:`Cameras`."""
