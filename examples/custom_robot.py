@@ -4,7 +4,8 @@ A robot needs three methods (see :class:`canalsa.robots.Robot`): ``reset()``, ``
 orientation, gripper, dt)`` and ``state()``, each returning a :class:`~canalsa.robots.RobotState`.
 The caller owns the clock: ``command`` pursues the pose for ``dt`` seconds. This one is a point
 that moves toward the commanded position at a bounded speed, a stand-in for a driver that sends
-poses to a real arm. The :class:`~canalsa.runner.AutoPilot` plays the user: it starts the canal
+poses to a real arm. The runner drives it through the motion envelope and the tracking watchdog
+(:class:`~canalsa.robots.GuardedRobot`), like every robot. The :class:`~canalsa.runner.AutoPilot` plays the user: it starts the canal
 and, at the far end, comes back::
 
     python examples/custom_robot.py

@@ -1,7 +1,7 @@
 """One run of a study task in the simulator: seeded start layout, simplified grasp, score.
 
 >>> episode = make_episode("relocation", seed=3)        # cubes shuffled with seed 3
->>> robot = SimRobot(scene=episode.add_to_spec)          # the robot with the task's scene
+>>> robot = GuardedRobot(SimRobot(scene=episode.add_to_spec))  # the task's scene, the envelope
 >>> episode.attach(robot)
 >>> # every control tick, after the robot moved:
 >>> state = robot.command(command.position, command.orientation, command.gripper, dt)
