@@ -109,10 +109,11 @@ class Workspace:
         Returns the point and whether it moved.
         """
         lo, hi = self.box_min, self.box_max
-        x = min(max(p[0], lo[0]), hi[0])
-        y = min(max(p[1], lo[1]), hi[1])
-        z = min(max(p[2], lo[2]), hi[2])
-        moved = x != p[0] or y != p[1] or z != p[2]
+        x, y, z = p
+        moved = False
+        if not lo[0] <= x <= hi[0] or not lo[1] <= y <= hi[1] or not lo[2] <= z <= hi[2]:
+            x, y, z = min(max(x, lo[0]), hi[0]), min(max(y, lo[1]), hi[1]), min(max(z, lo[2]), hi[2])
+            moved = True
         c = self.reach_center
         dx, dy, dz = x - c[0], y - c[1], z - c[2]
         distance = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -366,14 +367,20 @@ class MotionEnvelope:
 
 
 def _vector(values, size: int):
-    """``values`` as a tuple of ``size`` finite floats, or None."""
+    """``values`` as a tuple of ``size`` (3 or 4) finite floats, or None."""
     try:
-        if len(values) != size:
-            return None
-        out = tuple(float(v) for v in values)
+        if size == 3:
+            x, y, z = values
+            out = (float(x), float(y), float(z))
+        else:
+            x, y, z, w = values
+            out = (float(x), float(y), float(z), float(w))
     except (TypeError, ValueError, OverflowError):
         return None
-    return out if all(math.isfinite(v) for v in out) else None
+    for v in out:
+        if v - v != 0.0:  # NaN or infinite
+            return None
+    return out
 
 
 def _unit(q: Quaternion) -> Quaternion | None:
