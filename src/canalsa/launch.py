@@ -64,6 +64,9 @@ class LaunchOptions:
         ``approach_max_distance`` (``--approach-far``; the speed limits hold all the same).
     allow_unreachable : bool
         Run even when the reachability check finds part of the canal out of the arm's reach.
+    speech : bool
+        Speak the run's events, whatever the profile's ``[speech]`` table says about
+        ``enabled`` (its voice, rate and events still apply).
     """
 
     task: str | None = None
@@ -82,6 +85,7 @@ class LaunchOptions:
     robot_config: Path | None = None
     approach_far: bool = False
     allow_unreachable: bool = False
+    speech: bool = False
 
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
@@ -133,7 +137,7 @@ def open_inputs(
 
         return ScriptedInput(Path(kind.removeprefix("script:")))
     if kind == "autopilot":
-        return _autopilot(canal)
+        return _autopilot(canal, options.task)
     if kind == "joy":
         from .devices import load_profile
         from .devices.ros_joy import JoyInput
@@ -156,14 +160,14 @@ def open_inputs(
 
         sources.append(_register(stack, TerminalKeyboard()))
     if options.headless and not sources:
-        return _autopilot(canal)
+        return _autopilot(canal, options.task)
     if not sources:
         return None
     return sources[0] if len(sources) == 1 else MergedInput(sources)
 
 
-def _autopilot(canal: Canal | None) -> AutoPilot:
-    return AutoPilot() if canal is None else AutoPilot.for_canal(canal)
+def _autopilot(canal: Canal | None, task: str | None) -> AutoPilot:
+    return AutoPilot() if canal is None else AutoPilot.for_canal(canal, task)
 
 
 def _register(stack: contextlib.ExitStack, source):
@@ -222,6 +226,23 @@ def check_reachable(canal: Canal, robot, allowed: bool, print_line: Callable[[st
         "reachability check",
         "Place it with 'canalsa place CANAL --robot sim -o placed.npz', or pass --allow-unreachable",
     )
+def _speaker(options: LaunchOptions, stack: contextlib.ExitStack, print_line: Callable[[str], None]):
+    """The spoken-feedback speaker the profile or ``--speech`` asks for, or None."""
+    from .devices import load_profile
+
+    settings = load_profile(options.profile or "xbox").speech
+    if options.speech:
+        settings = dataclasses.replace(settings, enabled=True)
+    if not settings.enabled:
+        return None
+    from .feedback import Speaker
+    from .feedback.speech import espeak_program
+
+    espeak_program()  # a clear error now rather than silence later
+    speaker = Speaker(settings)
+    stack.callback(speaker.close)
+    print_line(f"spoken feedback on (voice {settings.voice}, {settings.rate} words a minute)")
+    return speaker
 
 
 def launch(
@@ -275,10 +296,12 @@ def launch(
             print_line(f"viewer: open {viewer.url} in a browser (Ctrl-C to end)")
             if viewer.token is not None:
                 print_line(f"access token: {viewer.token} (enter it in the page to control the robot)")
+        speaker = _speaker(options, stack, print_line)
         runner = Runner(
             controller,
             robot,
             inputs,
+            speaker=speaker,
             episode=episode,
             viewer=viewer,
             config=RunConfig(
