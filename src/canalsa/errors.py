@@ -22,6 +22,7 @@ __all__ = [
     "CanalFileError",
     "ConfigError",
     "SafetyError",
+    "OutputError",
     "MissingDependencyError",
     "RobotConnectionError",
     "type_error",
@@ -75,6 +76,15 @@ class ConfigError(CanalsaError):
 class SafetyError(CanalsaError):
     """A motion the safety envelope refuses: a canal outside the robot's workspace, a start too
     far from the arm, or an arm that stopped following its commands."""
+
+
+class OutputError(CanalsaError):
+    """A file or folder canalsa was asked to write cannot be written (full, read-only, in the way).
+
+    Nothing the user made is lost when it is raised: the previous file, if any, is intact.
+    """
+
+
 class MissingDependencyError(CanalsaError, ImportError):
     """An optional dependency is not installed, or too old; the fix names the extra to install."""
 
