@@ -76,8 +76,8 @@ def test_the_envelope_never_exceeds_its_limits_leaves_the_workspace_or_commands_
             assert not PANDA_WORKSPACE.problem(p)
             step = float(np.linalg.norm(p - position))
             turn = angle(orientation, q)
-            if not (isinstance(dt, float) and 0.0 < dt < math.inf):
-                assert step == 0.0 and turn == 0.0, "a broken dt moves nothing"
+            if not (isinstance(dt, float) and 1e-300 < dt < math.inf):
+                assert step == 0.0 and turn == 0.0, "a broken (or too short) dt moves nothing"
                 continue
             assert step <= min(CONFIG.max_speed * dt, CONFIG.max_jump) * (1 + 1e-9) + 1e-15
             assert turn <= min(CONFIG.max_angular_speed * dt, CONFIG.max_angular_jump) * (1 + 1e-6) + 1e-12

@@ -37,6 +37,9 @@ Quaternion = tuple[float, float, float, float]
 #: Relative slack of the limits (rounding, not motion).
 _SLACK = 1e-9
 
+#: Time steps this short move nothing (as in :class:`MotionLimiter`: ``1 / dt`` would overflow).
+_SHORTEST_DT = 1e-300
+
 
 @dataclass(frozen=True)
 class Workspace:
@@ -178,6 +181,9 @@ class TrackingWatchdog:
         self._distance = config.tracking_position_limit
         self._angle = config.tracking_orientation_limit
         self._grace = config.tracking_grace
+        # |q1 . q2| >= cos(limit / 2) means within the angle limit, for unit quaternions (with
+        # a little margin: the exact angle decides near the limit).
+        self._cos_half_angle = math.cos(min(self._angle, math.pi) / 2.0) + 1e-9 if self._angle < math.inf else -1.0
         self._over = 0.0
         self.largest_error = 0.0
 
@@ -194,11 +200,16 @@ class TrackingWatchdog:
         with NaN counts as infinitely far.
         """
         distance = math.dist(commanded, measured)
-        angle = _angle_between(commanded_q, measured_q)
         if not math.isfinite(distance):
             distance = math.inf
         if distance > self.largest_error:
             self.largest_error = distance
+        a, b = commanded_q, measured_q
+        dot = abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3])
+        if distance <= self._distance and dot >= self._cos_half_angle:  # fast path: no acos
+            self._over = 0.0
+            return None
+        angle = _angle_between(commanded_q, measured_q)
         if distance <= self._distance and angle <= self._angle:
             self._over = 0.0
             return None
@@ -269,6 +280,7 @@ class MotionEnvelope:
         self._limiter = MotionLimiter((0.0, 0.0, 0.0), config.max_speed, config.max_acceleration, config.max_jump)
         self._turn_rate = config.max_angular_speed
         self._turn_jump = config.max_angular_jump
+        self._turn_dt, self._turn_cos = math.nan, 1.0
         self.turn_limited = 0
         self.workspace_clamped = 0
         self.rejected = 0
@@ -310,7 +322,7 @@ class MotionEnvelope:
         orientation : sequence of 4 floats
             Target orientation, scalar-last quaternion (normalised here).
         dt : float
-            Seconds; not a positive finite number: nothing moves.
+            Seconds; not a finite number above 1e-300: nothing moves.
 
         Returns
         -------
@@ -325,8 +337,8 @@ class MotionEnvelope:
             self.rejected += 1
             p, q = self._good_target  # keep going to the last good target: no sudden stop
         self._good_target = (p, q)
-        if not (isinstance(dt, (int, float)) and dt > 0.0 and math.isfinite(dt)):
-            return self.position, self.orientation  # no time passes: nothing moves
+        if not (isinstance(dt, (int, float)) and dt > _SHORTEST_DT and math.isfinite(dt)):
+            return self.position, self.orientation  # no time passes (or too little to divide by)
         target, clamped = self.workspace.clamp(p)
         limiter = self._limiter
         before = (limiter.speed_limited, limiter.acceleration_limited)
@@ -358,8 +370,12 @@ class MotionEnvelope:
         dot = q0[0] * q[0] + q0[1] * q[1] + q0[2] * q[2] + q0[3] * q[3]
         if dot < 0.0:
             q, dot = (-q[0], -q[1], -q[2], -q[3]), -dot
-        angle = 2.0 * math.acos(min(dot, 1.0))
         allowed = min(self._turn_rate * dt, self._turn_jump)
+        if dt != self._turn_dt:  # the cosine of half the allowed turn, once per time step length
+            self._turn_dt, self._turn_cos = dt, math.cos(min(allowed, math.pi) / 2.0)
+        if dot >= self._turn_cos + 1e-9:  # well within the allowed turn: no acos
+            return q
+        angle = 2.0 * math.acos(min(dot, 1.0))
         if angle <= allowed * (1.0 + _SLACK):
             return q
         self.turn_limited += 1
