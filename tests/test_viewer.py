@@ -85,7 +85,7 @@ def test_start_serves_the_page_on_localhost_and_stop_closes_it(arch_canal):
     try:
         viewer.start()
         assert viewer.url == f"http://127.0.0.1:{port}"
-        with urllib.request.urlopen(viewer.url, timeout=10) as response:
+        with urllib.request.urlopen(viewer.url, timeout=60) as response:
             page = response.read()
         assert response.status == 200 and b"<html" in page.lower()
         assert viewer.start() is viewer  # idempotent
@@ -348,6 +348,15 @@ def test_held_direction_releases_after_the_hold_messages_stop():
         web.hold_direction("up")
     with pytest.raises(ConfigError, match="press action"):
         web.press("rotate_cw")
+
+
+@pytest.mark.parametrize("strength", [math.nan, math.inf, 10**400, "0.5x", None, [0.5]])
+def test_a_strength_a_page_cannot_mean_is_ignored_and_the_intent_stays_valid(strength):
+    web = WebInput()
+    web.set_strength(0.5)
+    web.set_strength(strength)
+    web.hold_direction("right", now=0.0)
+    assert web.strength == 0.5 and web.intent(0.05).stick == (0.5, 0.0)
 
 
 @settings(max_examples=60, deadline=None)

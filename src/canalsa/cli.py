@@ -1,11 +1,14 @@
 """The ``canalsa`` command.
 
 User mistakes (a missing file, a bad demonstration, a wrong option) print one clear line and
-exit with status 1; they never show a traceback.
+exit with status 1; they never show a traceback. SIGINT and SIGTERM end a command with one line
+and status 130 or 143, after holding the arm and writing the log where a run had begun
+(:mod:`canalsa.stop_signals`).
 """
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from pathlib import Path
@@ -13,9 +16,11 @@ from typing import Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from .errors import CanalsaError, OutputError
+from .stop_signals import Interrupted, StopSignals, current_stop_signals
 
 app = typer.Typer(
     add_completion=False,
@@ -301,11 +306,11 @@ def _launch(canal, task: str | None, **choices) -> None:
     from .launch import LaunchOptions, launch
 
     options = LaunchOptions(task=task, **choices)
-    result, files = launch(canal, options, print_line=console.print)
-    summary = canal_run_summary(result)
-    console.print(summary)
-    for name, path in files.items():
-        console.print(f"wrote {name}: {path}")
+    with current_stop_signals().deferred():  # a signal in the run ends the command after these lines
+        result, files = launch(canal, options, print_line=console.print)
+        console.print(canal_run_summary(result))
+        for name, path in files.items():
+            console.print(f"wrote {name}: {path}")
 
 
 def canal_run_summary(result) -> Table:
@@ -385,23 +390,50 @@ def run(
 _mount_sub_apps()
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, signals: StopSignals | None = None) -> int:
     """Entry point of the console script; returns the exit status.
 
     Usage errors are reported by typer (status 2); canalsa's own errors print one line
-    (status 1).
+    (status 1); SIGINT and SIGTERM print one line (status 130 and 143).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments; by default the process's.
+    signals : StopSignals, optional
+        Handlers the entry point installed before its imports; by default installed here.
     """
+    signals = signals or StopSignals(ends_command=True)
+    with signals:
+        try:
+            status, error = _run_app(argv)
+        except Interrupted as exc:
+            errors.print(exc.message, highlight=False, soft_wrap=True)
+            return exc.exit_status
+        if signals.requested:  # the command also ended on a signal: one line says both
+            name = signal.Signals(signals.signum).name
+            line = Interrupted(signals.signum, during_startup=False).message if error is None else f"{error} (stopped by {name})"
+            _print_error(line, error is not None)
+            return 128 + signals.signum
+    if error is not None:
+        _print_error(error, True)
+    return status
+
+
+def _run_app(argv: list[str] | None) -> tuple[int, str | None]:
+    """The exit status of the command, and canalsa's error message if it ended on one."""
     try:
         app(args=argv, prog_name="canalsa")
     except SystemExit as exc:
-        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        return (exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)), None
     except CanalsaError as exc:
-        errors.print(f"[bold red]error:[/bold red] {exc}", highlight=False, soft_wrap=True)
-        return 1
-    except KeyboardInterrupt:  # Ctrl-C before the run loop took over the signal
-        errors.print("interrupted")
-        return 130
-    return 0
+        return 1, str(exc)
+    return 0, None
+
+
+def _print_error(line: str, is_error: bool) -> None:
+    prefix = "[bold red]error:[/bold red] " if is_error else ""
+    errors.print(prefix + escape(line), highlight=False, soft_wrap=True)
 
 
 if __name__ == "__main__":

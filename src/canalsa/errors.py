@@ -22,9 +22,12 @@ __all__ = [
     "CanalFileError",
     "ConfigError",
     "SafetyError",
+    "InputError",
+    "InputTypeError",
     "OutputError",
     "MissingDependencyError",
     "RobotConnectionError",
+    "brief",
     "type_error",
 ]
 
@@ -76,6 +79,22 @@ class ConfigError(CanalsaError):
 class SafetyError(CanalsaError):
     """A motion the safety envelope refuses: a canal outside the robot's workspace, a start too
     far from the arm, or an arm that stopped following its commands."""
+
+
+class InputError(CanalsaError, ValueError):
+    """A value from an input device or an input script is not finite or out of range."""
+
+
+class InputTypeError(CanalsaError, TypeError):
+    """A value from an input device or an input script has the wrong type."""
+
+
+def brief(value: object) -> str:
+    """A short ``repr`` of a bad value for a message (a 400-digit number is not printed)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**30:
+        return f"an integer of {len(str(abs(value)))} digits"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 class OutputError(CanalsaError):

@@ -12,12 +12,9 @@ event with the errors), the arm is held where it is, and only ``start`` resumes.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
-import signal
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +26,7 @@ from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Inte
 from .errors import ConfigError, SafetyError
 from .files import write_text
 from .robots import Robot, RobotState, guarded
+from .stop_signals import StopSignals, current_stop_signals
 
 __all__ = ["InputSource", "AutoPilot", "MergedInput", "RunConfig", "RunResult", "Runner"]
 
@@ -234,6 +232,9 @@ class Runner:
         Wall clock, seconds (``time.monotonic``).
     speaker : optional
         A :class:`canalsa.feedback.Speaker`: the run's events are spoken (it never blocks).
+    signals : StopSignals, optional
+        SIGINT and SIGTERM handling (:mod:`canalsa.stop_signals`); by default the command
+        line's, or the runner's own, installed only while it commands the robot.
     """
 
     def __init__(
@@ -246,6 +247,7 @@ class Runner:
         config: RunConfig | None = None,
         clock: Callable[[], float] = time.monotonic,
         speaker: Any = None,
+        signals: StopSignals | None = None,
     ):
         self.controller = controller
         self.robot = guarded(robot, controller.config)
@@ -256,6 +258,7 @@ class Runner:
         self.episode = episode
         self.viewer = viewer
         self._clock = clock
+        self.signals = signals if signals is not None else current_stop_signals()
         self._stop_requested = False
         self.ticks = 0
         self.max_tracking_error = 0.0
@@ -275,8 +278,13 @@ class Runner:
         return 1.0 / self.config.control_rate
 
     def request_stop(self, *_: object) -> None:
-        """Ask the loop to end after the current tick (used by SIGINT/SIGTERM handlers)."""
+        """Ask the loop to end after the current tick, as SIGINT and SIGTERM do."""
         self._stop_requested = True
+
+    @property
+    def stop_requested(self) -> bool:
+        """Whether :meth:`request_stop` was called or a stop signal arrived."""
+        return self._stop_requested or self.signals.requested
 
     def tick(self, now: float) -> Command:
         """One control period: input, controller, robot, task, viewer."""
@@ -357,9 +365,9 @@ class Runner:
             entry_s,
         )
         poses += [poses[-1] if poses else (goal.position, goal.orientation)] * int(round(settle / self.dt))
-        with self._stop_signals():
+        with self.signals.deferred():
             for position, orientation in poses:
-                if self._stop_requested:  # SIGINT/SIGTERM: stop where the robot is; run() logs it
+                if self.stop_requested:  # SIGINT/SIGTERM: stop where the robot is; run() logs it
                     break
                 self.robot_state = self.robot.command(position, orientation, start.gripper, self.dt)
                 if self.episode is not None:
@@ -389,19 +397,6 @@ class Runner:
         )
         controller.pause("tracking_lost")
 
-    @contextlib.contextmanager
-    def _stop_signals(self):
-        """SIGINT and SIGTERM request a clean stop while inside (main thread only)."""
-        if threading.current_thread() is not threading.main_thread():
-            yield
-            return
-        previous = {sig: signal.signal(sig, self.request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            yield
-        finally:
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
-
     def _show(self, command: Command, now: float) -> None:
         render = getattr(self.robot, "render", None)
         image = None if render is None else (lambda: render(self.config.camera, 256, 192))
@@ -409,41 +404,57 @@ class Runner:
         objects = self.episode.object_poses() if hasattr(self.episode, "object_poses") else None
         self.viewer.update(command, self.robot_state, objects, score, self.controller.time, image)
 
-    def run(self, duration: float | None = None, until: Callable[[], bool] | None = None) -> RunResult:
+    def run(
+        self,
+        duration: float | None = None,
+        until: Callable[[], bool] | None = None,
+        on_first_tick: Callable[[], None] | None = None,
+    ) -> RunResult:
         """Tick until ``duration`` simulated seconds, ``until()`` is true, or a stop is requested.
 
-        SIGINT and SIGTERM end the loop cleanly: the robot is told to hold where it is.
+        SIGINT and SIGTERM end the loop cleanly after the current tick: the controller's stop
+        latches and the robot is told to hold where it is (:mod:`canalsa.stop_signals`).
+        ``on_first_tick`` is called once the first tick is done (the command line prints its
+        "running" line there).
         """
         started = self._clock()
-        try:
-            with self._stop_signals():
-                self._loop(duration, until, started)
-        finally:
-            if self._stop_requested:
-                # A signal ends the run as the stop button would: latched and in the log.
-                self.command = self.controller.tick(self.dt, Intent(stop=True))
-            self._hold()
-        return RunResult(
-            ticks=self.ticks,
-            simulated_seconds=self.controller.time,
-            wall_seconds=self._clock() - started,
-            last_command=self.command if self.command is not None else self.controller.current_command(),
-            robot_state=self.robot_state,
-            score=self.episode.score() if self.episode is not None else None,
-            max_tracking_error=self.max_tracking_error,
-            tracking_loss=self.tracking_loss,
-        )
+        with self.signals.deferred():
+            try:
+                self._loop(duration, until, started, on_first_tick)
+            finally:
+                if self.stop_requested:
+                    # A signal ends the run as the stop button would: latched and in the log.
+                    self.command = self.controller.tick(self.dt, Intent(stop=True))
+                self._hold()
+            return RunResult(
+                ticks=self.ticks,
+                simulated_seconds=self.controller.time,
+                wall_seconds=self._clock() - started,
+                last_command=self.command if self.command is not None else self.controller.current_command(),
+                robot_state=self.robot_state,
+                score=self.episode.score() if self.episode is not None else None,
+                max_tracking_error=self.max_tracking_error,
+                tracking_loss=self.tracking_loss,
+            )
 
-    def _loop(self, duration: float | None, until: Callable[[], bool] | None, started: float) -> None:
+    def _loop(
+        self,
+        duration: float | None,
+        until: Callable[[], bool] | None,
+        started: float,
+        on_first_tick: Callable[[], None] | None,
+    ) -> None:
         """Tick at the control rate (paced to the wall clock when real time) until told to end."""
         next_tick = started
-        while not self._stop_requested:
+        while not self.stop_requested:
             if duration is not None and self.controller.time >= duration - 1e-9:
                 break
             if until is not None and until():
                 break
             now = self._clock() if self.config.realtime else started + self.ticks * self.dt
             self.tick(now)
+            if self.ticks == 1 and on_first_tick is not None:
+                on_first_tick()
             if self.config.realtime:
                 next_tick += self.dt
                 delay = next_tick - self._clock()

@@ -17,6 +17,7 @@ from rich.console import Console
 
 from ..errors import CanalsaError, ConfigError
 from ..files import check_new_output, check_writable_folder
+from ..stop_signals import current_stop_signals
 from .partial import PartialRecording
 
 __all__ = ["RECORD_INPUTS", "record_command", "check_output"]
@@ -112,6 +113,8 @@ def record_command(
 
     Samples are streamed to OUTPUT-STEM.partial.csv while recording; it is deleted once the
     recording is saved, and kept (the command says where) if anything goes wrong.
+
+    Ctrl-C (SIGINT) or SIGTERM stops a recording in progress and saves it (exit status 130/143).
     """
     if robot not in ("sim", "rosbridge", "ros2"):
         raise ConfigError(f"unknown robot {robot!r}", "--robot", "Use --robot sim, rosbridge or ros2")
@@ -121,20 +124,22 @@ def record_command(
         raise ConfigError("--url is for --robot rosbridge", "--robot ros2", "Drop --url")
     check_output(output, force)
     partial = PartialRecording(output, with_gripper=robot == "sim" or gripper_topic is not None)
-    try:
-        with contextlib.ExitStack() as stack:
-            if robot == "sim":
-                demo = _record_sim(output, input, profile, user, stack, partial)
-            else:
-                connect = _rosbridge_client if robot == "rosbridge" else _ros2_client
-                client, topics = connect(url, config, topic, gripper_topic, stack)
-                demo = _record_from_client(client, topics, output, gripper_topic is not None, input, profile, stack,
-                                           partial, allow_gaps)  # fmt: skip
-        _save(demo, output)
-    except BaseException as exc:
-        _keep_partial(partial, exc)
-        raise
-    partial.discard()
+    with current_stop_signals().deferred():  # from before the robot is reached until the file is written
+        try:
+            with contextlib.ExitStack() as stack:
+                if robot == "sim":
+                    demo = _record_sim(output, input, profile, user, stack, partial)
+                else:
+                    connect = _rosbridge_client if robot == "rosbridge" else _ros2_client
+                    client, topics = connect(url, config, topic, gripper_topic, stack)
+                    demo = _record_from_client(client, topics, output, gripper_topic is not None, input, profile,
+                                               stack, partial, allow_gaps)  # fmt: skip
+            if demo is not None:  # None: a stop signal came before the recording started
+                _save(demo, output)
+        except BaseException as exc:
+            _keep_partial(partial, exc)
+            raise
+        partial.discard()
 
 
 def _keep_partial(partial: PartialRecording, exc: BaseException) -> None:
@@ -193,7 +198,10 @@ def _record_from_client(client, config, output, record_gripper, input, profile, 
 
     feed = RosbridgeFeed(client, config, source=str(output), record_gripper=record_gripper, sink=partial.write)
     inputs = _open_inputs(input, profile, stack, client, config)
-    return record_from_rosbridge(feed, client, inputs, print_line=console.print, partial=partial, allow_gaps=allow_gaps)
+    signals = current_stop_signals()
+    signals.check()  # a signal while connecting: nothing recorded
+    return record_from_rosbridge(feed, client, inputs, print_line=console.print, partial=partial,
+                                 allow_gaps=allow_gaps, should_stop=lambda: signals.requested)  # fmt: skip
 
 
 def _record_sim(output, input, profile, user, stack, partial):
@@ -207,5 +215,7 @@ def _record_sim(output, input, profile, user, stack, partial):
     robot = SimRobot()
     stack.callback(robot.close)
     realtime = not input.startswith("script:")
+    signals = current_stop_signals()
+    signals.check()  # a signal during the start-up: nothing commanded
     return record_from_sim(robot, inputs, view, source=str(output), print_line=console.print, realtime=realtime,
-                           partial=partial)  # fmt: skip
+                           partial=partial, should_stop=lambda: signals.requested)  # fmt: skip

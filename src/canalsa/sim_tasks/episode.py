@@ -23,6 +23,7 @@ the fingers close through them. The rule is deterministic: the same motion gives
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Callable
 
 from ..robots.sim import PANDA, SimRobot  # first: chooses MUJOCO_GL before mujoco loads
 
@@ -191,7 +192,13 @@ class TaskEpisode:
         """
         return min(self.rules.scene.start.clearance, canal.length)
 
-    def approach_start(self, canal: Canal, dt: float = 0.01, config: ControllerConfig | None = None) -> RobotState:
+    def approach_start(
+        self,
+        canal: Canal,
+        dt: float = 0.01,
+        config: ControllerConfig | None = None,
+        should_stop: Callable[[], bool] | None = None,
+    ) -> RobotState:
         """Drive the robot to the canal's start by a path that clears the furniture.
 
         Straight to the disk at :meth:`approach_entry`, turning the hand on the way, then down
@@ -208,11 +215,14 @@ class TaskEpisode:
             Command period, seconds.
         config : ControllerConfig, optional
             ``approach_speed`` and ``approach_angular_speed``; the defaults when omitted.
+        should_stop : callable() -> bool, optional
+            Polled before each command; when it is true the approach ends where the robot is
+            (SIGINT and SIGTERM, :mod:`canalsa.stop_signals`).
 
         Returns
         -------
         RobotState
-            At the start, gripper open.
+            At the start, gripper open (where the robot stopped, if it was stopped).
         """
         from ..control.approach import approach_poses
 
@@ -224,6 +234,8 @@ class TaskEpisode:
         poses = approach_poses(canal, (state.position, state.orientation), goal, config, dt, self.approach_entry(canal))
         poses += [goal] * int(round(SETTLE_TIME / dt))
         for position, orientation in poses:
+            if should_stop is not None and should_stop():
+                break
             state = robot.command(position, orientation, 0.0, dt)
             self.step(state, 0.0)
         return state

@@ -168,7 +168,7 @@ class WebInput:
             return
         try:
             value = float(strength)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # OverflowError: 10**400 from a page
             return
         if math.isfinite(value):
             self._strength = min(max(value, MIN_STRENGTH), 1.0)
