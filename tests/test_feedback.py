@@ -163,8 +163,31 @@ def test_the_run_loop_speaks_its_events(controller):
     def script(now: float) -> Intent:  # start on the first tick, stop after 2 s of running
         tick = next(polls)
         return Intent(start=tick == 0, stop=tick == 200)
+
+    robot = FakeRobot(controller.canal.centers[0], controller.canal.orientations[0])
     with Speaker(SpeechSettings(enabled=True), play=recorder) as speaker:
-        runner = Runner(controller, FakeRobot(), Feed(script), config=RunConfig(realtime=False), speaker=speaker)
+        runner = Runner(controller, robot, Feed(script), config=RunConfig(realtime=False), speaker=speaker)
         runner.run(duration=3.0)
         assert speaker.wait_idle(60.0)
     assert speaker.spoken == ["started", "stopped"]
+
+
+def test_an_arm_that_stops_following_is_announced(controller):
+    from canalsa.runner import RunConfig, Runner
+
+    from test_faults import Feed, FakeRobot
+
+    robot = FakeRobot(controller.canal.centers[0], controller.canal.orientations[0])
+    polls = iter(range(10**6))
+
+    def script(now: float) -> Intent:  # start; the arm freezes after 1 s of running
+        tick = next(polls)
+        robot.frozen = tick >= 100
+        return Intent(start=tick == 0)
+
+    with Speaker(SpeechSettings(enabled=True), play=Recorder()) as speaker:
+        runner = Runner(controller, robot, Feed(script), config=RunConfig(realtime=False), speaker=speaker)
+        runner.run(duration=4.0)
+        assert speaker.wait_idle(60.0)
+    assert runner.tracking_loss is not None
+    assert speaker.spoken == ["started", "tracking_lost"]

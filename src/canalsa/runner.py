@@ -302,7 +302,8 @@ class Runner:
             intent = dataclasses.replace(intent, connected=False)
         command = self.controller.tick(self.dt, intent)
         if self._events is not None:
-            for event in self._events.observe(command, connected=device_connected):
+            lost = self.robot.tracking_loss is not None
+            for event in self._events.observe(command, connected=device_connected, tracking_lost=lost):
                 self.speaker.say(event)
         observe = getattr(self.inputs, "observe", None)
         if observe is not None:
