@@ -248,6 +248,33 @@ class _NoInput:
         return Intent()
 
 
+def _sources(inputs) -> list:
+    """The input sources inside ``inputs`` (itself, or the members of a MergedInput)."""
+    if inputs is None:
+        return []
+    return list(getattr(inputs, "sources", [inputs]))
+
+
+def _terminal_keyboard():
+    from .devices import TerminalKeyboard
+
+    return TerminalKeyboard
+
+
+def person_at_controls(inputs) -> bool:
+    """Whether a person drives (a pad, the keyboard, /joy), as opposed to a script or the autopilot."""
+    from .devices.scripted import ScriptedInput
+
+    return any(not isinstance(source, (AutoPilot, ScriptedInput)) for source in _sources(inputs))
+
+
+def key_help_line() -> str:
+    """The terminal keys in one line, e.g. ``keys: W / ↑ stick forward · ... · Space stop``."""
+    from .devices.keyboard import keyboard_help
+
+    return "keys: " + " · ".join(f"{keys} {meaning}" for keys, meaning in keyboard_help())
+
+
 def check_reachable(canal: Canal, robot, allowed: bool, print_line: Callable[[str], None]) -> None:
     """Refuse, before the first command, a canal partly out of reach of a robot with a model.
 
@@ -346,6 +373,9 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
         if episode is not None:
             episode.attach(robot)
         user_inputs = open_inputs(options, stack, canal, robot)
+        people = person_at_controls(user_inputs)
+        if any(isinstance(source, _terminal_keyboard()) for source in _sources(user_inputs)):
+            print_line(key_help_line())
         # The autopilot and scripts end the run when they are done, unless a duration is given.
         until = (lambda: user_inputs.finished) if hasattr(user_inputs, "finished") else None
         inputs = user_inputs or _NoInput()
@@ -381,11 +411,14 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
             episode=episode,
             viewer=viewer,
             config=RunConfig(
-                realtime=not options.headless, camera=_camera_for(options.task), web_only=user_inputs is None
+                # A person at a pad or the keyboard needs real time, with or without the viewer.
+                realtime=people or not options.headless,
+                camera=_camera_for(options.task),
+                web_only=user_inputs is None,
             ),
             signals=signals,
         )
-        if options.duration is None and until is None and options.headless:
+        if options.duration is None and until is None and options.headless and not people:
             raise ConfigError(
                 "a headless run with this input never ends by itself", "--duration", "Give --duration SECONDS"
             )
