@@ -62,6 +62,9 @@ class LaunchOptions:
         The rosbridge server, ``ws://HOST:9090``.
     robot_config : Path or None
         Robot settings TOML (``docs/ros.md``).
+    approach_far : bool
+        Let the approach drive to a canal whose start is farther from the arm than
+        ``approach_max_distance`` (``--approach-far``; the speed limits hold all the same).
     name : str
         What runs when there is no task, e.g. the canal file's stem: names the run folder.
     participant : str or None
@@ -90,6 +93,7 @@ class LaunchOptions:
     robot: str = "sim"
     url: str | None = None
     robot_config: Path | None = None
+    approach_far: bool = False
     name: str = "run"
     participant: str | None = None
     condition: str | None = None
@@ -244,6 +248,33 @@ class _NoInput:
         return Intent()
 
 
+def _sources(inputs) -> list:
+    """The input sources inside ``inputs`` (itself, or the members of a MergedInput)."""
+    if inputs is None:
+        return []
+    return list(getattr(inputs, "sources", [inputs]))
+
+
+def _terminal_keyboard():
+    from .devices import TerminalKeyboard
+
+    return TerminalKeyboard
+
+
+def person_at_controls(inputs) -> bool:
+    """Whether a person drives (a pad, the keyboard, /joy), as opposed to a script or the autopilot."""
+    from .devices.scripted import ScriptedInput
+
+    return any(not isinstance(source, (AutoPilot, ScriptedInput)) for source in _sources(inputs))
+
+
+def key_help_line() -> str:
+    """The terminal keys in one line, e.g. ``keys: W / ↑ stick forward · ... · Space stop``."""
+    from .devices.keyboard import keyboard_help
+
+    return "keys: " + " · ".join(f"{keys} {meaning}" for keys, meaning in keyboard_help())
+
+
 def check_reachable(canal: Canal, robot, allowed: bool, print_line: Callable[[str], None]) -> None:
     """Refuse, before the first command, a canal partly out of reach of a robot with a model.
 
@@ -336,12 +367,15 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
         scene_hook = episode.add_to_spec
     signals = current_stop_signals()
     with contextlib.ExitStack() as stack, signals.deferred():
-        robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook)
+        robot = make_robot(options.robot, options.url, options.robot_config, scene=scene_hook, limits=controller.config)
         stack.callback(robot.close)
         check_reachable(canal, robot, options.allow_unreachable, print_line)
         if episode is not None:
             episode.attach(robot)
         user_inputs = open_inputs(options, stack, canal, robot)
+        people = person_at_controls(user_inputs)
+        if any(isinstance(source, _terminal_keyboard()) for source in _sources(user_inputs)):
+            print_line(key_help_line())
         # The autopilot and scripts end the run when they are done, unless a duration is given.
         until = (lambda: user_inputs.finished) if hasattr(user_inputs, "finished") else None
         inputs = user_inputs or _NoInput()
@@ -377,23 +411,22 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
             episode=episode,
             viewer=viewer,
             config=RunConfig(
-                realtime=not options.headless, camera=_camera_for(options.task), web_only=user_inputs is None
+                # A person at a pad or the keyboard needs real time, with or without the viewer.
+                realtime=people or not options.headless,
+                camera=_camera_for(options.task),
+                web_only=user_inputs is None,
             ),
             signals=signals,
         )
-        if options.duration is None and until is None and options.headless:
+        if options.duration is None and until is None and options.headless and not people:
             raise ConfigError(
                 "a headless run with this input never ends by itself", "--duration", "Give --duration SECONDS"
             )
         signals.check()  # a signal during the start-up: nothing was commanded, nothing to write
         print_line("approaching the canal's start")
-        if episode is not None:
-            # The task knows a way to its start that clears its furniture (the basket's wall).
-            runner.robot_state = episode.approach_start(
-                canal, dt=runner.dt, should_stop=lambda: runner.stop_requested
-            )
-        else:
-            runner.approach()
+        # A task knows where to join its canal so that the approach clears its furniture.
+        entry_s = episode.approach_entry(canal) if episode is not None else 0.0
+        runner.approach(entry_s=entry_s, allow_far=options.approach_far)
         running = "running: Ctrl-C (SIGINT) or SIGTERM stops the arm and writes the log"
         result = runner.run(duration=options.duration, until=until, on_first_tick=lambda: print_line(running))
         files = runner.write_outputs(folder, result)

@@ -39,7 +39,8 @@ class SessionSummary:
     Attributes
     ----------
     completed : bool
-        Whether the task was ended with ``stop`` (within the time limit, when one is given).
+        Whether the task was ended with ``stop`` (within the time limit, when one is given),
+        and the arm followed its commands throughout (no ``tracking_lost`` event).
     completion_time : float or None
         The task time, as the paper (and the GeoSACS authors' "Total task time") measure it:
         from the first ``start`` to the first ``stop`` after it, or to the end of the log when
@@ -64,6 +65,10 @@ class SessionSummary:
         Numbers of those events (a disconnection counts as a pause).
     safety_events : int
         Number of safety episodes (rejected, clamped or stale input).
+    tracking_losses : int
+        Times the tracking watchdog tripped (the arm did not follow; the run was paused).
+    incomplete_reason : str or None
+        Why the session is not ``completed`` (None when it is).
     """
 
     completed: bool
@@ -80,6 +85,8 @@ class SessionSummary:
     gripper_toggles: int
     stops: int
     safety_events: int
+    tracking_losses: int = 0
+    incomplete_reason: str | None = None
 
 
 class SessionLog:
@@ -190,13 +197,24 @@ class SessionLog:
         total = self.end_time - started if started is not None else 0.0
         stops = [e["t"] for e in self.of_kind("stop") if started is not None and e["t"] >= started]
         completion = (stops[0] - started if stops else total) if started is not None else None
-        completed = bool(stops)
-        if completion is not None and time_limit is not None and completion > time_limit:
-            completion, completed = float(time_limit), False
+        over_limit = completion is not None and time_limit is not None and completion > time_limit
+        if over_limit:
+            completion = float(time_limit)
         corrections = self.of_kind("correction")
         correction_time = math.fsum(e["duration"] for e in corrections)
+        losses = self.of_kind("tracking_lost")
+        if losses:
+            reason = f"{losses[0].get('reason', 'tracking lost')} (at t = {losses[0]['t']:.2f} s)"
+        elif started is None:
+            reason = "never started"
+        elif not stops:
+            reason = "never stopped: the task was not ended"
+        elif over_limit:
+            reason = f"the task time is over the limit of {time_limit:g} s"
+        else:
+            reason = None
         return SessionSummary(
-            completed=completed,
+            completed=reason is None,
             completion_time=completion,
             first_arrival_s=first_arrival,
             total_time=total,
@@ -210,4 +228,6 @@ class SessionLog:
             gripper_toggles=len(self.of_kind("gripper")),
             stops=len(self.of_kind("stop")),
             safety_events=len(self.of_kind("safety")),
+            tracking_losses=len(losses),
+            incomplete_reason=reason,
         )

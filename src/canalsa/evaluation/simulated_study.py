@@ -324,6 +324,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
     Every object is built here, so episodes can run in separate processes.
     """
     from ..robots.sim import SimRobot  # first: chooses the OpenGL backend before mujoco loads
+    from ..robots import GuardedRobot
     from ..control import SharedController
     from ..runner import RunConfig, Runner
     from ..sim_tasks.episode import make_episode
@@ -335,7 +336,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
     condition = condition_named(spec.condition)
     canal = condition.canal(spec.task)
     episode = make_episode(spec.task, seed=spec.layout_seed)
-    robot = SimRobot(scene=episode.add_to_spec)
+    robot = GuardedRobot(SimRobot(scene=episode.add_to_spec))
     try:
         episode.attach(robot)
         view = ViewFrame.from_name(spec.view)

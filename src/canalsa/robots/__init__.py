@@ -18,7 +18,7 @@ import numpy as np
 
 from ..core.geometry import read_only
 
-__all__ = ["Robot", "RobotState"]
+__all__ = ["Robot", "RobotState", "GuardedRobot", "guarded"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,3 +108,6 @@ class Robot(Protocol):
     def state(self) -> RobotState:
         """The latest measured state, without moving the robot."""
         ...
+
+
+from .guarded import GuardedRobot, guarded  # noqa: E402  (it uses Robot and RobotState)
