@@ -38,5 +38,33 @@ def test_toml_file_and_table(tmp_path):
 def test_toml_syntax_error_names_the_file(tmp_path):
     path = tmp_path / "broken.toml"
     path.write_text("[canal\nspacing = 1\n")
-    with pytest.raises(ConfigError, match="broken.toml: not valid TOML"):
+    with pytest.raises(ConfigError, match="broken.toml:1: not valid TOML"):
         config_from_toml(CanalConfig, path)
+
+
+def test_errors_in_a_toml_file_name_the_line(tmp_path):
+    from canalsa.control.controller_config import ControllerConfig
+    from canalsa.robots.rosbridge import load_rosbridge_config
+
+    path = tmp_path / "canal.toml"
+    path.write_text("# build settings\n[canal]\nspacing = 0.002\nradius_flor = 0.02\n")
+    with pytest.raises(ConfigError, match=r"canal.toml:4 \[canal\]: unknown setting\(s\) \['radius_flor'\]"):
+        config_from_toml(CanalConfig, path, "canal")
+    path.write_text("[canal]\nspacing = 0.002\n\naxis_window = 0\n")
+    with pytest.raises(ConfigError, match=r"canal.toml:4 \[canal\] \(CanalConfig\): axis_window = 0 is out of range"):
+        config_from_toml(CanalConfig, path, "canal")
+    path.write_text("[controller]\nmax_speed = 'fast'\n")
+    with pytest.raises(ConfigError, match=r"canal.toml:2 \[controller\], setting 'max_speed'"):
+        ControllerConfig.from_toml(path, "controller")
+    robot = tmp_path / "robot.toml"
+    robot.write_text("[rosbridge]\nurl = 'ws://a:9090'\ncommand_rate = 0\n")
+    with pytest.raises(ConfigError, match=r"robot.toml:3 \[rosbridge\].*command_rate"):
+        load_rosbridge_config(robot)
+
+
+def test_a_missing_or_binary_toml_file_is_a_config_error(tmp_path):
+    with pytest.raises(ConfigError, match="no such configuration file"):
+        config_from_toml(CanalConfig, tmp_path / "missing.toml")
+    (tmp_path / "binary.toml").write_bytes(b"\xff\xfe[canal]")
+    with pytest.raises(ConfigError, match="not UTF-8 text"):
+        config_from_toml(CanalConfig, tmp_path / "binary.toml")

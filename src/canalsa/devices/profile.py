@@ -17,8 +17,6 @@ Every mistake in a profile raises :class:`~canalsa.errors.ConfigError` naming th
 from __future__ import annotations
 
 import math
-import re
-import tomllib
 from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
@@ -27,6 +25,7 @@ from typing import Any, Literal, Mapping
 from ..control.controller_config import ControllerConfig
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS
 from ..errors import ConfigError
+from ..typed_config import TomlDocument
 
 __all__ = [
     "ACTIONS",
@@ -386,18 +385,13 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
     ConfigError
         Naming the line of the offending key or of the TOML syntax error.
     """
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        line = re.search(r"line (\d+)", str(exc))
-        where = f"{source}:{line.group(1)}" if line else source
-        raise ConfigError(f"not valid TOML ({exc})", where, "Fix the syntax on that line") from None
-    reader = _Reader(text, source)
+    reader = TomlDocument(text, source)
+    data = reader.data
     reader.check_keys(None, data, {"name", "description", "layout", "stick", "speeds", "buttons"})
     layout = reader.choice(None, data, "layout", LAYOUTS, "generic")
-    stick = _parse_stick(reader, reader.table(data, "stick"))
-    speeds = _parse_speeds(reader, reader.table(data, "speeds"))
-    buttons = _parse_buttons(reader, reader.table(data, "buttons"))
+    stick = _parse_stick(reader, reader.table("stick"))
+    speeds = _parse_speeds(reader, reader.table("speeds"))
+    buttons = _parse_buttons(reader, reader.table("buttons"))
     return Profile(
         name=reader.string(None, data, "name", Path(source).stem),
         description=reader.string(None, data, "description", ""),
@@ -409,7 +403,7 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
     )
 
 
-def _parse_stick(reader: "_Reader", table: Mapping[str, Any]) -> StickSettings:
+def _parse_stick(reader: TomlDocument, table: Mapping[str, Any]) -> StickSettings:
     reader.check_keys("stick", table, {"side", "deadzone", "curve", "invert_x", "invert_y"})
     deadzone = reader.number("stick", table, "deadzone", 0.15, 0.0, 0.9)
     curve = table.get("curve", "linear")
@@ -430,7 +424,7 @@ def _parse_stick(reader: "_Reader", table: Mapping[str, Any]) -> StickSettings:
     )
 
 
-def _parse_speeds(reader: "_Reader", table: Mapping[str, Any]) -> SpeedLimits:
+def _parse_speeds(reader: TomlDocument, table: Mapping[str, Any]) -> SpeedLimits:
     reader.check_keys("speeds", table, {"max_progress_speed", "correction_speed"})
     defaults = SpeedLimits()
     return SpeedLimits(
@@ -443,7 +437,7 @@ def _parse_speeds(reader: "_Reader", table: Mapping[str, Any]) -> SpeedLimits:
     )
 
 
-def _parse_buttons(reader: "_Reader", table: Mapping[str, Any]) -> tuple[ButtonBinding, ...]:
+def _parse_buttons(reader: TomlDocument, table: Mapping[str, Any]) -> tuple[ButtonBinding, ...]:
     bindings: dict[str, ButtonBinding] = {}
     written_as: dict[str, str] = {}
     for key, value in table.items():
@@ -470,7 +464,7 @@ def _parse_buttons(reader: "_Reader", table: Mapping[str, Any]) -> tuple[ButtonB
     return tuple(bindings.values())
 
 
-def _parse_binding_value(reader: "_Reader", key: str, value: Any) -> tuple[str, str]:
+def _parse_binding_value(reader: TomlDocument, key: str, value: Any) -> tuple[str, str]:
     if isinstance(value, str):
         action, mode = value, None
     elif isinstance(value, Mapping):
@@ -490,85 +484,3 @@ def _parse_binding_value(reader: "_Reader", key: str, value: Any) -> tuple[str, 
     if mode not in (None, "hold", "toggle"):
         raise reader.error("buttons", key, f"mode {mode!r} is not \"hold\" or \"toggle\"")
     return action, mode or "hold"
-
-
-class _Reader:
-    """Typed access to the parsed TOML with errors that point at the line of the key."""
-
-    def __init__(self, text: str, source: str):
-        self.lines = text.splitlines()
-        self.source = source
-
-    def line_of(self, table: str | None, key: str | None = None) -> int | None:
-        """1-based line of ``key`` in ``[table]`` (or of the table header when ``key`` is None)."""
-        current: str | None = None
-        for number, line in enumerate(self.lines, 1):
-            header = re.match(r"\s*\[\s*([A-Za-z0-9_\-]+)\s*\]", line)
-            if header:
-                current = header.group(1)
-                if key is None and current == table:
-                    return number
-                continue
-            if key is None or current != table:
-                continue
-            entry = re.match(r"\s*([\"']?)([^\"'=\s]+)\1\s*=", line)
-            if entry and entry.group(2) == key:
-                return number
-        return None
-
-    def error(self, table: str | None, key: str, what: str, fix: str | None = None) -> ConfigError:
-        line = self.line_of(table, key)
-        where = f"{self.source}:{line}" if line else self.source
-        setting = f"[{table}] {key}" if table else key
-        return ConfigError(f"{setting}: {what}", where, fix)
-
-    def table(self, data: Mapping[str, Any], name: str) -> Mapping[str, Any]:
-        value = data.get(name, {})
-        if not isinstance(value, Mapping):
-            raise self.error(None, name, f"expected a table [{name}], got {value!r}")
-        return value
-
-    def check_keys(self, table: str | None, data: Mapping[str, Any], known: set[str], key: str | None = None) -> None:
-        for name in data:
-            if name not in known:
-                raise self.error(
-                    table, key or name, f"unknown setting {name!r}", f"Known settings here: {sorted(known)}"
-                )
-
-    def string(self, table: str | None, data: Mapping[str, Any], key: str, default: str) -> str:
-        value = data.get(key, default)
-        if not isinstance(value, str):
-            raise self.error(table, key, f"expected a string, got {value!r}")
-        return value
-
-    def boolean(self, table: str | None, data: Mapping[str, Any], key: str, default: bool) -> bool:
-        value = data.get(key, default)
-        if not isinstance(value, bool):
-            raise self.error(table, key, f"expected true or false, got {value!r}")
-        return value
-
-    def choice(self, table: str | None, data: Mapping[str, Any], key: str, options: tuple[str, ...], default: str) -> str:
-        value = data.get(key, default)
-        if value not in options:
-            raise self.error(table, key, f"{value!r} is not one of {list(options)}")
-        return value
-
-    def number(
-        self,
-        table: str | None,
-        data: Mapping[str, Any],
-        key: str,
-        default: float,
-        low: float,
-        high: float,
-        open_low: bool = False,
-    ) -> float:
-        value = data.get(key, default)
-        # Python ints are always finite (math.isfinite overflows on huge ones); the range check follows.
-        finite = isinstance(value, int) or (isinstance(value, float) and math.isfinite(value))
-        if isinstance(value, bool) or not finite:
-            raise self.error(table, key, f"expected a number, got {value!r}")
-        if value > high or value < low or (open_low and value == low):
-            bracket = "(" if open_low else "["
-            raise self.error(table, key, f"{value} is outside {bracket}{low}, {high}]")
-        return float(value)

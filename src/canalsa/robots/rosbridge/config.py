@@ -26,12 +26,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from ...typed_config import config_from_mapping
+from ...typed_config import TomlDocument
 from ...devices.profile import BUTTONS
 from ...errors import ConfigError
 
@@ -267,26 +266,17 @@ def load_rosbridge_config(path: str | Path | None = None, url: str | None = None
     ConfigError
         For a missing or invalid file, an unknown table or key, or a value out of range.
     """
-    data: dict = {}
-    if path is not None:
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ConfigError("no such file", str(path), "Check the path given to --config") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise ConfigError(f"not valid TOML ({exc})", str(path), "Fix the line it names") from None
-        unknown = sorted(set(data) - set(_TABLES))
-        if unknown:
-            raise ConfigError(
-                f"unknown table(s) or key(s) {unknown}", str(path), "Put the settings under [rosbridge] and [joy]"
-            )
-    where = str(path) if path is not None else "robot configuration"
-    joy = config_from_mapping(JoyLayout, data.get("joy", {}), f"{where} [joy]")
-    bridge = data.get("rosbridge", {})
-    if not isinstance(bridge, dict):
-        raise ConfigError("rosbridge is not a table", where, "Write the settings under a [rosbridge] line")
-    if url is not None:
-        bridge = {**bridge, "url": url}
-    config = config_from_mapping(RosbridgeConfig, bridge, f"{where} [rosbridge]")
+    if path is None:
+        document = TomlDocument("", "robot configuration")
+    else:
+        document = TomlDocument.read(path, "configuration", "Check the path given to --config")
+    unknown = sorted(set(document.data) - set(_TABLES))
+    if unknown:
+        raise ConfigError(
+            f"unknown table(s) or key(s) {unknown}",
+            document.where(unknown[0]),
+            "Put the settings under [rosbridge] and [joy]",
+        )
+    joy = document.dataclass(JoyLayout, "joy")
+    config = document.dataclass(RosbridgeConfig, "rosbridge", overrides=None if url is None else {"url": url})
     return dataclasses.replace(config, joy=joy)
