@@ -285,10 +285,17 @@ class TomlDocument:
         file and the line of the offending setting (see :func:`config_from_mapping`).
         """
         data = self.table(table) if table is not None else self.data
-        label = f"{self.source} [{table}]" if table else self.source
+        return config_from_mapping(cls, {**data, **(overrides or {})}, self.label(table), self.locator(table))
+
+    def label(self, table: str | None) -> str:
+        """``source [table]``: the place of a whole table."""
+        return f"{self.source} [{table}]" if table else self.source
+
+    def locator(self, table: str | None) -> Callable[[str], str]:
+        """``locate(key)`` for :func:`config_from_mapping`: ``source:line [table]`` of a key of ``[table]``."""
 
         def locate(key: str) -> str:
             line = self.line_of(table, key)
-            return f"{self.source}:{line}" + (f" [{table}]" if table else "") if line else label
+            return f"{self.source}:{line}" + (f" [{table}]" if table else "") if line else self.label(table)
 
-        return config_from_mapping(cls, {**data, **(overrides or {})}, label, locate)
+        return locate

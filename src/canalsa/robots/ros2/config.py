@@ -22,11 +22,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...typed_config import config_from_mapping
+from ...typed_config import TomlDocument, config_from_mapping
 from ...errors import ConfigError
 from ..rosbridge.config import JoyLayout, RosbridgeConfig
 
@@ -121,32 +120,25 @@ def load_ros2_config(path: str | Path | None = None, domain_id: int | None = Non
     ConfigError
         For a missing or invalid file, an unknown table or key, or a value out of range.
     """
-    data: dict = {}
-    where = "robot configuration"
-    if path is not None:
-        where = str(path)
-        try:
-            data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise ConfigError("no such file", where, "Check the path given to --config") from None
-        except IsADirectoryError:
-            raise ConfigError("is a folder, not a TOML file", where, "Give the robot's .toml file") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise ConfigError(f"not valid TOML ({exc})", where, "Fix the line it names") from None
-        unknown = sorted(set(data) - set(_TABLES))
-        if unknown:
-            raise ConfigError(f"unknown table(s) or key(s) {unknown}", where, "Put the settings under [ros2] and [joy]")
-    table = data.get("ros2", {})
-    if not isinstance(table, dict):
-        raise ConfigError("ros2 is not a table", where, "Write the settings under a [ros2] line")
+    if path is None:
+        document = TomlDocument("", "robot configuration")
+    else:
+        document = TomlDocument.read(path, "robot configuration", "Check the path given to --config")
+    unknown = sorted(set(document.data) - set(_TABLES))
+    if unknown:
+        raise ConfigError(
+            f"unknown table(s) or key(s) {unknown}", document.where(unknown[0]), "Put the settings under [ros2] and [joy]"
+        )
+    table = document.table("ros2")
     refused = sorted(set(table) & set(_NOT_FOR_ROS2))
     if refused:
-        raise ConfigError(f"{refused} do not apply to ROS 2", f"{where} [ros2]", "Remove them from [ros2]")
+        raise ConfigError(f"{refused} do not apply to ROS 2", document.where("ros2", refused[0]), "Remove them from [ros2]")
     option_names = {f.name for f in dataclasses.fields(Ros2Options)}
-    options = config_from_mapping(Ros2Options, {k: v for k, v in table.items() if k in option_names}, f"{where} [ros2]")
+    label, locate = document.label("ros2"), document.locator("ros2")
+    options = config_from_mapping(Ros2Options, {k: v for k, v in table.items() if k in option_names}, label, locate)
     if domain_id is not None:
         options = dataclasses.replace(options, domain_id=domain_id)
     shared = {k: v for k, v in table.items() if k not in option_names}
-    topics = config_from_mapping(RosbridgeConfig, {**shared, "ros_version": 2}, f"{where} [ros2]")
-    joy = config_from_mapping(JoyLayout, data.get("joy", {}), f"{where} [joy]")
+    topics = config_from_mapping(RosbridgeConfig, {**shared, "ros_version": 2}, label, locate)
+    joy = document.dataclass(JoyLayout, "joy")
     return Ros2Config(dataclasses.replace(topics, joy=joy), options)
