@@ -26,6 +26,23 @@ console = Console()
 errors = Console(stderr=True)
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        from ._version import __version__
+
+        console.print(f"canalsa {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True, help="Print canalsa's version and exit."
+    ),
+) -> None:
+    """canalsa: shared-autonomy control of assistive robot arms with canal surfaces."""
+
+
 def _mount_sub_apps() -> None:
     from .study.cli import study_app
 
@@ -40,6 +57,55 @@ def _mount_sub_apps() -> None:
 
 
 
+#: Readable names of the demonstration formats.
+FORMAT_NAMES = {
+    "geosacs-npz": "GeoSACS .npz",
+    "npz": "canalsa .npz",
+    "csv": "canalsa CSV",
+    "tlgc-mat": "TLGC .mat",
+    "rosbag": "ROS bag",
+}
+
+
+def _read_line(paths, forced: str | None, demonstrations) -> str:
+    """``read 2 demonstrations: a.csv (canalsa CSV), b.csv (canalsa CSV)``: what was detected."""
+    from .formats import detect_format
+
+    described = []
+    for path in paths:
+        kind = forced or detect_format(path)
+        described.append(f"{Path(path).name} ({FORMAT_NAMES.get(kind, kind)}{', forced' if forced else ''})")
+    return f"read {len(demonstrations)} demonstrations: " + ", ".join(described)
+
+
+def demonstration_agreement(canal) -> tuple[float, float] | None:
+    """Mean and largest distance between the aligned demonstrations at the disks, metres.
+
+    None when the canal keeps fewer than two demonstrations.
+    """
+    demos = canal.demonstrations
+    if demos is None or len(demos) < 2:
+        return None
+    import numpy as np
+
+    gaps = [np.linalg.norm(demos[i] - demos[j], axis=1) for i in range(len(demos)) for j in range(i + 1, len(demos))]
+    gaps = np.concatenate(gaps)
+    return float(gaps.mean()), float(gaps.max())
+
+
+def _agreement_text(canal) -> str | None:
+    agreement = demonstration_agreement(canal)
+    if agreement is None:
+        return None
+    mean, largest = agreement
+    text = f"{mean * 1000:.1f} mm apart on average, {largest * 1000:.1f} mm at most"
+    if mean > 0.1:
+        text += " (far apart: check that they show the same task, in the same units and frame)"
+    elif mean < 0.002:
+        text += " (almost identical: the canal will be narrow; demonstrate the room you want to allow)"
+    return text
+
+
 def canal_summary(canal, seconds: float | None = None) -> Table:
     """A one-screen table describing a canal."""
     table = Table(show_header=False, box=None, pad_edge=False)
@@ -49,9 +115,9 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     if provenance.get("sources"):
         table.add_row("demonstrations", ", ".join(provenance["sources"]))
         table.add_row("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))
-    if provenance.get("dtw_costs"):
-        costs = [c for i, c in enumerate(provenance["dtw_costs"]) if i != provenance.get("reference_demonstration")]
-        table.add_row("DTW cost", ", ".join(f"{c:.3f} m" for c in costs) + f" (reference: demo {provenance['reference_demonstration']})")
+    agreement = _agreement_text(canal)
+    if agreement is not None:
+        table.add_row("aligned" if provenance.get("sources") else "demonstrations", agreement)
     table.add_row("disks", f"{canal.n_disks} ({canal.spacing * 1000:.2f} mm apart)")
     table.add_row("length", f"{canal.length:.3f} m")
     table.add_row("radius", f"{canal.radii.min() * 1000:.1f} – {canal.radii.max() * 1000:.1f} mm")
@@ -66,7 +132,7 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
         before, after = provenance["disk_intersections"]
         table.add_row("disk crossings", f"{before} before smoothing, {after} after")
     if seconds is not None:
-        table.add_row("time taken", f"{seconds * 1000:.1f} ms")
+        table.add_row("computed in", f"{seconds * 1000:.1f} ms (alignment, disks and smoothing; file reading excluded)")
     return table
 
 
@@ -92,6 +158,7 @@ def build(
 
         placement = Placement.parse(place)
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
+    console.print(_read_line(demos, format, demonstrations))
     canal, seconds = _built_canal(demonstrations, CanalConfig(spacing=spacing), smooth)
     if placement is not None:
         from .core.placement import place_canal
@@ -185,6 +252,7 @@ def _bundled_canal(task: str):
 
 _INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
+_SPEECH_HELP = "Speak the run's events (espeak-ng); the profile's [speech] table sets voice, rate and events."
 
 
 def _launch(canal, task: str | None, **choices) -> None:
@@ -225,11 +293,12 @@ def demo(
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help="Folder for the session log, summary and painting."),
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed)  # fmt: skip
+            headless=headless, duration=duration, out=out, seed=seed, speech=speech)  # fmt: skip
 
 
 @app.command()
@@ -251,12 +320,14 @@ def run(
     allow_unreachable: bool = typer.Option(
         False, "--allow-unreachable", help="Run even if part of the canal is out of the arm's reach (sim check)."
     ),
+    speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .core.canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
-            port=port, headless=headless, duration=duration, out=out, allow_unreachable=allow_unreachable)  # fmt: skip
+            port=port, headless=headless, duration=duration, out=out, allow_unreachable=allow_unreachable,
+            speech=speech)  # fmt: skip
 
 
 _mount_sub_apps()
