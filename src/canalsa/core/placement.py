@@ -2,7 +2,7 @@
 
 Demonstrations are recorded in the base frame of the arm that was taught. To run the task on
 another arm (or the same arm bolted elsewhere) the canal is moved rigidly:
-``p' = R_z(yaw) p + t``. Vertical stays vertical, so the end alignment of smoothing and the
+``p' = R_z(yaw) p + t``. Vertical stays vertical, so the end snapping of smoothing and the
 dynamic mapping's horizontal/vertical classification are unchanged; disk frames, tangents and
 tool orientations turn with the canal.
 
