@@ -91,3 +91,17 @@ def test_environment_errors_are_canalsa_errors_and_builtin_ones():
     assert str(lost) == "ws://lio:9090: no rosbridge server answered. Start it"
     mistake = type_error("canal is a str", "SharedController", "Pass a Canal")
     assert type(mistake) is TypeError and str(mistake) == "SharedController: canal is a str. Pass a Canal"
+
+
+def test_the_api_reference_lists_every_core_module_and_root_name():
+    import importlib.util
+
+    path = PACKAGE.parent.parent / "tools" / "api_reference.py"
+    spec = importlib.util.spec_from_file_location("api_reference", path)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    text = tool.render()
+    for module in sorted((PACKAGE / "core").glob("[!_]*.py")):
+        assert f"## `canalsa.core.{module.stem}`" in text
+    for name in canalsa.__all__:
+        assert f"- `{name}`" in text
