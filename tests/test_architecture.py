@@ -105,3 +105,12 @@ def test_the_api_reference_lists_every_core_module_and_root_name():
         assert f"## `canalsa.core.{module.stem}`" in text
     for name in canalsa.__all__:
         assert f"- `{name}`" in text
+
+
+def test_session_measures_load_without_the_statistics():
+    code = (
+        "import sys, canalsa.study.session_measures, canalsa.runner\n"
+        "print(sorted(m for m in sys.modules if m in ('canalsa.study.statistics', 'scipy.stats')))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"

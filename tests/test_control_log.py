@@ -8,6 +8,7 @@ import pytest
 
 from canalsa.control import ControllerConfig, Intent, SessionLog
 from canalsa.errors import ConfigError, FormatError
+from canalsa.study.session_measures import summarize_session
 
 from test_controller import ARCH, PLAIN, make, run
 
@@ -60,7 +61,7 @@ def test_session_log_records_every_event_with_controller_time():
 
 def test_summary_gives_the_papers_measures():
     controller, arrived = scripted_session()
-    summary = controller.log.summary()
+    summary = summarize_session(controller.log)
     assert summary.completed and summary.completion_time == pytest.approx(arrived - 0.01)
     assert summary.total_time == pytest.approx(controller.time - 0.01)
     assert summary.correction_time == pytest.approx(1.5)
@@ -73,13 +74,13 @@ def test_summary_gives_the_papers_measures():
 def test_summary_of_a_session_that_never_started_or_finished():
     controller = make()
     run(controller, 1.0, 100)
-    summary = controller.log.summary()
+    summary = summarize_session(controller.log)
     assert not summary.completed and summary.completion_time is None
     assert summary.total_time == 0.0 and summary.correction_share == 0.0
     controller.tick(0.01, Intent(start=True))
     run(controller, 1.0, 100, Intent(stick=(0.0, 0.5)))
     controller.tick(0.01, Intent(stop=True))
-    summary = controller.log.summary()
+    summary = summarize_session(controller.log)
     assert summary.stops == 1 and summary.corrections == 1 and summary.completion_time is None
     assert summary.correction_time == pytest.approx(1.0)  # ticks 1.02 .. 2.01, ended by stop at 2.02
 
@@ -95,7 +96,7 @@ def test_jsonl_round_trip(tmp_path):
     assert lines[-1] == {"event": "end", "t": controller.time}
     assert lines[1:-1] == controller.log.events
     again = SessionLog.read_jsonl(path)
-    assert again.events == controller.log.events and again.summary() == controller.log.summary()
+    assert again.events == controller.log.events and summarize_session(again) == summarize_session(controller.log)
     assert again.to_records() == lines
     unlimited = make(max_speed=math.inf, max_acceleration=math.inf)
     unlimited.log.write_jsonl(tmp_path / "unlimited.jsonl")  # strict JSON has no infinity

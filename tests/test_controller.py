@@ -13,6 +13,7 @@ from canalsa.core.build import canal_from_directrix
 from canalsa.control import Command, ControllerConfig, ControllerState, Intent, SharedController
 from canalsa.errors import ConfigError
 from canalsa.core.mapping import MAPPING_NAMES, ViewFrame, mapping_from_name
+from canalsa.study.session_measures import summarize_session
 
 from conftest import arch_points
 
@@ -227,7 +228,7 @@ def test_correction_distance_per_second_is_the_same_at_every_rate(mapping):
         if axes.case != "view-aligned":  # orthogonal axes: 0.033 m/s per axis, |(0.6, -0.8)| = 1
             assert np.linalg.norm(shift) == pytest.approx(0.033 * 0.5, rel=1e-9)
         assert command.position == command.target
-        assert controller.log.summary().corrections == 0  # not released yet
+        assert summarize_session(controller.log).corrections == 0  # not released yet
         controller.tick(1.0 / hz)
         (record,) = controller.log.of_kind("correction")
         assert record["distance"] == pytest.approx(np.linalg.norm(expected), rel=1e-9)

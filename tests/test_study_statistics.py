@@ -31,6 +31,7 @@ from canalsa.study import (
 from canalsa.study.cli import study_app
 from canalsa.study.statistics import T_TEST, WILCOXON
 from canalsa.study.tables import comparison_markdown
+from canalsa.study.session_measures import summarize_session
 
 
 def write_csv(path, header, rows):
@@ -389,7 +390,7 @@ def test_import_log_reads_participant_condition_task_from_the_folders(tmp_path):
         for mapping in ("fixed", "dynamic"):
             log = controller_log(mapping, push)
             log.write_jsonl(logs / participant / mapping / "relocation.jsonl")
-            expected[participant, mapping] = log.summary()
+            expected[participant, mapping] = summarize_session(log)
     imported = import_logs(logs)
     table = imported.table
     assert [(r.participant, r.condition, r.task) for r in table.rows] == [

@@ -40,7 +40,7 @@ _EXPORTS = {
     "ControllerState": "canalsa.control",
     "Intent": "canalsa.control",
     "SessionLog": "canalsa.control",
-    "SessionSummary": "canalsa.control",
+    "SessionSummary": "canalsa.study.session_measures",
     "SharedController": "canalsa.control",
     "CanalFileError": "canalsa.errors",
     "CanalsaError": "canalsa.errors",
@@ -67,7 +67,6 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
         ControllerState,
         Intent,
         SessionLog,
-        SessionSummary,
         SharedController,
     )
     from .core.build import build_canal, canal_from_directrix
@@ -90,6 +89,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
     from .errors import CanalFileError, CanalsaError, ConfigError, DemonstrationError, FormatError
     from .formats import FORMATS, load_demonstrations, save_demonstration
     from .robots import Robot, RobotState
+    from .study.session_measures import SessionSummary
     from .tasks import TASKS, bundled_demonstrations, generate_demonstrations, scene
 
 

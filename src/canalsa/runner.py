@@ -23,6 +23,7 @@ import numpy as np
 from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Intent, SharedController
 from .errors import ConfigError
 from .robots import Robot, RobotState
+from .study.session_measures import summarize_session
 
 __all__ = ["InputSource", "AutoPilot", "MergedInput", "RunConfig", "RunResult", "Runner"]
 
@@ -388,7 +389,7 @@ class Runner:
         out.mkdir(parents=True, exist_ok=True)
         files = {"session_log": str(out / "session.jsonl"), "summary": str(out / "summary.json")}
         self.controller.log.write_jsonl(files["session_log"])
-        summary = _plain(self.controller.log.summary())
+        summary = _plain(summarize_session(self.controller.log))
         summary.update(
             ticks=result.ticks,
             simulated_seconds=result.simulated_seconds,

@@ -13,7 +13,7 @@ from .controller import SharedController
 from .intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
 from .progress import ProgressProfile, zone_factors
 from .safety import SafetyCounts
-from .session_log import SESSION_LOG_SCHEMA_VERSION, SessionLog, SessionSummary
+from .session_log import SESSION_LOG_SCHEMA_VERSION, SessionLog
 
 __all__ = [
     "Command",
@@ -26,7 +26,6 @@ __all__ = [
     "SESSION_LOG_SCHEMA_VERSION",
     "SafetyCounts",
     "SessionLog",
-    "SessionSummary",
     "SharedController",
     "zone_factors",
 ]

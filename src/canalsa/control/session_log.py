@@ -8,69 +8,25 @@ until :meth:`SessionLog.write_jsonl`. A written log has one JSON object per line
 * then one line per event, in order, each with ``"event"`` and ``"t"`` (controller time, s);
 * last ``{"event": "end", "t": ...}``: the controller time when the log was written.
 
-``docs/controller.md`` lists the events and their fields. :meth:`SessionLog.summary` computes the
-paper's measures: completion time, correction time and share, correction distance, excursions.
+``docs/controller.md`` lists the events and their fields. The paper's measures of a session
+(completion time, correction time and share, ...) are computed from the log by
+:func:`canalsa.study.session_measures.summarize_session`, on the study's side.
 """
 
 from __future__ import annotations
 
 import json
-import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 from ..errors import FormatError
 
-__all__ = ["SESSION_LOG_SCHEMA_VERSION", "SessionLog", "SessionSummary"]
+__all__ = ["SESSION_LOG_SCHEMA_VERSION", "SessionLog"]
 
 #: Version of the JSON Lines layout written by :meth:`SessionLog.write_jsonl`.
 SESSION_LOG_SCHEMA_VERSION = 1
 
 _FORMAT_MARKER = "canalsa-session-log"
-
-
-@dataclass(frozen=True)
-class SessionSummary:
-    """The paper's measures of one session, from its log.
-
-    Attributes
-    ----------
-    completed : bool
-        Whether the robot reached the far end of the canal.
-    completion_time : float or None
-        Time from the first ``start`` to the first arrival at the far end, s (None if never).
-    total_time : float
-        Time from the first ``start`` to the end of the log, s (0 if never started).
-    correction_time : float
-        Total duration of the corrections (stick held), s.
-    correction_share : float
-        ``correction_time / total_time``, in [0, 1] (0 when ``total_time`` is 0).
-    correction_distance : float
-        Total distance the target moved during corrections, m.
-    corrections : int
-        Number of corrections.
-    excursions : int
-        Number of times a correction took the target out of the canal.
-    pauses, reversals, gripper_toggles, stops : int
-        Numbers of those events (a disconnection counts as a pause).
-    safety_events : int
-        Number of safety episodes (rejected, clamped or stale input).
-    """
-
-    completed: bool
-    completion_time: float | None
-    total_time: float
-    correction_time: float
-    correction_share: float
-    correction_distance: float
-    corrections: int
-    excursions: int
-    pauses: int
-    reversals: int
-    gripper_toggles: int
-    stops: int
-    safety_events: int
 
 
 class SessionLog:
@@ -163,28 +119,3 @@ class SessionLog:
         log.events = records[1:-1]
         log.end_time = float(records[-1]["t"])
         return log
-
-    def summary(self) -> SessionSummary:
-        """The session's measures (see :class:`SessionSummary`)."""
-        starts = self.of_kind("start")
-        started = starts[0]["t"] if starts else None
-        arrivals = [e["t"] for e in self.of_kind("at_end") if e.get("end") == "far"]
-        completion = arrivals[0] - started if started is not None and arrivals else None
-        total = self.end_time - started if started is not None else 0.0
-        corrections = self.of_kind("correction")
-        correction_time = math.fsum(e["duration"] for e in corrections)
-        return SessionSummary(
-            completed=completion is not None,
-            completion_time=completion,
-            total_time=total,
-            correction_time=correction_time,
-            correction_share=min(correction_time / total, 1.0) if total > 0.0 else 0.0,
-            correction_distance=math.fsum(e["distance"] for e in corrections),
-            corrections=len(corrections),
-            excursions=len(self.of_kind("excursion_start")),
-            pauses=len(self.of_kind("pause")),
-            reversals=len(self.of_kind("reverse")),
-            gripper_toggles=len(self.of_kind("gripper")),
-            stops=len(self.of_kind("stop")),
-            safety_events=len(self.of_kind("safety")),
-        )

@@ -28,7 +28,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..control import Command, ControllerState, Intent, SessionSummary
+from ..control import Command, ControllerState, Intent
+from ..study.session_measures import SessionSummary
 from ..users import SimulatedUser
 
 __all__ = [

@@ -37,6 +37,7 @@ from ..errors import ConfigError
 from ..core.mapping import MAPPING_NAMES, VIEW_NAMES, ViewFrame, mapping_from_name
 from ..tasks.scenes import TASKS, check_task
 from ..users import MODEL_NAMES, Participant, sample_participants
+from ..study.session_measures import summarize_session
 from .measures import EpisodeMeasures
 
 __all__ = [
@@ -321,7 +322,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
         success = dice_similarity(episode.canvas.labels, intended_labels(plan.drawing)) if plan.drawing else score.value
     finally:
         robot.close()
-    measures = episode_measures(controller.log.summary(), user, meter, success, score.value, spec.time_limit)
+    measures = episode_measures(summarize_session(controller.log), user, meter, success, score.value, spec.time_limit)
     outcomes = {how: sum(r.how == how for r in user.reaches) for how in ("reached", "accepted", "arrived")}
     return EpisodeResult(
         spec=spec,

@@ -7,60 +7,68 @@
 * :mod:`~canalsa.study.statistics`: paired comparisons chosen as the paper did (Shapiro-Wilk,
   then paired t-test or Wilcoxon signed-rank), effect sizes, Tukey's fences, Holm's correction;
 * :mod:`~canalsa.study.questionnaires`: NASA-TLX (raw) and USE scoring;
+* :mod:`~canalsa.study.session_measures`: the measures of one session, from its log;
 * :mod:`~canalsa.study.logs`: session logs to a results table;
 * :mod:`~canalsa.study.tables`, :mod:`~canalsa.study.plots`: Markdown/CSV tables and figures;
 * :mod:`~canalsa.study.cli`: the ``canalsa study`` commands.
 
-``docs/study.md`` describes the measures, the tests and the file layouts.
+``docs/study.md`` describes the measures, the tests and the file layouts. The names below load on
+first use (PEP 562): ``canalsa.study.session_measures`` does not import scipy.stats.
 """
 
-from .direction_agreement import AgreementReport, AngleSummary, MappingAgreement, agreement_report, expected_directions
-from .logs import LogImport, import_logs
-from .questionnaires import TLX_SUBSCALES, USE_ITEMS, USE_SUBSCALES, QuestionnaireScores, score_tlx, score_use
-from .results import StudyRow, StudyTable, read_results, write_results
-from .statistics import (
-    ConditionSummary,
-    PairedComparison,
-    PairedTest,
-    StudyComparison,
-    TukeyFences,
-    compare_conditions,
-    holm_adjust,
-    paired_test,
-    rank_biserial,
-    tukey_fences,
-)
-from .tables import agreement_markdown, comparison_markdown, write_comparison_csv
+from __future__ import annotations
 
-__all__ = [
-    "AgreementReport",
-    "AngleSummary",
-    "MappingAgreement",
-    "agreement_report",
-    "expected_directions",
-    "LogImport",
-    "import_logs",
-    "TLX_SUBSCALES",
-    "USE_ITEMS",
-    "USE_SUBSCALES",
-    "QuestionnaireScores",
-    "score_tlx",
-    "score_use",
-    "StudyRow",
-    "StudyTable",
-    "read_results",
-    "write_results",
-    "ConditionSummary",
-    "PairedComparison",
-    "PairedTest",
-    "StudyComparison",
-    "TukeyFences",
-    "compare_conditions",
-    "holm_adjust",
-    "paired_test",
-    "rank_biserial",
-    "tukey_fences",
-    "agreement_markdown",
-    "comparison_markdown",
-    "write_comparison_csv",
-]
+import importlib
+from typing import Any
+
+#: Public name -> the submodule that defines it.
+_EXPORTS = {
+    "AgreementReport": "direction_agreement",
+    "AngleSummary": "direction_agreement",
+    "MappingAgreement": "direction_agreement",
+    "agreement_report": "direction_agreement",
+    "expected_directions": "direction_agreement",
+    "LogImport": "logs",
+    "import_logs": "logs",
+    "TLX_SUBSCALES": "questionnaires",
+    "USE_ITEMS": "questionnaires",
+    "USE_SUBSCALES": "questionnaires",
+    "QuestionnaireScores": "questionnaires",
+    "score_tlx": "questionnaires",
+    "score_use": "questionnaires",
+    "StudyRow": "results",
+    "StudyTable": "results",
+    "read_results": "results",
+    "write_results": "results",
+    "ConditionSummary": "statistics",
+    "PairedComparison": "statistics",
+    "PairedTest": "statistics",
+    "StudyComparison": "statistics",
+    "TukeyFences": "statistics",
+    "compare_conditions": "statistics",
+    "holm_adjust": "statistics",
+    "paired_test": "statistics",
+    "rank_biserial": "statistics",
+    "tukey_fences": "statistics",
+    "agreement_markdown": "tables",
+    "comparison_markdown": "tables",
+    "write_comparison_csv": "tables",
+    "SessionSummary": "session_measures",
+    "summarize_session": "session_measures",
+}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    """Load a public name from its submodule on first use (PEP 562)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'canalsa.study' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

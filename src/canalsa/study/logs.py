@@ -28,10 +28,11 @@ from pathlib import Path
 from ..control.session_log import SessionLog
 from ..errors import ConfigError, FormatError
 from .results import StudyRow, StudyTable
+from .session_measures import summarize_session
 
 __all__ = ["LOG_MEASURES", "SCORE_MEASURES", "LogImport", "identify_log", "import_logs"]
 
-#: Measures taken from :class:`canalsa.control.SessionSummary` (``completed`` as 0 or 1).
+#: Measures taken from :class:`canalsa.study.session_measures.SessionSummary` (``completed`` as 0 or 1).
 LOG_MEASURES = (
     "completed",
     "completion_time",
@@ -172,7 +173,7 @@ def import_logs(directory: str | Path, time_limit: float | None = None) -> LogIm
 
 
 def _log_values(log: SessionLog, time_limit: float | None) -> dict[str, float | None]:
-    summary = log.summary()
+    summary = summarize_session(log)
     completion = summary.completion_time
     completed = summary.completed
     if time_limit is not None and (completion is None or completion > time_limit):

@@ -1,0 +1,84 @@
+"""The paper's measures of one session, from its log: completion, corrections, excursions, ...
+
+:func:`summarize_session` reads a :class:`~canalsa.control.SessionLog` (in memory, or read back
+with :meth:`~canalsa.control.SessionLog.read_jsonl`) and gives a :class:`SessionSummary`. The
+controller only records events; what they mean for a study is decided here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..control.session_log import SessionLog
+
+__all__ = ["SessionSummary", "summarize_session"]
+
+
+@dataclass(frozen=True)
+class SessionSummary:
+    """The paper's measures of one session, from its log.
+
+    Attributes
+    ----------
+    completed : bool
+        Whether the robot reached the far end of the canal.
+    completion_time : float or None
+        Time from the first ``start`` to the first arrival at the far end, s (None if never).
+    total_time : float
+        Time from the first ``start`` to the end of the log, s (0 if never started).
+    correction_time : float
+        Total duration of the corrections (stick held), s.
+    correction_share : float
+        ``correction_time / total_time``, in [0, 1] (0 when ``total_time`` is 0).
+    correction_distance : float
+        Total distance the target moved during corrections, m.
+    corrections : int
+        Number of corrections.
+    excursions : int
+        Number of times a correction took the target out of the canal.
+    pauses, reversals, gripper_toggles, stops : int
+        Numbers of those events (a disconnection counts as a pause).
+    safety_events : int
+        Number of safety episodes (rejected, clamped or stale input).
+    """
+
+    completed: bool
+    completion_time: float | None
+    total_time: float
+    correction_time: float
+    correction_share: float
+    correction_distance: float
+    corrections: int
+    excursions: int
+    pauses: int
+    reversals: int
+    gripper_toggles: int
+    stops: int
+    safety_events: int
+
+
+def summarize_session(log: SessionLog) -> SessionSummary:
+    """The measures of the session recorded in ``log`` (see :class:`SessionSummary`)."""
+    starts = log.of_kind("start")
+    started = starts[0]["t"] if starts else None
+    arrivals = [e["t"] for e in log.of_kind("at_end") if e.get("end") == "far"]
+    completion = arrivals[0] - started if started is not None and arrivals else None
+    total = log.end_time - started if started is not None else 0.0
+    corrections = log.of_kind("correction")
+    correction_time = math.fsum(e["duration"] for e in corrections)
+    return SessionSummary(
+        completed=completion is not None,
+        completion_time=completion,
+        total_time=total,
+        correction_time=correction_time,
+        correction_share=min(correction_time / total, 1.0) if total > 0.0 else 0.0,
+        correction_distance=math.fsum(e["distance"] for e in corrections),
+        corrections=len(corrections),
+        excursions=len(log.of_kind("excursion_start")),
+        pauses=len(log.of_kind("pause")),
+        reversals=len(log.of_kind("reverse")),
+        gripper_toggles=len(log.of_kind("gripper")),
+        stops=len(log.of_kind("stop")),
+        safety_events=len(log.of_kind("safety")),
+    )
