@@ -57,7 +57,9 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
     config = config or CanalConfig()
     sources = check_demonstration_set(demos)
     demos = [trim_still_ends(d, config.still_radius) for d in sources]
-    alignment = align_demonstrations([d.positions for d in demos], band=config.dtw_band)
+    alignment = align_demonstrations(
+        [d.positions for d in demos], band=config.dtw_band, coarse_samples=config.dtw_coarse_samples
+    )
 
     step = default_step(alignment.length, config.step_fraction)
     aligned_positions = [alignment.apply(d.positions, k) for k, d in enumerate(demos)]
