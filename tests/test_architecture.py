@@ -47,7 +47,7 @@ def _imported_modules(path: Path) -> set[str]:
 @pytest.mark.parametrize("layer", sorted(ALLOWED))
 def test_pure_layers_import_only_inward(layer):
     offences = []
-    for path in sorted((PACKAGE / layer).glob("*.py")):
+    for path in sorted((PACKAGE / layer).rglob("*.py")):
         for module in sorted(_imported_modules(path)):
             if not module.startswith(ALLOWED[layer]):
                 offences.append(f"{path.relative_to(PACKAGE)} imports {module}")

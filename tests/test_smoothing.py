@@ -438,27 +438,28 @@ def test_end_fraction_is_configurable():
 
 
 def test_optimiser_normal_equations_match_finite_differences():
-    from canalsa.core import smoothing
+    from canalsa.core.smoothing import tangent_problem
+    from canalsa.core.smoothing.ends import reference_tangents
 
     points = rounded_corner(radius=0.01, leg=0.08)
     canal = canal_from_directrix(points, np.linspace(0.03, 0.05, len(points)))
     config = SmoothingConfig()
     window = config.end_window
     ends = tuple(classify_end(canal.tangents[k], canal.centers[k]) for k in (slice(window), slice(-window, None)))
-    reference, fixed, _, _ = smoothing._reference_tangents(canal.tangents, canal.s, canal.spacing, ends, config)
+    reference, fixed, _, _ = reference_tangents(canal.tangents, canal.s, canal.spacing, ends, config)
     rng = np.random.default_rng(0)
     start = normalize(reference + 0.2 * rng.normal(size=reference.shape))
     start[fixed] = reference[fixed]
-    problem = smoothing._make_problem(canal, canal.radii, reference, start, fixed, config, 30.0, np.empty((0, 2), int))
+    problem = tangent_problem.make_problem(canal, canal.radii, reference, start, fixed, config, 30.0, np.empty((0, 2), int))
     x = 0.2 * rng.normal(size=2 * len(problem.free))
-    _, derivative, residuals, separation = smoothing._evaluate(problem, x)
+    _, derivative, residuals, separation = tangent_problem.evaluate(problem, x)
     assert np.count_nonzero(residuals[-len(problem.pairs):]) > 10  # separation terms are active
-    band, gradient = smoothing._normal_equations(problem, derivative, residuals, separation)
+    band, gradient = tangent_problem.normal_equations(problem, derivative, residuals, separation)
     numeric = np.empty((len(residuals), len(x)))
     for k in range(len(x)):
         step = np.zeros_like(x)
         step[k] = 1e-7
-        moved = smoothing._evaluate(problem, x + step)[2]
+        moved = tangent_problem.evaluate(problem, x + step)[2]
         numeric[:, k] = (moved - residuals) / 1e-7
     normal = np.zeros((len(x), len(x)))
     width = band.shape[1] - 1
@@ -471,7 +472,7 @@ def test_optimiser_normal_equations_match_finite_differences():
 
 
 def test_banded_cholesky_solves_like_a_dense_solver():
-    from canalsa.core.smoothing import _solve_banded_cholesky
+    from canalsa.core.smoothing.least_squares import solve_banded_cholesky
 
     rng = np.random.default_rng(3)
     n, width = 40, 6
@@ -479,10 +480,10 @@ def test_banded_cholesky_solves_like_a_dense_solver():
     matrix = lower @ lower.T + n * np.eye(n)  # banded (2 * width), positive definite
     band = np.array([[matrix[i, k] if k >= 0 else 0.0 for k in range(i - 2 * width, i + 1)] for i in range(n)])
     rhs = rng.normal(size=n)
-    x, solved = _solve_banded_cholesky(band, rhs)
+    x, solved = solve_banded_cholesky(band, rhs)
     assert solved
     np.testing.assert_allclose(x, np.linalg.solve(matrix, rhs), rtol=1e-10)
-    _, solved = _solve_banded_cholesky(np.array([[0.0, 1.0], [1.0, 0.0]]), np.ones(2))
+    _, solved = solve_banded_cholesky(np.array([[0.0, 1.0], [1.0, 0.0]]), np.ones(2))
     assert not solved
 
 
