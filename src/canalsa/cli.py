@@ -15,7 +15,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .errors import CanalsaError
+from .errors import CanalsaError, OutputError
 
 app = typer.Typer(
     add_completion=False,
@@ -112,9 +112,8 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     table.add_column(style="bold")
     table.add_column()
     provenance = canal.provenance
-    if provenance.get("sources"):
-        table.add_row("demonstrations", ", ".join(provenance["sources"]))
-        table.add_row("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))
+    for name, value in _provenance_rows(provenance, _source_rows):
+        table.add_row(name, value)
     agreement = _agreement_text(canal)
     if agreement is not None:
         table.add_row("aligned" if provenance.get("sources") else "demonstrations", agreement)
@@ -123,19 +122,41 @@ def canal_summary(canal, seconds: float | None = None) -> Table:
     table.add_row("radius", f"{canal.radii.min() * 1000:.1f} – {canal.radii.max() * 1000:.1f} mm")
     table.add_row("orientation spread", f"up to {canal.orientation_spread.max() * 57.29578:.1f}°")
     table.add_row("gripper", "from demonstrations" if canal.gripper is not None else "none demonstrated")
+    for name, value in _provenance_rows(provenance, _build_rows):
+        table.add_row(name, value)
+    if seconds is not None:
+        table.add_row("computed in", f"{seconds * 1000:.1f} ms (alignment, disks and smoothing; file reading excluded)")
+    return table
+
+
+def _source_rows(provenance: dict) -> list[tuple[str, str]]:
+    if not provenance.get("sources"):
+        return []
+    return [("demonstrations", ", ".join(map(str, provenance["sources"]))),
+            ("samples in", " + ".join(str(n) for n in provenance.get("samples", [])))]  # fmt: skip
+
+
+def _build_rows(provenance: dict) -> list[tuple[str, str]]:
+    rows = []
     if "placement" in provenance:
         from .core.placement import Placement
 
         placed = provenance["placement"]
-        table.add_row("placed", Placement(tuple(placed["translation"]), placed["yaw"]).describe() + " (x y z m, yaw)")
+        rows.append(("placed", Placement(tuple(placed["translation"]), placed["yaw"]).describe() + " (x y z m, yaw)"))
     if "disk_intersections" in provenance:
         before, after = provenance["disk_intersections"]
-        table.add_row("disk crossings", f"{before} before smoothing, {after} after")
+        rows.append(("disk crossings", f"{before} before smoothing, {after} after"))
     if "smoothing" in provenance:
-        table.add_row("radius lowered", smoothing_radius_summary(provenance["smoothing"]))
-    if seconds is not None:
-        table.add_row("computed in", f"{seconds * 1000:.1f} ms (alignment, disks and smoothing; file reading excluded)")
-    return table
+        rows.append(("radius lowered", smoothing_radius_summary(provenance["smoothing"])))
+    return rows
+
+
+def _provenance_rows(provenance: dict, rows) -> list[tuple[str, str]]:
+    """``rows(provenance)``; a file with provenance in another layout says so instead of failing."""
+    try:
+        return rows(provenance)
+    except (TypeError, ValueError, KeyError, IndexError, AttributeError):
+        return [("provenance", "not in the layout 'canalsa build' writes (the canal itself is usable)")]
 
 
 def smoothing_radius_summary(record: dict) -> str:
@@ -155,14 +176,20 @@ def build(
     format: Optional[str] = typer.Option(None, "--format", help="Force the file format instead of detecting it."),
     topic: Optional[str] = typer.Option(None, help="ROS bag topic with geometry_msgs/PoseStamped."),
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
+    force: bool = typer.Option(False, "--force", help="Overwrite the output canal if it exists."),
     place: Optional[str] = typer.Option(
         None, help='Move the canal into another arm\'s frame: "x y z yaw" (metres; radians, or degrees as 90deg).'
     ),
 ) -> None:
     """Build a canal from two or more demonstrations and save it."""
     from .core.canal_config import CanalConfig
+    from .files import check_new_output
     from .formats import load_demonstrations
 
+    if output.suffix.lower() != ".npz":
+        raise OutputError(f"a canal is saved as .npz, not {output.suffix or 'without suffix'!r}", str(output),
+                          "Give -o a name ending in .npz, e.g. canal.npz")  # fmt: skip
+    check_new_output(output, force, inputs=demos)
     placement = None
     if place is not None:
         from .core.placement import Placement
@@ -263,6 +290,9 @@ def _bundled_canal(task: str):
 
 _INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
+_OUT_HELP = "Folder below which each run gets its own folder (session log, summary, painting)."
+_PARTICIPANT_HELP = "Study participant (e.g. P01): the run goes to OUT/PARTICIPANT/CONDITION/TASK."
+_CONDITION_HELP = "Study condition (default: the mapping name); with --participant."
 _SPEECH_HELP = "Speak the run's events (espeak-ng); the profile's [speech] table sets voice, rate and events."
 
 
@@ -302,14 +332,17 @@ def demo(
     port: int = typer.Option(8080, help="Viewer port."),
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
-    out: Path = typer.Option(Path("out"), help="Folder for the session log, summary and painting."),
+    out: Path = typer.Option(Path("out"), help=_OUT_HELP),
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
+    condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
     speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed, speech=speech)  # fmt: skip
+            headless=headless, duration=duration, out=out, seed=seed, speech=speech, participant=participant,
+            condition=condition)  # fmt: skip
 
 
 @app.command()
@@ -327,18 +360,20 @@ def run(
     port: int = typer.Option(8080, help="Viewer port."),
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
-    out: Path = typer.Option(Path("out"), help="Folder for the session log and summary."),
+    out: Path = typer.Option(Path("out"), help=_OUT_HELP),
     allow_unreachable: bool = typer.Option(
         False, "--allow-unreachable", help="Run even if part of the canal is out of the arm's reach (sim check)."
     ),
     speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
+    participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
+    condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
 ) -> None:
     """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .core.canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
             port=port, headless=headless, duration=duration, out=out, allow_unreachable=allow_unreachable,
-            speech=speech)  # fmt: skip
+            speech=speech, name=canal_file.stem, participant=participant, condition=condition)  # fmt: skip
 
 
 _mount_sub_apps()

@@ -22,6 +22,7 @@ import numpy as np
 
 from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Intent, SharedController
 from .errors import ConfigError
+from .files import write_text
 from .robots import Robot, RobotState
 from .study.session_measures import summarize_session
 
@@ -385,8 +386,11 @@ class Runner:
             self.robot_state = self.robot.command(state.position, state.orientation, state.gripper, 0.0)
 
     def write_outputs(self, out: Path, result: RunResult) -> dict[str, str]:
-        """Write the session log, its summary and the task's artefacts into ``out``."""
-        out.mkdir(parents=True, exist_ok=True)
+        """Write the session log, its summary and the task's artefacts into ``out``, atomically.
+
+        ``out`` should be the run's own folder (:func:`canalsa.launch.run_folder`): the files have
+        fixed names and replace any of the same name.
+        """
         files = {"session_log": str(out / "session.jsonl"), "summary": str(out / "summary.json")}
         self.controller.log.write_jsonl(files["session_log"])
         summary = _plain(summarize_session(self.controller.log))
@@ -398,7 +402,7 @@ class Runner:
             score=_plain(result.score),
             final_state=str(result.last_command.state),
         )
-        Path(files["summary"]).write_text(json.dumps(summary, indent=2, default=str) + "\n")
+        write_text(files["summary"], json.dumps(summary, indent=2, default=str) + "\n")
         save_png = getattr(self.episode, "save_png", None)
         if save_png is not None:
             files["painting"] = str(out / "painting.png")

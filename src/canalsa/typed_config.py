@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, TypeVar
 
 from .errors import ConfigError
+from .files import read_user_text
 
 __all__ = ["TomlDocument", "config_from_mapping", "config_from_toml", "config_to_dict"]
 
@@ -179,18 +180,7 @@ class TomlDocument:
         ConfigError
             For a missing file, a file that is not UTF-8 text, or a TOML syntax error.
         """
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise ConfigError(f"no such {what} file", str(path), fix) from None
-        except IsADirectoryError:
-            raise ConfigError(f"is a folder, not a {what} file", str(path), fix) from None
-        except UnicodeDecodeError as exc:
-            raise ConfigError(
-                f"is not UTF-8 text (byte {exc.start})", str(path), f"A {what} is a TOML text file"
-            ) from None
-        return cls(text, str(path))
+        return cls(read_user_text(path, what, fix), str(path))
 
     # ------------------------------------------------------------------- places and errors
     def line_of(self, table: str | None, key: str | None = None) -> int | None:
