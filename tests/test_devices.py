@@ -34,7 +34,7 @@ from canalsa.devices import (
     shape_stick,
 )
 from canalsa.devices.keyboard import ACTION_KEYS, TerminalKeyDecoder
-from canalsa.devices.profile import BUTTON_ALIASES, BUTTONS, TRIGGER_BUTTONS
+from canalsa.devices.buttons import BUTTONS, BUTTON_ALIASES, TRIGGER_BUTTONS
 from canalsa.errors import ConfigError
 
 MINIMAL = '[buttons]\nstart = "start"\nb = "stop"\n'

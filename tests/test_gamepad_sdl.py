@@ -18,7 +18,8 @@ with warnings.catch_warnings():
     sdl2 = pytest.importorskip("sdl2")
 
 from canalsa.devices.gamepad import Gamepad, list_gamepads, sdl_version, suggest_profile  # noqa: E402
-from canalsa.devices.profile import BUTTONS, TRIGGER_BUTTONS, load_profile, parse_profile  # noqa: E402
+from canalsa.devices.buttons import BUTTONS, TRIGGER_BUTTONS
+from canalsa.devices.profile import load_profile, parse_profile  # noqa: E402
 
 XBOX = (0x045E, 0x0B12, b"Test Xbox Series Controller")
 ACCESS = (0x054C, 0x0E5F, b"Test Access Controller")

@@ -1,6 +1,8 @@
 """Input devices: everything that turns a person's buttons and sticks into an Intent.
 
-* :mod:`~canalsa.devices.profile`: TOML controller profiles (buttons, stick, speeds).
+* :mod:`~canalsa.devices.profile`: TOML controller profiles, built from
+  :mod:`~canalsa.devices.buttons` (button names, aliases, actions), :mod:`~canalsa.devices.stick`
+  (deadzone and response curve) and :mod:`~canalsa.devices.speed_limits`.
 * :mod:`~canalsa.devices.gamepad`: SDL2 game controllers, with hot-plug.
 * :mod:`~canalsa.devices.keyboard`: the key table, shared by the terminal and the browser page.
 * :mod:`~canalsa.devices.scripted`: replay and recording of timed input scripts.
@@ -16,18 +18,10 @@ from .actions import ButtonActions
 from .cheatsheet import cheat_sheet_figure, render_cheat_sheet
 from .gamepad import Gamepad, GamepadInfo, list_gamepads, sdl_version, suggest_profile
 from .keyboard import ACTION_KEYS, STICK_KEYS, KeyboardInput, TerminalKeyboard, keyboard_help
-from .profile import (
-    ACTIONS,
-    ButtonBinding,
-    Profile,
-    SpeedLimits,
-    StickSettings,
-    apply_speed_limits,
-    bundled_profiles,
-    load_profile,
-    parse_profile,
-    shape_stick,
-)
+from .buttons import ACTIONS, ButtonBinding
+from .profile import Profile, bundled_profiles, load_profile, parse_profile
+from .speed_limits import SpeedLimits, apply_speed_limits
+from .stick import StickSettings, shape_stick
 from .scripted import ScriptedInput, ScriptRecorder, ScriptStep, load_script, parse_script
 
 __all__ = [

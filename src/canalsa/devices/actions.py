@@ -10,7 +10,7 @@ press to the next).
 from __future__ import annotations
 
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS
-from .profile import ButtonBinding
+from .buttons import ButtonBinding
 
 __all__ = ["ButtonActions"]
 

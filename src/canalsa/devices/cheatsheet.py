@@ -19,7 +19,8 @@ from matplotlib.patches import Circle, FancyArrowPatch, FancyBboxPatch, Polygon,
 from ..errors import ConfigError
 from ..files import atomic_open
 from .label_layout import LabelSlot, Part, place_labels
-from .profile import ACTION_LABELS, ButtonBinding, Profile, button_label
+from .buttons import ACTION_LABELS, ButtonBinding, button_label
+from .profile import Profile
 
 __all__ = ["ACCESS_RING", "ACCESS_CENTRE", "LabelPlan", "cheat_sheet_figure", "label_plan", "render_cheat_sheet"]
 

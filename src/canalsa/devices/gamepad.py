@@ -26,7 +26,8 @@ from types import ModuleType
 from ..errors import ConfigError, MissingDependencyError
 from ..control.intent import Intent
 from .actions import ButtonActions
-from .profile import BUTTONS, TRIGGER_BUTTONS, ButtonBinding, Profile
+from .buttons import BUTTONS, ButtonBinding, TRIGGER_BUTTONS
+from .profile import Profile
 
 __all__ = [
     "MIN_SDL_VERSION",

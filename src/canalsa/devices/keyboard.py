@@ -23,7 +23,7 @@ import termios
 import tty
 
 from ..errors import ConfigError
-from .profile import ACTION_LABELS
+from .buttons import ACTION_LABELS
 from ..control.intent import Intent
 
 __all__ = [

@@ -6,222 +6,29 @@ which action it triggers. The bundled ones live in ``canalsa/data/profiles/`` (`
 ``dualsense``, ``ps5_access``, ``generic``); users write their own and pass its path.
 ``docs/devices.md`` lists every key.
 
-Button names are SDL's GameController names, which are *positional* (``a`` is the bottom face
-button on every pad, ``b`` the right one), with the names printed on Xbox and PlayStation pads
-accepted as aliases (``cross`` = ``a``, ``circle`` = ``b``, ``lb`` = ``l1`` = ``leftshoulder``).
-The triggers are analogue axes in SDL; a profile may use them as buttons.
-
 Every mistake in a profile raises :class:`~canalsa.errors.ConfigError` naming the file and line.
+
+The vocabulary of buttons and actions is in :mod:`canalsa.devices.buttons`, the stick's shaping in
+:mod:`canalsa.devices.stick`, the speed limits in :mod:`canalsa.devices.speed_limits`.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal, Mapping
+from typing import Any, Mapping
 
-from ..control.controller_config import ControllerConfig
-from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS
+from ..control.intent import PRESS_ACTIONS
 from ..errors import ConfigError
 from ..files import read_user_text
 from ..feedback.speech import SpeechSettings
 from ..typed_config import TomlDocument
+from .buttons import ACTIONS, BUTTONS, BUTTON_ALIASES, ButtonBinding, LAYOUTS, TRIGGER_BUTTONS
+from .speed_limits import MAX_SPEED_LIMIT, SpeedLimits
+from .stick import CURVES, StickSettings, shape_stick
 
-__all__ = [
-    "ACTIONS",
-    "ACTION_LABELS",
-    "BUTTONS",
-    "TRIGGER_BUTTONS",
-    "BUTTON_ALIASES",
-    "LAYOUTS",
-    "CURVES",
-    "MAX_SPEED_LIMIT",
-    "StickSettings",
-    "SpeedLimits",
-    "ButtonBinding",
-    "Profile",
-    "shape_stick",
-    "apply_speed_limits",
-    "button_label",
-    "bundled_profiles",
-    "parse_profile",
-    "load_profile",
-]
-
-#: Every action a button can trigger: the Intent's press actions, then its held actions.
-ACTIONS = PRESS_ACTIONS + HELD_ACTIONS
-
-#: Short text for each action, shown on cheat sheets and in the viewer.
-ACTION_LABELS = {
-    "start": "start / resume",
-    "stop": "STOP",
-    "pause_toggle": "pause / resume",
-    "reverse": "change direction",
-    "gripper_toggle": "open / close gripper",
-    "speed_up": "faster",
-    "speed_down": "slower",
-    "home": "go home",
-    "rotate_cw": "rotate right",
-    "rotate_ccw": "rotate left",
-}
-
-#: SDL GameController button names (``SDL_GameControllerGetStringForButton``), positional.
-BUTTONS = (
-    "a",
-    "b",
-    "x",
-    "y",
-    "back",
-    "guide",
-    "start",
-    "leftstick",
-    "rightstick",
-    "leftshoulder",
-    "rightshoulder",
-    "dpup",
-    "dpdown",
-    "dpleft",
-    "dpright",
-    "misc1",
-    "paddle1",
-    "paddle2",
-    "paddle3",
-    "paddle4",
-    "touchpad",
-)
-
-#: The analogue triggers, usable as buttons (pressed beyond half travel).
-TRIGGER_BUTTONS = ("lefttrigger", "righttrigger")
-
-#: Names printed on pads, accepted in profiles for the SDL name they stand for.
-BUTTON_ALIASES = {
-    # positional
-    "south": "a",
-    "east": "b",
-    "west": "x",
-    "north": "y",
-    # Xbox
-    "view": "back",
-    "menu": "start",
-    "xbox": "guide",
-    "share": "misc1",
-    "lb": "leftshoulder",
-    "rb": "rightshoulder",
-    "lt": "lefttrigger",
-    "rt": "righttrigger",
-    "ls": "leftstick",
-    "rs": "rightstick",
-    # PlayStation
-    "cross": "a",
-    "circle": "b",
-    "square": "x",
-    "triangle": "y",
-    "create": "back",
-    "options": "start",
-    "ps": "guide",
-    "mute": "misc1",
-    "l1": "leftshoulder",
-    "r1": "rightshoulder",
-    "l2": "lefttrigger",
-    "r2": "righttrigger",
-    "l3": "leftstick",
-    "r3": "rightstick",
-}
-
-#: Values of ``layout``: which names the cheat sheet prints on the buttons.
-LAYOUTS = ("xbox", "playstation", "access", "generic")
-
-#: Named response curves and their exponents.
-CURVES = {"linear": 1.0, "quadratic": 2.0, "cubic": 3.0}
-
-#: Largest speed, m/s, a profile may ask for; the controller's own safety limits still apply.
-MAX_SPEED_LIMIT = 0.5
-
-_LABELS = {
-    "xbox": {
-        "a": "A", "b": "B", "x": "X", "y": "Y", "back": "View", "guide": "Xbox", "start": "Menu",
-        "leftstick": "LS", "rightstick": "RS", "leftshoulder": "LB", "rightshoulder": "RB",
-        "lefttrigger": "LT", "righttrigger": "RT", "misc1": "Share",
-    },
-    "playstation": {
-        "a": "Cross", "b": "Circle", "x": "Square", "y": "Triangle", "back": "Create",
-        "guide": "PS", "start": "Options", "leftstick": "L3", "rightstick": "R3",
-        "leftshoulder": "L1", "rightshoulder": "R1", "lefttrigger": "L2", "righttrigger": "R2",
-        "misc1": "Mute",
-    },
-    "generic": {
-        "a": "South", "b": "East", "x": "West", "y": "North", "back": "Back", "guide": "Guide",
-        "start": "Start", "leftstick": "Left stick click", "rightstick": "Right stick click",
-        "leftshoulder": "Left bumper", "rightshoulder": "Right bumper",
-        "lefttrigger": "Left trigger", "righttrigger": "Right trigger",
-    },
-}
-_LABELS["access"] = _LABELS["playstation"]
-_DPAD_LABELS = {"dpup": "D-pad up", "dpdown": "D-pad down", "dpleft": "D-pad left", "dpright": "D-pad right"}
-
-
-@dataclass(frozen=True)
-class StickSettings:
-    """How the stick is read.
-
-    Parameters
-    ----------
-    side : {"left", "right"}
-        Which stick drives the corrections.
-    deadzone : float
-        Scaled radial deadzone, fraction of full deflection in [0, 0.9]: a smaller deflection gives
-        zero, a larger one is rescaled from [deadzone, 1] to [0, 1] keeping its direction.
-    exponent : float
-        Response curve: the rescaled magnitude is raised to this power (1 linear, 2 quadratic,
-        3 cubic), between 0.2 and 5. Above 1, small deflections give finer movements.
-    invert_x, invert_y : bool
-        Flip stick right/left or forward/back.
-    """
-
-    side: Literal["left", "right"] = "left"
-    deadzone: float = 0.15
-    exponent: float = 1.0
-    invert_x: bool = False
-    invert_y: bool = False
-
-
-@dataclass(frozen=True)
-class SpeedLimits:
-    """The user's maximum speeds, m/s.
-
-    Parameters
-    ----------
-    max_progress_speed : float
-        Cap on the speed along the canal (the robot moving by itself), m/s.
-    correction_speed : float
-        Speed of a correction per stick axis at full deflection, m/s
-        (:attr:`~canalsa.control.controller_config.ControllerConfig.correction_speed`).
-    """
-
-    max_progress_speed: float = 0.10
-    correction_speed: float = 0.033
-
-
-@dataclass(frozen=True)
-class ButtonBinding:
-    """One button and the action it triggers.
-
-    Parameters
-    ----------
-    button : str
-        SDL GameController name (see :data:`BUTTONS`, :data:`TRIGGER_BUTTONS`).
-    action : str
-        One of :data:`ACTIONS`.
-    mode : {"press", "hold", "toggle"}
-        ``press`` for :data:`PRESS_ACTIONS` (fires once per press); ``hold`` (active while held)
-        or ``toggle`` (one press starts, the next stops) for :data:`HELD_ACTIONS`.
-    """
-
-    button: str
-    action: str
-    mode: Literal["press", "hold", "toggle"] = "press"
+__all__ = ["Profile", "bundled_profiles", "load_profile", "parse_profile"]
 
 
 @dataclass(frozen=True)
@@ -282,63 +89,6 @@ class Profile:
         if self.stick.invert_y:
             y = -y
         return shape_stick(x, y, self.stick.deadzone, self.stick.exponent)
-
-
-def shape_stick(x: float, y: float, deadzone: float, exponent: float) -> tuple[float, float]:
-    """Scaled radial deadzone followed by a power response curve, keeping the direction.
-
-    With ``m = min(|(x, y)|, 1)``: ``m < deadzone`` gives ``(0, 0)``; otherwise the output
-    magnitude is ``((m - deadzone) / (1 - deadzone)) ** exponent`` along ``(x, y) / |(x, y)|``.
-    The output is continuous in the input and never longer than 1.
-
-    Parameters
-    ----------
-    x, y : float
-        Raw deflection, each in [-1, 1] (square pads may reach a magnitude of sqrt(2)).
-    deadzone : float
-        In [0, 1).
-    exponent : float
-        Positive.
-
-    Returns
-    -------
-    tuple of float
-    """
-    magnitude = math.hypot(x, y)
-    if not math.isfinite(magnitude) or magnitude <= deadzone or magnitude == 0.0:
-        return (0.0, 0.0)
-    scaled = (min(magnitude, 1.0) - deadzone) / (1.0 - deadzone)
-    gain = scaled**exponent / magnitude
-    return (x * gain, y * gain)
-
-
-def apply_speed_limits(config: ControllerConfig, speeds: SpeedLimits) -> ControllerConfig:
-    """The controller settings with a user's speed limits applied.
-
-    The cap ``speeds.max_progress_speed`` becomes the top speed level, replacing the levels at
-    or above it (so a cap above the fastest level adds one); the correction speed becomes
-    ``speeds.correction_speed``.
-
-    Parameters
-    ----------
-    config : ControllerConfig
-    speeds : SpeedLimits
-
-    Returns
-    -------
-    ControllerConfig
-    """
-    cap = speeds.max_progress_speed
-    levels = [level for level in config.speed_levels if level < cap] + [cap]
-    initial = min(config.initial_speed_level, len(levels) - 1)
-    return replace(config, speed_levels=tuple(levels), initial_speed_level=initial, correction_speed=speeds.correction_speed)
-
-
-def button_label(button: str, layout: str) -> str:
-    """The name printed on ``button`` (an SDL name) for a pad of ``layout``."""
-    if button in _DPAD_LABELS:
-        return _DPAD_LABELS[button]
-    return _LABELS.get(layout, _LABELS["generic"]).get(button, button)
 
 
 def bundled_profiles() -> tuple[str, ...]:

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..devices.profile import shape_stick
+from ..devices.stick import shape_stick
 from .participant import Participant
 
 __all__ = ["SMALLEST_PUSH", "Hand"]

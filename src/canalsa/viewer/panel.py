@@ -17,7 +17,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from ..control.command import Command, ControllerState
 from ..devices.cheatsheet import cheat_sheet_figure
 from ..devices.keyboard import keyboard_help
-from ..devices.profile import ACTION_LABELS, Profile, button_label
+from ..devices.buttons import ACTION_LABELS, button_label
+from ..devices.profile import Profile
 from ..errors import ConfigError
 
 __all__ = ["StatusPanel", "status_markdown", "cheat_sheet_markdown", "cheat_sheet_image", "format_score", "format_timer"]

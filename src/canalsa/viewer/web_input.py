@@ -34,7 +34,7 @@ import viser
 
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
 from ..devices.keyboard import ACTION_KEYS, STICK_KEYS
-from ..devices.profile import ACTION_LABELS
+from ..devices.buttons import ACTION_LABELS
 from ..errors import ConfigError
 from .access import ControlAccess
 from .channel import ChannelGuard, WidgetRule

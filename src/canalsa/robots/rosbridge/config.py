@@ -31,7 +31,7 @@ from pathlib import Path
 from urllib.parse import urlsplit
 
 from ...typed_config import TomlDocument
-from ...devices.profile import BUTTONS
+from ...devices.buttons import BUTTONS
 from ...errors import ConfigError
 
 __all__ = [
