@@ -350,6 +350,15 @@ def test_held_direction_releases_after_the_hold_messages_stop():
         web.press("rotate_cw")
 
 
+@pytest.mark.parametrize("strength", [math.nan, math.inf, 10**400, "0.5x", None, [0.5]])
+def test_a_strength_a_page_cannot_mean_is_ignored_and_the_intent_stays_valid(strength):
+    web = WebInput()
+    web.set_strength(0.5)
+    web.set_strength(strength)
+    web.hold_direction("right", now=0.0)
+    assert web.strength == 0.5 and web.intent(0.05).stick == (0.5, 0.0)
+
+
 @settings(max_examples=60, deadline=None)
 @given(
     held=st.sets(st.sampled_from(sorted(PAD_DIRECTIONS)), min_size=1),
