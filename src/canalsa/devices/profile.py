@@ -26,7 +26,7 @@ from ..feedback.speech import SpeechSettings
 from ..typed_config import TomlDocument
 from .buttons import ACTIONS, BUTTONS, BUTTON_ALIASES, ButtonBinding, LAYOUTS, TRIGGER_BUTTONS
 from .speed_limits import MAX_SPEED_LIMIT, SpeedLimits
-from .stick import CURVES, StickSettings, shape_stick
+from .stick import CURVES, MAX_DEADZONE, MAX_EXPONENT, MIN_EXPONENT, StickSettings, is_number, shape_stick
 
 __all__ = ["Profile", "bundled_profiles", "load_profile", "parse_profile"]
 
@@ -176,15 +176,15 @@ def _parse_speech(reader: TomlDocument, table: Mapping[str, Any]) -> SpeechSetti
 
 def _parse_stick(reader: TomlDocument, table: Mapping[str, Any]) -> StickSettings:
     reader.check_keys("stick", table, {"side", "deadzone", "curve", "invert_x", "invert_y"})
-    deadzone = reader.number("stick", table, "deadzone", 0.15, 0.0, 0.9)
+    deadzone = reader.number("stick", table, "deadzone", 0.15, 0.0, MAX_DEADZONE)
     curve = table.get("curve", "linear")
     if isinstance(curve, str) and curve in CURVES:
         exponent = CURVES[curve]
-    elif isinstance(curve, (int, float)) and not isinstance(curve, bool) and 0.2 <= curve <= 5.0:
+    elif is_number(curve) and MIN_EXPONENT <= curve <= MAX_EXPONENT:
         exponent = float(curve)
     else:
         raise reader.error(
-            "stick", "curve", f"curve {curve!r} is not one of {list(CURVES)} nor an exponent in [0.2, 5]"
+            "stick", "curve", f"curve {curve!r} is not one of {list(CURVES)} nor an exponent in [{MIN_EXPONENT}, {MAX_EXPONENT}]"
         )
     return StickSettings(
         side=reader.choice("stick", table, "side", ("left", "right"), "left"),
