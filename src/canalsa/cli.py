@@ -295,6 +295,7 @@ def _bundled_canal(task: str):
 
 _INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
 _USER_HELP = "Where the user sits: front, left, right or rear."
+_APPROACH_FAR_HELP = "Drive to a canal whose start is more than 0.5 m from the arm (still speed-limited)."
 _OUT_HELP = "Folder below which each run gets its own folder (session log, summary, painting)."
 _PARTICIPANT_HELP = "Study participant (e.g. P01): the run goes to OUT/PARTICIPANT/CONDITION/TASK."
 _CONDITION_HELP = "Study condition (default: the mapping name); with --participant."
@@ -321,6 +322,8 @@ def canal_run_summary(result) -> Table:
     table.add_row("simulated", f"{result.simulated_seconds:.1f} s in {result.ticks} ticks")
     table.add_row("real-time factor", f"{result.real_time_factor:.1f}×")
     table.add_row("largest IK tracking error", f"{result.max_tracking_error * 1000:.1f} mm")
+    if result.tracking_loss is not None:
+        table.add_row("tracking", result.tracking_loss)
     if result.score is not None:
         table.add_row("task score", f"{result.score.value:g} of {result.score.maximum:g}")
     return table
@@ -339,6 +342,7 @@ def demo(
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help=_OUT_HELP),
     seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    approach_far: bool = typer.Option(False, "--approach-far", help=_APPROACH_FAR_HELP),
     participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
     condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
     speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
@@ -346,8 +350,8 @@ def demo(
     """Run a bundled study task on the simulated robot with the browser viewer."""
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
-            headless=headless, duration=duration, out=out, seed=seed, speech=speech, participant=participant,
-            condition=condition)  # fmt: skip
+            headless=headless, duration=duration, out=out, seed=seed, approach_far=approach_far, speech=speech,
+            participant=participant, condition=condition)  # fmt: skip
 
 
 @app.command()
@@ -366,6 +370,7 @@ def run(
     headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
     duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
     out: Path = typer.Option(Path("out"), help=_OUT_HELP),
+    approach_far: bool = typer.Option(False, "--approach-far", help=_APPROACH_FAR_HELP),
     allow_unreachable: bool = typer.Option(
         False, "--allow-unreachable", help="Run even if part of the canal is out of the arm's reach (sim check)."
     ),
@@ -377,8 +382,9 @@ def run(
     from .core.canal import Canal
 
     _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
-            port=port, headless=headless, duration=duration, out=out, allow_unreachable=allow_unreachable,
-            speech=speech, name=canal_file.stem, participant=participant, condition=condition)  # fmt: skip
+            port=port, headless=headless, duration=duration, out=out, approach_far=approach_far,
+            allow_unreachable=allow_unreachable, speech=speech, name=canal_file.stem, participant=participant,
+            condition=condition)  # fmt: skip
 
 
 _mount_sub_apps()

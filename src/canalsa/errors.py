@@ -21,6 +21,7 @@ __all__ = [
     "FormatError",
     "CanalFileError",
     "ConfigError",
+    "SafetyError",
     "InputError",
     "InputTypeError",
     "OutputError",
@@ -73,6 +74,11 @@ class CanalFileError(CanalsaError):
 
 class ConfigError(CanalsaError):
     """A configuration value is out of range or of the wrong type."""
+
+
+class SafetyError(CanalsaError):
+    """A motion the safety envelope refuses: a canal outside the robot's workspace, a start too
+    far from the arm, or an arm that stopped following its commands."""
 
 
 class InputError(CanalsaError, ValueError):

@@ -11,6 +11,7 @@ returned, one not started yet returns None. Both print what happens through ``pr
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Callable
 
@@ -18,6 +19,7 @@ from ..control.intent import Intent
 from ..core.demos import Demonstration
 from ..errors import ConfigError, RobotConnectionError
 from ..core.mapping import ViewFrame
+from ..robots import guarded
 from ..robots.rosbridge.client import RosbridgeClient
 from ..runner import InputSource
 from .partial import PartialRecording
@@ -171,7 +173,10 @@ def record_from_sim(
     Parameters
     ----------
     robot : SimRobot
-        Reset here. Its simulated time is the clock of ``inputs`` and of the samples.
+        Reset here. Its simulated time is the clock of ``inputs`` and of the samples. Driven
+        through the motion envelope (:func:`canalsa.robots.guarded`): when the arm stops
+        following the stick, it is held where it is until ``start`` is pressed (that press
+        resumes; it does not stop the recording).
     inputs : InputSource
         Stick and buttons (see :mod:`canalsa.recording.teleop`); ``start`` and ``stop`` start and
         stop the recording.
@@ -203,6 +208,7 @@ def record_from_sim(
     DemonstrationError
         If too few usable samples were recorded.
     """
+    robot = guarded(robot)
     state = robot.reset()
     driver = Teleop(view, state.position, state.orientation, teleop)
     watch = _PartialWatch(partial, print_line)
@@ -212,6 +218,11 @@ def record_from_sim(
     print_line("simulator ready; press start (Enter, or the pad's start button) to record")
     while True:
         intent: Intent = inputs.poll(robot.time)
+        if robot.tracking_loss is not None and intent.start:
+            state = robot.resume()
+            driver.position = state.position.copy()
+            print_line("resumed")
+            intent = dataclasses.replace(intent, start=False)
         if recorder.handle(intent):
             _report(recorder.state, recorder.n_samples, print_line)
         if recorder.state is RecorderState.STOPPED:
@@ -230,7 +241,10 @@ def record_from_sim(
         position, orientation, gripper = driver.tick(dt, intent, state.position)
         if driver.height_mode != height_mode:
             print_line("stick forward/back: " + ("up/down" if driver.height_mode else "away/towards you"))
+        held = robot.tracking_loss is not None
         state = robot.command(position, orientation, gripper, dt)
+        if not held and robot.tracking_loss is not None:
+            print_line(f"{robot.tracking_loss.reason}: press start (Enter) to resume")
         recorder.add(state.time, state.position, state.orientation, gripper)
         watch.check()
         if realtime:

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..control.controller_config import ControllerConfig
 from ..errors import ConfigError
-from . import Robot
+from .guarded import GuardedRobot
 
 __all__ = ["ROBOT_KINDS", "make_robot"]
 
@@ -18,8 +19,14 @@ __all__ = ["ROBOT_KINDS", "make_robot"]
 ROBOT_KINDS = ("sim", "rosbridge", "ros2")
 
 
-def make_robot(kind: str, url: str | None = None, config_path: str | Path | None = None, scene=None) -> Robot:
-    """Open a robot.
+def make_robot(
+    kind: str,
+    url: str | None = None,
+    config_path: str | Path | None = None,
+    scene=None,
+    limits: ControllerConfig | None = None,
+) -> GuardedRobot:
+    """Open a robot, behind the motion envelope.
 
     Parameters
     ----------
@@ -33,11 +40,14 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
         defaults without.
     scene : callable(mujoco.MjSpec) -> None, optional
         Task scene added to the simulation (``--robot sim`` only).
+    limits : ControllerConfig, optional
+        The motion envelope's limits (default: the defaults).
 
     Returns
     -------
-    Robot
-        Connected and reset; close it with ``robot.close()``.
+    GuardedRobot
+        Connected and reset, every command limited and watched
+        (:class:`~canalsa.robots.guarded.GuardedRobot`); close it with ``robot.close()``.
 
     Raises
     ------
@@ -52,7 +62,7 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
             )
         from .sim import SimRobot
 
-        return SimRobot(scene=scene)
+        return GuardedRobot(SimRobot(scene=scene), limits)
     if kind == "rosbridge":
         if scene is not None:
             raise ConfigError(
@@ -60,7 +70,7 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
             )
         from .rosbridge import RosbridgeRobot, load_rosbridge_config
 
-        return RosbridgeRobot(load_rosbridge_config(config_path, url=url))
+        return GuardedRobot(RosbridgeRobot(load_rosbridge_config(config_path, url=url)), limits)
     if kind == "ros2":
         if scene is not None or url is not None:
             raise ConfigError(
@@ -68,5 +78,5 @@ def make_robot(kind: str, url: str | None = None, config_path: str | Path | None
             )
         from .ros2 import Ros2Robot, load_ros2_config
 
-        return Ros2Robot(load_ros2_config(config_path))
+        return GuardedRobot(Ros2Robot(load_ros2_config(config_path)), limits)
     raise ConfigError(f"unknown robot {kind!r}", "--robot", f"Use one of {', '.join(ROBOT_KINDS)}")

@@ -15,6 +15,12 @@ on ``/lio_1c/pose``. A TOML file changes any of them::
     gripper_closed_value = 0.0
     camera_topic = "/camera/color/image_raw/compressed"
 
+    [workspace]                    # where the tool may be commanded (docs/safety.md)
+    box_min = [-0.2, -0.8, 0.0]
+    box_max = [0.9, 0.8, 1.2]
+    reach_center = [0.0, 0.0, 0.33]
+    reach = 0.9
+
     [joy]                          # sensor_msgs/Joy indices of your joystick driver
     left_stick_axes = [0, 1]
     buttons = { a = 0, b = 1, start = 7 }
@@ -31,6 +37,7 @@ from pathlib import Path
 from urllib.parse import urlsplit
 
 from ...typed_config import TomlDocument
+from ...control.envelope import Workspace
 from ...devices.buttons import BUTTONS
 from ...errors import ConfigError
 
@@ -70,7 +77,7 @@ XPAD_BUTTONS = {
     "rightstick": 10,
 }
 
-_TABLES = ("rosbridge", "ros2", "joy")  # [ros2] is read by the ROS 2 robot
+_TABLES = ("rosbridge", "ros2", "joy", "workspace")  # [ros2] is read by the ROS 2 robot
 
 
 @dataclass(frozen=True)
@@ -170,6 +177,9 @@ class RosbridgeConfig:
         Longest wait between two reconnection attempts, seconds.
     joy : JoyLayout
         The ``[joy]`` table.
+    workspace : Workspace
+        The ``[workspace]`` table: where the motion envelope lets the tool go (default: 1.5 m
+        around the base; set it for your arm).
     """
 
     url: str = "ws://localhost:9090"
@@ -190,6 +200,7 @@ class RosbridgeConfig:
     connect_timeout: float = 5.0
     reconnect_max_delay: float = 2.0
     joy: JoyLayout = field(default_factory=JoyLayout)
+    workspace: Workspace = field(default_factory=Workspace)
 
     def __post_init__(self) -> None:
         where = "[rosbridge]"
@@ -230,6 +241,10 @@ class RosbridgeConfig:
             )
         if not isinstance(self.joy, JoyLayout):
             raise ConfigError("joy settings belong in their own [joy] table", where, "Move them under [joy]")
+        if not isinstance(self.workspace, Workspace):
+            raise ConfigError(
+                "workspace settings belong in their own [workspace] table", where, "Move them under [workspace]"
+            )
 
 
 def parse_url(url: str) -> tuple[str, int]:
@@ -278,5 +293,6 @@ def load_rosbridge_config(path: str | Path | None = None, url: str | None = None
             "Put the settings under [rosbridge] and [joy]",
         )
     joy = document.dataclass(JoyLayout, "joy")
+    workspace = Workspace.from_mapping(document.table("workspace"), document.label("workspace"))
     config = document.dataclass(RosbridgeConfig, "rosbridge", overrides=None if url is None else {"url": url})
-    return dataclasses.replace(config, joy=joy)
+    return dataclasses.replace(config, joy=joy, workspace=workspace)
