@@ -47,7 +47,7 @@ def _imported_modules(path: Path) -> set[str]:
 @pytest.mark.parametrize("layer", sorted(ALLOWED))
 def test_pure_layers_import_only_inward(layer):
     offences = []
-    for path in sorted((PACKAGE / layer).glob("*.py")):
+    for path in sorted((PACKAGE / layer).rglob("*.py")):
         for module in sorted(_imported_modules(path)):
             if not module.startswith(ALLOWED[layer]):
                 offences.append(f"{path.relative_to(PACKAGE)} imports {module}")
@@ -91,3 +91,26 @@ def test_environment_errors_are_canalsa_errors_and_builtin_ones():
     assert str(lost) == "ws://lio:9090: no rosbridge server answered. Start it"
     mistake = type_error("canal is a str", "SharedController", "Pass a Canal")
     assert type(mistake) is TypeError and str(mistake) == "SharedController: canal is a str. Pass a Canal"
+
+
+def test_the_api_reference_lists_every_core_module_and_root_name():
+    import importlib.util
+
+    path = PACKAGE.parent.parent / "tools" / "api_reference.py"
+    spec = importlib.util.spec_from_file_location("api_reference", path)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    text = tool.render()
+    for module in sorted((PACKAGE / "core").glob("[!_]*.py")):
+        assert f"## `canalsa.core.{module.stem}`" in text
+    for name in canalsa.__all__:
+        assert f"- `{name}`" in text
+
+
+def test_session_measures_load_without_the_statistics():
+    code = (
+        "import sys, canalsa.study.session_measures, canalsa.runner\n"
+        "print(sorted(m for m in sys.modules if m in ('canalsa.study.statistics', 'scipy.stats')))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"

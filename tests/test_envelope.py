@@ -21,6 +21,7 @@ from canalsa.control.envelope import PANDA_WORKSPACE, MotionEnvelope, Workspace
 from canalsa.errors import ConfigError, SafetyError
 from canalsa.robots import GuardedRobot, Robot, RobotState
 from canalsa.runner import RunConfig, Runner
+from canalsa.study.session_measures import summarize_session
 
 from conftest import arch_points
 from test_controller import ARCH, make
@@ -192,7 +193,7 @@ def test_a_clean_run_logs_no_safety_event():
     runner = runner_on(robot)
     runner.approach()
     result = runner.run(duration=2.0)
-    summary = runner.controller.log.summary()
+    summary = summarize_session(runner.controller.log)
     assert summary.safety_events == 0, runner.controller.log.of_kind("safety")
     assert result.tracking_loss is None and summary.tracking_losses == 0
 
@@ -235,7 +236,7 @@ def test_a_stuck_arm_pauses_the_run_within_the_grace_time_and_start_resumes():
         runner.tick(runner.ticks * DT)
     assert runner.controller.state == "paused", "it waits for the user"
     assert {c[0] for c in robot.commands[held - 1 :]} == {tuple(stuck)}, "the arm is held where it is"
-    summary = log.summary()
+    summary = summarize_session(log)
     assert not summary.completed and summary.incomplete_reason.startswith("tracking lost")
 
     robot.frozen = False  # freed; the user presses start

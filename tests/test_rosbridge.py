@@ -39,6 +39,7 @@ from canalsa.robots.rosbridge.messages import (
     stamp_seconds,
 )
 from canalsa.runner import MergedInput, RunConfig, Runner
+from canalsa.study.session_measures import summarize_session
 
 from rosbridge_server import FakeRosbridge, pose_stamped, ros_stamp, wait_until
 
@@ -627,4 +628,4 @@ def test_a_frozen_measured_pose_over_rosbridge_pauses_the_run_and_holds_the_arm(
     flush(robot, server)
     held = server.published("/commanded_pose")[-1].msg["pose"]["position"]
     assert np.allclose([held[a] for a in "xyz"], frozen), "the arm is held where it is"
-    assert not controller.log.summary().completed
+    assert not summarize_session(controller.log).completed

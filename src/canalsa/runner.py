@@ -26,6 +26,7 @@ from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Inte
 from .errors import ConfigError, SafetyError
 from .files import write_text
 from .robots import Robot, RobotState, guarded
+from .study.session_measures import summarize_session
 from .stop_signals import StopSignals, current_stop_signals
 
 __all__ = ["InputSource", "AutoPilot", "MergedInput", "RunConfig", "RunResult", "Runner"]
@@ -476,7 +477,7 @@ class Runner:
         """
         files = {"session_log": str(out / "session.jsonl"), "summary": str(out / "summary.json")}
         self.controller.log.write_jsonl(files["session_log"])
-        summary = _plain(self.controller.log.summary())
+        summary = _plain(summarize_session(self.controller.log))
         summary.update(
             ticks=result.ticks,
             simulated_seconds=result.simulated_seconds,

@@ -6,255 +6,29 @@ which action it triggers. The bundled ones live in ``canalsa/data/profiles/`` (`
 ``dualsense``, ``ps5_access``, ``generic``); users write their own and pass its path.
 ``docs/devices.md`` lists every key.
 
-Button names are SDL's GameController names, which are *positional* (``a`` is the bottom face
-button on every pad, ``b`` the right one), with the names printed on Xbox and PlayStation pads
-accepted as aliases (``cross`` = ``a``, ``circle`` = ``b``, ``lb`` = ``l1`` = ``leftshoulder``).
-The triggers are analogue axes in SDL; a profile may use them as buttons.
-
 Every mistake in a profile raises :class:`~canalsa.errors.ConfigError` naming the file and line.
+
+The vocabulary of buttons and actions is in :mod:`canalsa.devices.buttons`, the stick's shaping in
+:mod:`canalsa.devices.stick`, the speed limits in :mod:`canalsa.devices.speed_limits`.
 """
 
 from __future__ import annotations
 
-import math
-import re
-import sys
-import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal, Mapping
+from typing import Any, Mapping
 
-from ..control.controller_config import ControllerConfig
-from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS
+from ..control.intent import PRESS_ACTIONS
 from ..errors import ConfigError
 from ..files import read_user_text
 from ..feedback.speech import SpeechSettings
+from ..typed_config import TomlDocument
+from .buttons import ACTIONS, BUTTONS, BUTTON_ALIASES, ButtonBinding, LAYOUTS, TRIGGER_BUTTONS
+from .speed_limits import MAX_SPEED_LIMIT, SpeedLimits
+from .stick import CURVES, MAX_DEADZONE, MAX_EXPONENT, MIN_EXPONENT, StickSettings, is_number, shape_stick
 
-__all__ = [
-    "ACTIONS",
-    "ACTION_LABELS",
-    "BUTTONS",
-    "TRIGGER_BUTTONS",
-    "BUTTON_ALIASES",
-    "LAYOUTS",
-    "CURVES",
-    "MAX_SPEED_LIMIT",
-    "StickSettings",
-    "SpeedLimits",
-    "ButtonBinding",
-    "Profile",
-    "shape_stick",
-    "apply_speed_limits",
-    "button_label",
-    "bundled_profiles",
-    "parse_profile",
-    "load_profile",
-]
-
-#: Every action a button can trigger: the Intent's press actions, then its held actions.
-ACTIONS = PRESS_ACTIONS + HELD_ACTIONS
-
-#: Short text for each action, shown on cheat sheets and in the viewer.
-ACTION_LABELS = {
-    "start": "start / resume",
-    "stop": "STOP",
-    "pause_toggle": "pause / resume",
-    "reverse": "change direction",
-    "gripper_toggle": "open / close gripper",
-    "speed_up": "faster",
-    "speed_down": "slower",
-    "home": "go home",
-    "rotate_cw": "rotate right",
-    "rotate_ccw": "rotate left",
-}
-
-#: SDL GameController button names (``SDL_GameControllerGetStringForButton``), positional.
-BUTTONS = (
-    "a",
-    "b",
-    "x",
-    "y",
-    "back",
-    "guide",
-    "start",
-    "leftstick",
-    "rightstick",
-    "leftshoulder",
-    "rightshoulder",
-    "dpup",
-    "dpdown",
-    "dpleft",
-    "dpright",
-    "misc1",
-    "paddle1",
-    "paddle2",
-    "paddle3",
-    "paddle4",
-    "touchpad",
-)
-
-#: The analogue triggers, usable as buttons (pressed beyond half travel).
-TRIGGER_BUTTONS = ("lefttrigger", "righttrigger")
-
-#: Names printed on pads, accepted in profiles for the SDL name they stand for.
-BUTTON_ALIASES = {
-    # positional
-    "south": "a",
-    "east": "b",
-    "west": "x",
-    "north": "y",
-    # Xbox
-    "view": "back",
-    "menu": "start",
-    "xbox": "guide",
-    "share": "misc1",
-    "lb": "leftshoulder",
-    "rb": "rightshoulder",
-    "lt": "lefttrigger",
-    "rt": "righttrigger",
-    "ls": "leftstick",
-    "rs": "rightstick",
-    # PlayStation
-    "cross": "a",
-    "circle": "b",
-    "square": "x",
-    "triangle": "y",
-    "create": "back",
-    "options": "start",
-    "ps": "guide",
-    "mute": "misc1",
-    "l1": "leftshoulder",
-    "r1": "rightshoulder",
-    "l2": "lefttrigger",
-    "r2": "righttrigger",
-    "l3": "leftstick",
-    "r3": "rightstick",
-}
-
-#: Values of ``layout``: which names the cheat sheet prints on the buttons.
-LAYOUTS = ("xbox", "playstation", "access", "generic")
-
-#: Largest stick deadzone of a profile, fraction of full deflection.
-MAX_DEADZONE = 0.9
-
-#: Range of a profile's response curve exponent.
-MIN_EXPONENT, MAX_EXPONENT = 0.2, 5.0
-
-#: Smallest normal float: shorter deflections and outputs are zero (see :func:`shape_stick`).
-_SMALLEST_NORMAL = sys.float_info.min
-
-#: Named response curves and their exponents.
-CURVES = {"linear": 1.0, "quadratic": 2.0, "cubic": 3.0}
-
-#: Largest speed, m/s, a profile may ask for; the controller's own safety limits still apply.
-MAX_SPEED_LIMIT = 0.5
-
-_LABELS = {
-    "xbox": {
-        "a": "A", "b": "B", "x": "X", "y": "Y", "back": "View", "guide": "Xbox", "start": "Menu",
-        "leftstick": "LS", "rightstick": "RS", "leftshoulder": "LB", "rightshoulder": "RB",
-        "lefttrigger": "LT", "righttrigger": "RT", "misc1": "Share",
-    },
-    "playstation": {
-        "a": "Cross", "b": "Circle", "x": "Square", "y": "Triangle", "back": "Create",
-        "guide": "PS", "start": "Options", "leftstick": "L3", "rightstick": "R3",
-        "leftshoulder": "L1", "rightshoulder": "R1", "lefttrigger": "L2", "righttrigger": "R2",
-        "misc1": "Mute",
-    },
-    "generic": {
-        "a": "South", "b": "East", "x": "West", "y": "North", "back": "Back", "guide": "Guide",
-        "start": "Start", "leftstick": "Left stick click", "rightstick": "Right stick click",
-        "leftshoulder": "Left bumper", "rightshoulder": "Right bumper",
-        "lefttrigger": "Left trigger", "righttrigger": "Right trigger",
-    },
-}
-_LABELS["access"] = _LABELS["playstation"]
-_DPAD_LABELS = {"dpup": "D-pad up", "dpdown": "D-pad down", "dpleft": "D-pad left", "dpright": "D-pad right"}
-
-
-@dataclass(frozen=True)
-class StickSettings:
-    """How the stick is read.
-
-    Parameters
-    ----------
-    side : {"left", "right"}
-        Which stick drives the corrections.
-    deadzone : float
-        Scaled radial deadzone, fraction of full deflection in [0, 0.9]: a smaller deflection gives
-        zero, a larger one is rescaled from [deadzone, 1] to [0, 1] keeping its direction.
-    exponent : float
-        Response curve: the rescaled magnitude is raised to this power (1 linear, 2 quadratic,
-        3 cubic), between 0.2 and 5. Above 1, small deflections give finer movements.
-    invert_x, invert_y : bool
-        Flip stick right/left or forward/back.
-    """
-
-    side: Literal["left", "right"] = "left"
-    deadzone: float = 0.15
-    exponent: float = 1.0
-    invert_x: bool = False
-    invert_y: bool = False
-
-    def __post_init__(self) -> None:
-        if self.side not in ("left", "right"):
-            raise ConfigError(f"side = {self.side!r} is not a stick", "StickSettings", 'Use "left" or "right"')
-        if not _is_number(self.deadzone) or not 0.0 <= self.deadzone <= MAX_DEADZONE:
-            raise ConfigError(
-                f"deadzone = {self.deadzone!r} is out of range", "StickSettings",
-                f"Use a fraction of full deflection from 0 to {MAX_DEADZONE} (e.g. 0.15)",
-            )  # fmt: skip
-        if not _is_number(self.exponent) or not MIN_EXPONENT <= self.exponent <= MAX_EXPONENT:
-            raise ConfigError(
-                f"exponent = {self.exponent!r} is out of range", "StickSettings",
-                f"Use a response curve exponent from {MIN_EXPONENT} to {MAX_EXPONENT} (1 is linear)",
-            )  # fmt: skip
-        for name in ("invert_x", "invert_y"):
-            if not isinstance(getattr(self, name), bool):
-                raise ConfigError(f"{name} = {getattr(self, name)!r} is not true or false", "StickSettings")
-
-
-def _is_number(value: Any) -> bool:
-    """Whether ``value`` is a finite real number (not a bool)."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
-@dataclass(frozen=True)
-class SpeedLimits:
-    """The user's maximum speeds, m/s.
-
-    Parameters
-    ----------
-    max_progress_speed : float
-        Cap on the speed along the canal (the robot moving by itself), m/s.
-    correction_speed : float
-        Speed of a correction per stick axis at full deflection, m/s
-        (:attr:`~canalsa.control.controller_config.ControllerConfig.correction_speed`).
-    """
-
-    max_progress_speed: float = 0.10
-    correction_speed: float = 0.033
-
-
-@dataclass(frozen=True)
-class ButtonBinding:
-    """One button and the action it triggers.
-
-    Parameters
-    ----------
-    button : str
-        SDL GameController name (see :data:`BUTTONS`, :data:`TRIGGER_BUTTONS`).
-    action : str
-        One of :data:`ACTIONS`.
-    mode : {"press", "hold", "toggle"}
-        ``press`` for :data:`PRESS_ACTIONS` (fires once per press); ``hold`` (active while held)
-        or ``toggle`` (one press starts, the next stops) for :data:`HELD_ACTIONS`.
-    """
-
-    button: str
-    action: str
-    mode: Literal["press", "hold", "toggle"] = "press"
+__all__ = ["Profile", "bundled_profiles", "load_profile", "parse_profile"]
 
 
 @dataclass(frozen=True)
@@ -317,78 +91,6 @@ class Profile:
         return shape_stick(x, y, self.stick.deadzone, self.stick.exponent)
 
 
-def shape_stick(x: float, y: float, deadzone: float, exponent: float) -> tuple[float, float]:
-    """Scaled radial deadzone followed by a power response curve, keeping the direction.
-
-    With ``m = min(|(x, y)|, 1)``: ``m < deadzone`` gives ``(0, 0)``; otherwise the output
-    magnitude is ``((m - deadzone) / (1 - deadzone)) ** exponent`` along ``(x, y) / |(x, y)|``.
-    The output is continuous in the input and never longer than 1.
-
-    A deflection or an output shorter than the smallest normal float (about 2.2e-308) gives
-    ``(0, 0)``: subnormal numbers have too few digits to carry a direction (a reading of
-    (3e-66, 3e-66) shaped with exponent 4.9 would otherwise come out at 45.005 degrees).
-
-    Parameters
-    ----------
-    x, y : float
-        Raw deflection, each in [-1, 1] (square pads may reach a magnitude of sqrt(2)).
-    deadzone : float
-        In [0, 1).
-    exponent : float
-        Positive.
-
-    Returns
-    -------
-    tuple of float
-
-    Raises
-    ------
-    ConfigError
-        If ``deadzone`` or ``exponent`` is outside its range.
-    """
-    if not 0.0 <= deadzone < 1.0 or not exponent > 0.0:
-        raise ConfigError(
-            f"deadzone = {deadzone!r}, exponent = {exponent!r} cannot shape a stick", "shape_stick",
-            "Use a deadzone in [0, 1) and a positive exponent",
-        )  # fmt: skip
-    magnitude = math.hypot(x, y)
-    if not math.isfinite(magnitude) or magnitude <= deadzone or magnitude < _SMALLEST_NORMAL:
-        return (0.0, 0.0)
-    out = ((min(magnitude, 1.0) - deadzone) / (1.0 - deadzone)) ** exponent
-    if out < _SMALLEST_NORMAL:
-        return (0.0, 0.0)
-    return (x / magnitude * out, y / magnitude * out)
-
-
-def apply_speed_limits(config: ControllerConfig, speeds: SpeedLimits) -> ControllerConfig:
-    """The controller settings with a user's speed limits applied.
-
-    The cap ``speeds.max_progress_speed`` becomes the top speed level, replacing the levels at
-    or above it (so a cap above the fastest level adds one); the correction speed becomes
-    ``speeds.correction_speed``.
-
-    Parameters
-    ----------
-    config : ControllerConfig
-    speeds : SpeedLimits
-
-    Returns
-    -------
-    ControllerConfig
-    """
-    cap = speeds.max_progress_speed
-    levels = [level for level in config.speed_levels if level < cap] + [cap]
-    initial = min(config.initial_speed_level, len(levels) - 1)
-    return replace(config, speed_levels=tuple(levels), initial_speed_level=initial, correction_speed=speeds.correction_speed)
-
-
-def button_label(button: str, layout: str) -> str:
-    """The name printed on ``button`` (an SDL name) for a pad of ``layout``."""
-    if button in _DPAD_LABELS:
-        return _DPAD_LABELS[button]
-    return _LABELS.get(layout, _LABELS["generic"]).get(button, button)
-
-
 def bundled_profiles() -> tuple[str, ...]:
     """Names of the profiles shipped with canalsa, sorted."""
     folder = resources.files("canalsa").joinpath("data", "profiles")
@@ -433,19 +135,14 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
     ConfigError
         Naming the line of the offending key or of the TOML syntax error.
     """
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        line = re.search(r"line (\d+)", str(exc))
-        where = f"{source}:{line.group(1)}" if line else source
-        raise ConfigError(f"not valid TOML ({exc})", where, "Fix the syntax on that line") from None
-    reader = _Reader(text, source)
+    reader = TomlDocument(text, source)
+    data = reader.data
     reader.check_keys(None, data, {"name", "description", "layout", "stick", "speeds", "buttons", "speech"})
     layout = reader.choice(None, data, "layout", LAYOUTS, "generic")
-    stick = _parse_stick(reader, reader.table(data, "stick"))
-    speeds = _parse_speeds(reader, reader.table(data, "speeds"))
-    buttons = _parse_buttons(reader, reader.table(data, "buttons"))
-    speech = _parse_speech(reader, reader.table(data, "speech"))
+    stick = _parse_stick(reader, reader.table("stick"))
+    speeds = _parse_speeds(reader, reader.table("speeds"))
+    buttons = _parse_buttons(reader, reader.table("buttons"))
+    speech = _parse_speech(reader, reader.table("speech"))
     return Profile(
         name=reader.string(None, data, "name", Path(source).stem),
         description=reader.string(None, data, "description", ""),
@@ -458,7 +155,7 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
     )
 
 
-def _parse_speech(reader: "_Reader", table: Mapping[str, Any]) -> SpeechSettings:
+def _parse_speech(reader: TomlDocument, table: Mapping[str, Any]) -> SpeechSettings:
     from ..feedback.events import EVENTS
 
     reader.check_keys("speech", table, {"enabled", "voice", "rate", "events", "phrases"})
@@ -477,13 +174,13 @@ def _parse_speech(reader: "_Reader", table: Mapping[str, Any]) -> SpeechSettings
         raise reader.error("speech", "voice", exc.what, exc.fix) from None
 
 
-def _parse_stick(reader: "_Reader", table: Mapping[str, Any]) -> StickSettings:
+def _parse_stick(reader: TomlDocument, table: Mapping[str, Any]) -> StickSettings:
     reader.check_keys("stick", table, {"side", "deadzone", "curve", "invert_x", "invert_y"})
     deadzone = reader.number("stick", table, "deadzone", 0.15, 0.0, MAX_DEADZONE)
     curve = table.get("curve", "linear")
     if isinstance(curve, str) and curve in CURVES:
         exponent = CURVES[curve]
-    elif _is_number(curve) and MIN_EXPONENT <= curve <= MAX_EXPONENT:
+    elif is_number(curve) and MIN_EXPONENT <= curve <= MAX_EXPONENT:
         exponent = float(curve)
     else:
         raise reader.error(
@@ -498,7 +195,7 @@ def _parse_stick(reader: "_Reader", table: Mapping[str, Any]) -> StickSettings:
     )
 
 
-def _parse_speeds(reader: "_Reader", table: Mapping[str, Any]) -> SpeedLimits:
+def _parse_speeds(reader: TomlDocument, table: Mapping[str, Any]) -> SpeedLimits:
     reader.check_keys("speeds", table, {"max_progress_speed", "correction_speed"})
     defaults = SpeedLimits()
     return SpeedLimits(
@@ -511,7 +208,7 @@ def _parse_speeds(reader: "_Reader", table: Mapping[str, Any]) -> SpeedLimits:
     )
 
 
-def _parse_buttons(reader: "_Reader", table: Mapping[str, Any]) -> tuple[ButtonBinding, ...]:
+def _parse_buttons(reader: TomlDocument, table: Mapping[str, Any]) -> tuple[ButtonBinding, ...]:
     bindings: dict[str, ButtonBinding] = {}
     written_as: dict[str, str] = {}
     for key, value in table.items():
@@ -538,7 +235,7 @@ def _parse_buttons(reader: "_Reader", table: Mapping[str, Any]) -> tuple[ButtonB
     return tuple(bindings.values())
 
 
-def _parse_binding_value(reader: "_Reader", key: str, value: Any) -> tuple[str, str]:
+def _parse_binding_value(reader: TomlDocument, key: str, value: Any) -> tuple[str, str]:
     if isinstance(value, str):
         action, mode = value, None
     elif isinstance(value, Mapping):
@@ -558,85 +255,3 @@ def _parse_binding_value(reader: "_Reader", key: str, value: Any) -> tuple[str, 
     if mode not in (None, "hold", "toggle"):
         raise reader.error("buttons", key, f"mode {mode!r} is not \"hold\" or \"toggle\"")
     return action, mode or "hold"
-
-
-class _Reader:
-    """Typed access to the parsed TOML with errors that point at the line of the key."""
-
-    def __init__(self, text: str, source: str):
-        self.lines = text.splitlines()
-        self.source = source
-
-    def line_of(self, table: str | None, key: str | None = None) -> int | None:
-        """1-based line of ``key`` in ``[table]`` (or of the table header when ``key`` is None)."""
-        current: str | None = None
-        for number, line in enumerate(self.lines, 1):
-            header = re.match(r"\s*\[\s*([A-Za-z0-9_\-]+)\s*\]", line)
-            if header:
-                current = header.group(1)
-                if key is None and current == table:
-                    return number
-                continue
-            if key is None or current != table:
-                continue
-            entry = re.match(r"\s*([\"']?)([^\"'=\s]+)\1\s*=", line)
-            if entry and entry.group(2) == key:
-                return number
-        return None
-
-    def error(self, table: str | None, key: str, what: str, fix: str | None = None) -> ConfigError:
-        line = self.line_of(table, key)
-        where = f"{self.source}:{line}" if line else self.source
-        setting = f"[{table}] {key}" if table else key
-        return ConfigError(f"{setting}: {what}", where, fix)
-
-    def table(self, data: Mapping[str, Any], name: str) -> Mapping[str, Any]:
-        value = data.get(name, {})
-        if not isinstance(value, Mapping):
-            raise self.error(None, name, f"expected a table [{name}], got {value!r}")
-        return value
-
-    def check_keys(self, table: str | None, data: Mapping[str, Any], known: set[str], key: str | None = None) -> None:
-        for name in data:
-            if name not in known:
-                raise self.error(
-                    table, key or name, f"unknown setting {name!r}", f"Known settings here: {sorted(known)}"
-                )
-
-    def string(self, table: str | None, data: Mapping[str, Any], key: str, default: str) -> str:
-        value = data.get(key, default)
-        if not isinstance(value, str):
-            raise self.error(table, key, f"expected a string, got {value!r}")
-        return value
-
-    def boolean(self, table: str | None, data: Mapping[str, Any], key: str, default: bool) -> bool:
-        value = data.get(key, default)
-        if not isinstance(value, bool):
-            raise self.error(table, key, f"expected true or false, got {value!r}")
-        return value
-
-    def choice(self, table: str | None, data: Mapping[str, Any], key: str, options: tuple[str, ...], default: str) -> str:
-        value = data.get(key, default)
-        if value not in options:
-            raise self.error(table, key, f"{value!r} is not one of {list(options)}")
-        return value
-
-    def number(
-        self,
-        table: str | None,
-        data: Mapping[str, Any],
-        key: str,
-        default: float,
-        low: float,
-        high: float,
-        open_low: bool = False,
-    ) -> float:
-        value = data.get(key, default)
-        # Python ints are always finite (math.isfinite overflows on huge ones); the range check follows.
-        finite = isinstance(value, int) or (isinstance(value, float) and math.isfinite(value))
-        if isinstance(value, bool) or not finite:
-            raise self.error(table, key, f"expected a number, got {value!r}")
-        if value > high or value < low or (open_low and value == low):
-            bracket = "(" if open_low else "["
-            raise self.error(table, key, f"{value} is outside {bracket}{low}, {high}]")
-        return float(value)

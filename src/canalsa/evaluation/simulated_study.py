@@ -41,6 +41,7 @@ from ..errors import ConfigError
 from ..tasks.scenes import TASKS, check_task
 from ..users import MODEL_NAMES, Participant, Population, sample_participants
 from .conditions import CONDITION_NAMES, PAPER_CONDITIONS, condition_named
+from ..study.session_measures import summarize_session
 from .measures import EpisodeMeasures
 
 __all__ = [
@@ -356,7 +357,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
         success = dice_similarity(episode.canvas.labels, intended_labels(plan.drawing)) if plan.drawing else score.value
     finally:
         robot.close()
-    measures = episode_measures(controller.log.summary(spec.time_limit), user, meter, success, score.value, spec.time_limit)
+    measures = episode_measures(summarize_session(controller.log, spec.time_limit), user, meter, success, score.value, spec.time_limit)
     outcomes = {how: sum(r.how == how for r in user.reaches) for how in ("reached", "accepted", "arrived")}
     return EpisodeResult(
         spec=spec,
