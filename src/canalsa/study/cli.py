@@ -16,8 +16,11 @@ from rich.table import Table
 
 from ..errors import ConfigError
 from ..files import write_text
-from .results import StudyTable
-from .statistics import StudyComparison
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # only annotations here; the commands import what they run (scipy.stats is slow)
+    from .results import StudyTable
+    from .statistics import StudyComparison
 
 __all__ = ["study_app", "compare", "tlx", "use", "import_log", "alignment"]
 

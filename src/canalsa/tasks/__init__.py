@@ -13,7 +13,6 @@ from pathlib import Path
 
 from ..core.demos import Demonstration
 from ..errors import FormatError
-from ..formats import load_demonstrations
 from .scenes import TASKS, Box, Opening, Rectangle, Scene, Target, check_task, scene
 from .synthetic_demos import generate_demonstrations
 
@@ -90,4 +89,6 @@ def bundled_demonstrations(task: str) -> list[Demonstration]:
     ConfigError
         If ``task`` is not one of :data:`TASKS`.
     """
+    from ..formats import load_demonstrations  # on use: the file formats load scipy.io and friends
+
     return load_demonstrations(bundled_demonstration_paths(task), format="csv")
