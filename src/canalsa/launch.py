@@ -418,7 +418,7 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
             ),
             signals=signals,
         )
-        if options.duration is None and until is None and options.headless and not people:
+        if options.duration is None and until is None and options.headless:
             raise ConfigError(
                 "a headless run with this input never ends by itself", "--duration", "Give --duration SECONDS"
             )
