@@ -387,13 +387,19 @@ def test_full_loop_with_the_simulated_robot_and_its_camera(browser, canal, tmp_p
 
         page.page.mouse.move(*page.button_centre(PAD_LABELS["right"]))
         page.page.mouse.down()
-        arm_moved = MovedRight(0.01, lambda pair: (pair[0], pair[1].position))  # measured positions
-        held = run_simulated(viewer, controller, robot, arm_moved, "the arm to move 1 cm to the right")
+        # The arm may still be catching up with the run when the push begins (that lag moves it
+        # too), so wait until both the command and the measured arm moved 1 cm to the right.
+        commanded = MovedRight(0.01, lambda pair: (pair[0], pair[0].position))
+        measured = MovedRight(0.01, lambda pair: (pair[0], pair[1].position))
+        held = run_simulated(
+            viewer, controller, robot, lambda trace: commanded(trace) & measured(trace),
+            "the command and the arm to move 1 cm to the right",
+        )  # fmt: skip
         page.page.mouse.up()
         viewer.server.scene.configure_default_lights(cast_shadow=True)  # for the picture
         page.wait_for_smooth_frames()
         save_screenshot(page, tmp_path, "viewer.png")  # the last update shows the correction
-        assert MovedRight(0.01, lambda pair: (pair[0], pair[0].position))(held)  # commanded, then measured
+        assert commanded.moved > 0.01 and measured.moved > 0.01
         assert page.foreign_requests(viewer) == []
     finally:
         if page is not None:
