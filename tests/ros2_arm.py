@@ -90,7 +90,7 @@ def main() -> None:
     spinner = threading.Thread(target=lambda: _spin(executor, context), daemon=True)
     spinner.start()
     print("ready", flush=True)
-    for line in sys.stdin:
+    while line := sys.stdin.readline():  # one line at a time: no read-ahead on the pipe
         command = line.strip()
         if command == "exit":
             break

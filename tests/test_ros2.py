@@ -31,7 +31,7 @@ from canalsa.robots.rosbridge.config import RosbridgeConfig  # noqa: E402
 
 ARM = Path(__file__).with_name("ros2_arm.py")
 START = (0.45, 0.0, 0.35)
-GUARD = 30.0  # seconds: only against a hang, never a timing claim
+GUARD = 120.0  # seconds: only against a hang, never a timing claim (CI runs browsers beside it)
 _DOMAINS = itertools.count()
 
 
@@ -323,7 +323,7 @@ def test_no_pose_gives_a_clear_error(domain):
 
 def _robot_file(tmp_path: Path, domain: int) -> Path:
     path = tmp_path / "robot.toml"
-    path.write_text(f'[ros2]\ndomain_id = {domain}\ngripper_type = "none"\nconnect_timeout = {GUARD}\n')
+    path.write_text(f'[ros2]\ndomain_id = {domain}\ngripper_type = "none"\nconnect_timeout = 60.0\n')
     return path
 
 
