@@ -276,9 +276,12 @@ def test_one_page_controls_at_a_time_and_hands_over_explicitly(viewer):
         first = await open_page(viewer)
         second = await open_page(viewer)
         notes = lambda: {p.client_id: viewer._handover[p.client_id].note.content for p in (first, second)}  # noqa: E731
-        assert viewer.seat.holder == first.client_id
-        assert "This page controls the robot" in notes()[first.client_id]
-        assert f"Page {first.client_id} controls the robot" in notes()[second.client_id]
+        await wait_until(
+            lambda: viewer.seat.holder == first.client_id
+            and "This page controls the robot" in notes()[first.client_id]
+            and f"Page {first.client_id} controls the robot" in notes()[second.client_id],
+            "the first page in control, shown to both",
+        )
         assert viewer._handover[second.client_id].button.visible and not viewer._handover[first.client_id].button.visible
 
         await second.hold(right)
@@ -288,8 +291,12 @@ def test_one_page_controls_at_a_time_and_hands_over_explicitly(viewer):
         assert viewer.web_intent().stick == (0.0, 0.0)  # sticks are not summed: the watcher's is dropped
 
         await second.click(viewer._handover[second.client_id].button)  # "Take control"
-        await wait_until(lambda: viewer.seat.holder == second.client_id, "the handover")
-        assert "This page controls the robot" in notes()[second.client_id]
+        await wait_until(
+            lambda: viewer.seat.holder == second.client_id
+            and "This page controls the robot" in notes()[second.client_id]
+            and f"Page {second.client_id} controls the robot" in notes()[first.client_id],
+            "the handover, shown to every page",
+        )  # the seat changes first, the notes follow
         assert f"Page {second.client_id} controls the robot" in notes()[first.client_id]  # shown to every page
         await first.hold(right)
         await screened(viewer, first, 2)
@@ -298,9 +305,11 @@ def test_one_page_controls_at_a_time_and_hands_over_explicitly(viewer):
         await wait_until(lambda: viewer.web_intent().stick != (0.0, 0.0), "the new controller's stick")
 
         await second.close()
-        await wait_until(lambda: viewer.seat.holder is None, "the seat to be free")
+        await wait_until(
+            lambda: viewer.seat.holder is None and "Nobody controls the robot" in viewer._handover[first.client_id].note.content,
+            "the seat to be free, shown to the page left",
+        )
         assert not viewer.web_intent().connected  # a web-driven robot pauses: nobody is at the controls
-        assert "Nobody controls the robot" in viewer._handover[first.client_id].note.content
         await first.close()
 
     asyncio.run(scenario())
