@@ -172,13 +172,16 @@ def test_one_file_configures_both_transports(tmp_path):
     path.write_text(
         '[rosbridge]\nurl = "ws://arm:9090"\n\n'
         '[ros2]\ndomain_id = 7\nframe_id = "base_link"\npose_topic = "/arm/pose"\noutput = "twist"\n\n'
-        "[joy]\nleft_stick_axes = [2, 3]\n"
+        "[joy]\nleft_stick_axes = [2, 3]\n\n"
+        "[workspace]\nreach = 0.9\n"
     )
     ros2 = load_ros2_config(path)
     assert ros2.options.domain_id == 7 and ros2.options.output == "twist"
     assert ros2.topics.pose_topic == "/arm/pose" and ros2.topics.frame_id == "base_link"
     assert ros2.topics.ros_version == 2 and ros2.topics.joy.left_stick_axes == (2, 3)
+    assert ros2.topics.workspace.reach == 0.9  # the motion envelope's bounds hold for ROS 2 too
     assert load_rosbridge_config(path).url == "ws://arm:9090"
+    assert load_rosbridge_config(path).workspace == ros2.topics.workspace
     assert load_ros2_config(path, domain_id=3).options.domain_id == 3
 
 

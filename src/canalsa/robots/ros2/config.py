@@ -27,6 +27,7 @@ from pathlib import Path
 
 from ...typed_config import TomlDocument, config_from_mapping
 from ...errors import ConfigError
+from ...control.envelope import Workspace
 from ..rosbridge.config import JoyLayout, RosbridgeConfig
 
 __all__ = ["OUTPUTS", "Ros2Options", "Ros2Config", "load_ros2_config"]
@@ -35,7 +36,7 @@ __all__ = ["OUTPUTS", "Ros2Options", "Ros2Config", "load_ros2_config"]
 OUTPUTS = ("pose", "twist")
 
 _NOT_FOR_ROS2 = ("url", "ros_version", "reconnect_max_delay", "joy")
-_TABLES = ("ros2", "rosbridge", "joy")
+_TABLES = ("ros2", "rosbridge", "joy", "workspace")
 
 
 @dataclass(frozen=True)
@@ -141,4 +142,5 @@ def load_ros2_config(path: str | Path | None = None, domain_id: int | None = Non
     shared = {k: v for k, v in table.items() if k not in option_names}
     topics = config_from_mapping(RosbridgeConfig, {**shared, "ros_version": 2}, label, locate)
     joy = document.dataclass(JoyLayout, "joy")
-    return Ros2Config(dataclasses.replace(topics, joy=joy), options)
+    workspace = Workspace.from_mapping(document.table("workspace"), document.label("workspace"))
+    return Ros2Config(dataclasses.replace(topics, joy=joy, workspace=workspace), options)
