@@ -171,7 +171,8 @@ def test_tlgc_reference_sets(tlgc_dir):
         assert 50 < canal.n_disks < 1000, path.name
 
 
-#: Canals of the bundled demonstrations as built before the coarse-to-fine DTW (commit 6066afd),
+#: Canals of the bundled demonstrations as built before the coarse-to-fine DTW (commit 6066afd;
+#: relocation and laundry rebuilt when their demonstrations came to spread over the objects),
 #: float32: per task s, centers, radii, orientations, gripper.
 BUNDLED_REFERENCE = Path(__file__).parent / "data" / "bundled_canals_reference.npz"
 

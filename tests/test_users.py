@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 from dataclasses import replace
 
@@ -83,6 +85,22 @@ def reach_targets(canal, mapping, model: str, participant: Participant, limit: f
 
 
 # --- participants ---------------------------------------------------------------------------
+def test_spread_widens_the_differences_between_participants_around_the_same_middles():
+    from canalsa.users import Population
+
+    base = sample_participants(20, seed=2)
+    wide = sample_participants(20, seed=2, population=Population("wide", spread=2.0))
+    narrow = sample_participants(20, seed=2, population=Population("narrow", spread=0.5))
+    for name, (low, high) in PARAMETER_RANGES.items():
+        middle = 0.5 * (low + high)
+        b, w, n = (np.array([getattr(p, name) for p in people]) for people in (base, wide, narrow))
+        np.testing.assert_allclose(n - middle, 0.5 * (b - middle), atol=1e-12, err_msg=name)
+        assert np.all(np.abs(w - middle) <= 2.0 * np.abs(b - middle) + 1e-12), name
+        assert np.std(w) > 1.2 * np.std(b) or name in ("max_deflection", "notice_angle"), name  # clipped at hard limits
+    for p in wide:  # still valid people
+        assert 0.0 <= p.deadzone < p.max_deflection <= 1.0 and 0.0 < p.forgetting < 1.0 and p.reaction_time > 0.0
+
+
 def test_sampling_is_deterministic_per_seed_and_independent_of_the_count():
     assert sample_participants(5, seed=3) == sample_participants(5, seed=3)
     assert sample_participants(8, seed=3)[:5] == sample_participants(5, seed=3)
@@ -265,10 +283,45 @@ def test_users_reach_targets_quickly_with_an_expected_mapping(straight_canal):
         for number in range(3):
             participant = sample_participant(number, 0)
             user, command = reach_targets(straight_canal, mapping_from_name("view-aligned"), model, participant)
-            assert user.finished and user.finish_time < 12.0
+            assert user.finished and user.finish_time < 12.0 + len(TARGETS) * participant.think_time
             assert user.notices == 0
             assert all(r.how == "reached" for r in user.reaches)
             assert np.linalg.norm(np.asarray(command.position)[:2] - TARGETS[-1, :2]) < participant.tolerance + 0.003
+
+
+def test_a_participant_stops_to_think_before_each_correction(straight_canal):
+    base = sample_participant(0, 0)
+    quick, slow = (dataclasses.replace(base, think_time=t) for t in (0.0, 2.0))
+    quick_user, _ = reach_targets(straight_canal, mapping_from_name("view-aligned"), "adaptive", quick)
+    slow_user, _ = reach_targets(straight_canal, mapping_from_name("view-aligned"), "adaptive", slow)
+    assert quick_user.finished and slow_user.finished
+    # one pause per target, before its correction starts
+    extra = slow_user.finish_time - quick_user.finish_time
+    assert len(TARGETS) * 2.0 - 1.0 < extra < len(TARGETS) * 2.0 + 1.0
+    assert slow_user.reaches[0].start - slow_user.start_time >= 2.0 - 1e-9
+    assert quick_user.reaches[0].start - quick_user.start_time < 0.5
+
+
+def test_noticing_wrong_directions_does_not_restart_the_stall_clock(straight_canal):
+    # The stick's effect is reversed every 0.4 s: every push goes wrong sooner or later, the
+    # participant notices again and again, and must still give up on a goal after stall_time of
+    # trying (before, each notice restarted the clock and the participant tried for ever).
+    participant = dataclasses.replace(sample_participant(1, 0), stall_time=2.0, think_time=0.5)
+    controller = SharedController(straight_canal, mapping_from_name("view-aligned"), VIEW)
+    user = SimulatedUser(participant, make_model("expectation", participant),
+                         Perception(straight_canal, VIEW, participant.reaction_time), reach_plan(TARGETS))  # fmt: skip
+    for tick in range(12_000):
+        intent = user.poll(controller.time)
+        if (tick // 40) % 2:
+            intent = dataclasses.replace(intent, stick=(-intent.stick[0], -intent.stick[1]))
+        user.observe(controller.tick(0.01, intent))
+        if user.finished:
+            break
+    assert user.notices >= len(TARGETS)
+    assert user.finished
+    for reach in user.reaches:
+        # trying for stall_time without progress, plus the pauses after each noticed wrong direction
+        assert reach.end - reach.start < 20.0
 
 
 def test_a_rotated_mapping_slows_the_expectation_user_and_the_adaptive_user_recovers(straight_canal):
@@ -277,7 +330,8 @@ def test_a_rotated_mapping_slows_the_expectation_user_and_the_adaptive_user_reco
         for model in ("expectation", "adaptive"):
             runs = [reach_targets(straight_canal, mapping(), model, sample_participant(k, 0))[0] for k in range(5)]
             assert all(user.finished for user in runs)
-            times[label, model] = np.mean([user.finish_time for user in runs])
+            # without the pauses to think before each target, which every mapping costs the same
+            times[label, model] = np.mean([user.finish_time - len(TARGETS) * user.participant.think_time for user in runs])
             if label == "rotated":
                 assert all(user.notices > 0 for user in runs)
     assert times["rotated", "expectation"] > 1.3 * times["expected", "expectation"]
@@ -298,7 +352,11 @@ def test_populations_stretch_the_same_people():
         assert q.direction_noise == pytest.approx(0.5 * p.direction_noise)
         assert q.stall_time == pytest.approx(3 * p.stall_time) and q.hesitation == pytest.approx(1.5)
         assert 1 - q.forgetting == pytest.approx(2 * (1 - p.forgetting)) and q.memory_time == pytest.approx(p.memory_time / 2)
+    paused = sample_participants(3, seed=5, population=Population("p", pause=3.0))
+    assert all(q.think_time == pytest.approx(3 * p.think_time) for p, q in zip(base, paused))
     assert "default" in POPULATIONS
+    with pytest.raises(ConfigError, match="spread"):
+        Population("bad", spread=3.0)
     with pytest.raises(ConfigError, match="reaction"):
         Population("bad", reaction=0.0)
     with pytest.raises(ConfigError, match="unknown population"):

@@ -59,18 +59,27 @@ class _Route:
     releases : whether the gripper opens again at the goal (the painting brush stays held).
     goal_spread : how far apart the two demonstrations end, metres (smallest, largest). Painting
         ends spread over the sheet, so that the canal's end disk covers the area to paint on.
+    start_spread : how far apart they start, metres (smallest, largest).
+    spread_axis : the horizontal direction along which the ends spread (unit, world); None: a
+        random direction across the approach. Relocation's demonstrator picks a different cube
+        of the row and places it on a different zone of the row each time (the row runs along
+        x), so both ends of its canal cover the three cubes and the three zones, as a canal of
+        two real demonstrations of the task does.
     """
 
     via: tuple[float, float, float]
     duration: float
     releases: bool
     goal_spread: tuple[float, float] = (0.008, 0.016)
+    start_spread: tuple[float, float] = (0.008, 0.014)
+    spread_axis: tuple[float, float, float] | None = None
 
 
 _ROUTES = {
-    "relocation": _Route(via=(0.40, 0.0, 0.68), duration=8.5, releases=True),
+    "relocation": _Route(via=(0.40, 0.0, 0.68), duration=8.5, releases=True, start_spread=(0.09, 0.11),
+                         goal_spread=(0.08, 0.10), spread_axis=(1.0, 0.0, 0.0)),
     "painting": _Route(via=(0.50, -0.17, 0.66), duration=7.0, releases=False, goal_spread=(0.08, 0.10)),
-    "laundry": _Route(via=(0.50, -0.03, 0.52), duration=9.5, releases=True),
+    "laundry": _Route(via=(0.50, -0.03, 0.52), duration=9.5, releases=True, start_spread=(0.12, 0.14)),
 }
 
 
@@ -125,8 +134,8 @@ def generate_demonstrations(task: str, seed: int = 0) -> list[Demonstration]:
 def _draw_plans(task_scene: Scene, route: _Route, rng: np.random.Generator) -> list[_Plan]:
     """Draw the two demonstrations' plans together, so that their differences (end points,
     mid-path waypoint, tilt) are of controlled size."""
-    start_offsets = _paired_offsets(rng, _direction_across(rng, task_scene.start.approach), 0.008, 0.014)
-    goal_offsets = _paired_offsets(rng, _direction_across(rng, task_scene.goal.approach), *route.goal_spread)
+    start_offsets = _paired_offsets(rng, _spread(rng, route, task_scene.start.approach), *route.start_spread)
+    goal_offsets = _paired_offsets(rng, _spread(rng, route, task_scene.goal.approach), *route.goal_spread)
     via_offsets = _paired_offsets(rng, _spread_direction(rng, task_scene), 0.055, 0.075)
     tilts = _paired_offsets(rng, normalize(rng.normal(size=3)), np.radians(2.0), np.radians(5.0))
     plans = []
@@ -154,6 +163,14 @@ def _spread_direction(rng: np.random.Generator, task_scene: Scene) -> np.ndarray
     chord = task_scene.goal.entry - task_scene.start.entry
     across = normalize(np.cross(chord, WORLD_Z))
     return normalize(across + rng.uniform(-0.5, 0.5) * WORLD_Z)
+
+
+def _spread(rng: np.random.Generator, route: _Route, approach) -> np.ndarray:
+    """Direction in which the two demonstrations' ends separate: the route's ``spread_axis``,
+    else a random direction across ``approach`` (drawn in both cases, so that the random stream,
+    and with it every other draw, is the same either way). Shape (3,)."""
+    across = _direction_across(rng, approach)
+    return across if route.spread_axis is None else np.asarray(route.spread_axis, dtype=float)
 
 
 def _direction_across(rng: np.random.Generator, normal) -> np.ndarray:

@@ -7,8 +7,9 @@ remember what worked. :func:`sample_participants` draws them: participant ``k`` 
 always the same person, whatever the number of participants drawn (its generator is
 ``numpy.random.default_rng([s, k])``).
 
-A :class:`Population` scales the ranges the parameters are drawn from with four knobs (how slow,
-how noisy, how much trial and error, how fast they learn); :data:`POPULATIONS` holds the named
+A :class:`Population` scales the ranges the parameters are drawn from with six knobs (how slow,
+how noisy, how much trial and error, how fast they learn, how long they stop to think before a
+step, how different the people are from each other); :data:`POPULATIONS` holds the named
 presets, among them the one calibrated on the paper's GeoSACS column (``docs/evaluation.md``).
 The same seed gives the same people in every population: only the ranges stretch.
 
@@ -30,6 +31,7 @@ __all__ = [
     "Participant",
     "PARAMETER_RANGES",
     "Population",
+    "KNOB_NAMES",
     "POPULATIONS",
     "sample_participant",
     "sample_participants",
@@ -53,6 +55,20 @@ PARAMETER_RANGES: dict[str, tuple[float, float]] = {
     "memory_time": (20.0, 90.0),
     "forgetting": (0.90, 0.97),
     "practice": (0.1, 0.3),
+    "think_time": (0.5, 2.0),
+}
+
+#: Parameters added to the model later: drawn after ``guess_sign``, so that the earlier draws,
+#: and with them every participant of a seed, stay as they were.
+_DRAWN_LAST = ("think_time",)
+
+#: Values a stretched range (:attr:`Population.spread`) may not pass: ``name -> (low, high)``.
+_HARD_LIMITS: dict[str, tuple[float, float]] = {
+    "deadzone": (0.0, 0.3),
+    "max_deflection": (0.4, 1.0),
+    "forgetting": (0.5, 0.995),
+    "practice": (0.0, 0.6),
+    "notice_angle": (math.radians(20.0), math.radians(120.0)),
 }
 
 
@@ -106,6 +122,9 @@ class Participant:
         +1 or -1: the participant's guess for a stick axis their expectation does not cover.
     hesitation : float
         Pause after noticing a wrong direction, as a fraction of the decision time.
+    think_time : float
+        Pause before each correction at an end of the canal (grasp, release, stroke): the
+        participant looks at the scene and plans what to do next, s.
     """
 
     number: int
@@ -128,6 +147,7 @@ class Participant:
     practice: float = 0.2
     guess_sign: float = 1.0
     hesitation: float = 0.5
+    think_time: float = 1.0
 
     def __post_init__(self) -> None:
         where = f"Participant {self.number}"
@@ -150,6 +170,7 @@ class Participant:
             (0.0 <= self.practice < 1.0, "practice", "in [0, 1)"),
             (self.guess_sign in (1.0, -1.0), "guess_sign", "+1 or -1"),
             (self.hesitation >= 0.0, "hesitation", ">= 0"),
+            (self.think_time >= 0.0, "think_time", ">= 0"),
         ]
         for ok, name, allowed in checks:
             if not ok:
@@ -166,7 +187,7 @@ class Participant:
 
 @dataclass(frozen=True)
 class Population:
-    """How the participants' parameter ranges are stretched: four knobs, 1 = the default ranges.
+    """How the participants' parameter ranges are stretched: six knobs, 1 = the default ranges.
 
     Attributes
     ----------
@@ -183,6 +204,13 @@ class Population:
     learning : float
         Learning rate: multiplies ``1 - forgetting`` (the adaptive user's forgetting,
         capped at 0.5) and ``practice`` (capped at 0.6), and divides ``memory_time``.
+    pause : float
+        Multiplies ``think_time``, the pause to look and plan before each correction at an end.
+    spread : float
+        How different the participants are: every sampled parameter's distance from the middle
+        of its range (:data:`PARAMETER_RANGES`) is multiplied by it before the other knobs act
+        (kept positive and within the parameter's hard limits), in [0.1, 2.5]. 1 keeps the ranges;
+        2 doubles their widths around the same middles.
     description : str
     """
 
@@ -191,22 +219,25 @@ class Population:
     noise: float = 1.0
     trial_and_error: float = 1.0
     learning: float = 1.0
+    pause: float = 1.0
+    spread: float = 1.0
     description: str = ""
 
     def __post_init__(self) -> None:
-        for knob in ("reaction", "noise", "trial_and_error", "learning"):
+        for knob in KNOB_NAMES:
             value = getattr(self, knob)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.05 <= value <= 20.0:
-                raise ConfigError(f"{knob} = {value!r}", f"population {self.name!r}", "Use a scale in [0.05, 20]")
+            low, high = (0.1, 2.5) if knob == "spread" else (0.05, 20.0)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:
+                raise ConfigError(f"{knob} = {value!r}", f"population {self.name!r}", f"Use a scale in [{low}, {high}]")
             object.__setattr__(self, knob, float(value))
 
     def knobs(self) -> dict[str, float]:
-        """The four knobs by name."""
-        return {k: getattr(self, k) for k in ("reaction", "noise", "trial_and_error", "learning")}
+        """The six knobs by name (:data:`KNOB_NAMES`)."""
+        return {k: getattr(self, k) for k in KNOB_NAMES}
 
     def apply(self, participant: Participant) -> Participant:
         """The participant as this population stretches them (same draws, scaled values)."""
-        p = participant
+        p = _spread(participant, self.spread)
         return dataclasses.replace(
             p,
             reaction_time=p.reaction_time * self.reaction,
@@ -219,7 +250,25 @@ class Population:
             forgetting=1.0 - min((1.0 - p.forgetting) * self.learning, 0.5),
             practice=min(p.practice * self.learning, 0.6),
             memory_time=p.memory_time / self.learning,
+            think_time=p.think_time * self.pause,
         )
+
+
+#: The knobs of a :class:`Population`, in order.
+KNOB_NAMES = ("reaction", "noise", "trial_and_error", "learning", "pause", "spread")
+
+
+def _spread(participant: Participant, factor: float) -> Participant:
+    """Every sampled parameter moved ``factor`` times as far from the middle of its range."""
+    if factor == 1.0:
+        return participant
+    values = {}
+    for name, (low, high) in PARAMETER_RANGES.items():
+        middle = 0.5 * (low + high)
+        floor, ceiling = _HARD_LIMITS.get(name, (0.1 * low, math.inf))
+        values[name] = float(np.clip(middle + factor * (getattr(participant, name) - middle), floor, ceiling))
+    values["max_deflection"] = max(values["max_deflection"], values["deadzone"] + 0.2)
+    return dataclasses.replace(participant, **values)
 
 
 #: Named populations. ``"paper-geosacs-fit"`` is fitted so that the ``geosacs`` condition of
@@ -260,8 +309,10 @@ def sample_participant(number: int, seed: int = 0) -> Participant:
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
             raise ConfigError(f"{name} = {value!r} is not a non-negative integer", "sample_participant")
     rng = np.random.default_rng([int(seed), int(number)])
-    values = {name: float(rng.uniform(low, high)) for name, (low, high) in PARAMETER_RANGES.items()}
+    first = {name: bounds for name, bounds in PARAMETER_RANGES.items() if name not in _DRAWN_LAST}
+    values = {name: float(rng.uniform(low, high)) for name, (low, high) in first.items()}
     values["guess_sign"] = 1.0 if rng.random() < 0.5 else -1.0
+    values.update({name: float(rng.uniform(*PARAMETER_RANGES[name])) for name in _DRAWN_LAST})
     return Participant(number=int(number), seed=int(seed), **values)
 
 

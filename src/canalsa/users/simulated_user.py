@@ -10,8 +10,11 @@ presses stop (the end of the task time), with human limits:
 * it updates its push every :data:`MOTOR_PERIOD` with a **noisy** push between the deadzone and
   its **maximum deflection** (:class:`~canalsa.users.motor.Hand`), proportional to the remaining
   error within its ``approach_radius``;
+* it stops to look and plan for its ``think_time`` before each correction at an end of the
+  canal (a grasp, a release, a stroke);
 * it is satisfied within its **tolerance** of a goal, and accepts a position it cannot improve
-  for ``stall_time`` (the goal is out of reach);
+  for ``stall_time`` of trying (the goal is out of reach): the pauses after noticing a wrong
+  direction do not count, but neither do they restart the clock;
 * it compares the motion it sees with the motion it wanted: when the robot keeps moving more
   than its ``notice_angle`` away (for :data:`NOTICE_TIME`), it **notices**, stops for its
   ``hesitation`` (half a decision time by default), and tells its internal model
@@ -280,6 +283,8 @@ class SimulatedUser:
         return percept.s >= self.perception.canal.length - 1e-9 if end == "far" else percept.s <= 1e-9
 
     def _reach(self, reach: Reach, tolerance_scale: float = 1.0) -> Behaviour:
+        """Stop to look and plan (``think_time``), choose the goal, correct towards it."""
+        yield from self._idle(self.participant.think_time)
         percept = yield from self._look()
         goal = self._choose(reach, percept)
         yield from self._correct(goal, tolerance_scale)
@@ -368,8 +373,10 @@ class SimulatedUser:
                     self._close_segment(now)
                     self._epoch += 1
                     stick = (0.0, 0.0)
+                    paused = self.now
                     yield from self._idle(p.hesitation * self.decision_time)
-                    best_time = next_update = last_update = self.now
+                    best_time += self.now - paused  # the pause is not trying, nor does it start the clock again
+                    next_update = last_update = self.now
                     continue
                 direction = self.model.stick_direction(percept.context, error / distance, percept.normal, now)
                 stick = self.hand.push(direction, distance / p.approach_radius, now - last_update)
