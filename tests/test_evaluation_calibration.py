@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from canalsa.errors import ConfigError
@@ -48,6 +49,11 @@ def test_calibrate_searches_within_its_budget_and_predicts_with_the_same_partici
     assert fit.evaluations[0].population.knobs() == Population("x").knobs()  # starts at the default ranges
     assert fit.evaluations[1].population.knobs() != fit.evaluations[0].population.knobs()
     assert {r.spec.condition for e in fit.evaluations for r in e.results} == {"geosacs"}
+    # common random numbers: the same people (stretched), layouts and noise at every candidate
+    first, second = ([(r.spec.participant.number, r.spec.participant.seed, r.spec.participant.guess_sign,
+                       r.spec.layout_seed, r.spec.task) for r in e.results] for e in fit.evaluations)  # fmt: skip
+    assert first == second
+    assert "Latin hypercube" in fit.method
     prediction = predict(config, fit.population)
     assert {r.spec.condition for r in prediction} == {"geosacs", "ours"}
     fitted = next(r for r in prediction if r.spec.condition == "geosacs")
@@ -59,6 +65,24 @@ def test_calibrate_searches_within_its_budget_and_predicts_with_the_same_partici
     assert (tmp_path / "prediction_results.csv").is_file()
     with pytest.raises(ConfigError, match="no geosacs"):
         calibrate(StudyConfig(conditions=("ours", "view-aligned")), evaluations=1)
+    with pytest.raises(ConfigError, match="search method"):
+        calibrate(config, evaluations=1, method="annealing")
+
+
+def test_statistics_loss_matches_the_loss_of_the_results_and_skips_tasks_not_simulated():
+    from canalsa.evaluation.calibration import paper_statistics, statistics_loss
+
+    results = [_result("relocation", "geosacs", completion_time=t, correction_time=c, success=s)
+               for t, c, s in ((200.0, 50.0, 2.0), (300.0, 90.0, 3.0))]  # fmt: skip
+    statistics = paper_statistics(results)
+    assert statistics.shape == (12,) and np.isnan(statistics[6:]).all()
+    assert statistics[0] == pytest.approx(250.0) and statistics[1] == pytest.approx(np.std([200.0, 300.0], ddof=1))
+    assert statistics_loss(statistics) == pytest.approx(calibration_loss(results))
+    negative = statistics.copy()
+    negative[1] = -5.0  # a surrogate may predict a negative SD: it counts as 0
+    zero = statistics.copy()
+    zero[1] = 0.0
+    assert statistics_loss(negative) == pytest.approx(statistics_loss(zero))
 
 
 def test_the_fitted_preset_is_named():

@@ -106,14 +106,15 @@ def eval_command(
 def calibrate_command(
     participants: int = typer.Option(2, help="Simulated participants per loss evaluation (keep it small)."),
     tasks: str = typer.Option("relocation,laundry", help="Tasks of the fit (the paper's table has relocation, laundry)."),
-    evaluations: int = typer.Option(8, help="Budget of loss evaluations (Nelder-Mead)."),
+    evaluations: int = typer.Option(10, help="Budget of loss evaluations of the search."),
+    method: str = typer.Option("surrogate", help="Search: surrogate (Latin hypercube + linear surrogate) or nelder-mead."),
     seed: int = typer.Option(0, help="Study seed: participants, layouts and noise follow from it."),
     jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
     user_model: str = typer.Option("adaptive", help=f"Participants' internal model: {', '.join(USER_MODELS)}."),
     out: Path = typer.Option(Path("out/calibration"), help="Folder for calibration.md and the results CSVs."),
     candidates: str = typer.Option(
-        "", help="A grid instead of Nelder-Mead: populations as reaction/noise/trial_and_error/learning, "
-        "comma-separated, e.g. '1/1/1/1,0.6/0.6/0.5/2'."
+        "", help="A grid instead of a search: populations as reaction/noise/trial_and_error/learning/pause/spread, "
+        "comma-separated, e.g. '1/1/1/1/1/1,0.6/0.6/0.5/2/3/1.5'."
     ),
 ) -> None:
     """Fit the simulated participants on the paper's GeoSACS column, then predict its 'ours' column."""
@@ -130,14 +131,14 @@ def calibrate_command(
 
     grid = [_population_of(text, f"candidate {k}") for k, text in enumerate(_names(candidates.replace(";", ",")), 1)]
     fit = calibrate(config, evaluations=evaluations, jobs=jobs, name="calibrated", on_evaluation=show,
-                    candidates=grid or None)  # fmt: skip
+                    candidates=grid or None, method=method)  # fmt: skip
     prediction = predict(config, fit.population, jobs=jobs, fitted=fit.best.results)
     path = write_calibration(fit, prediction, out, time.perf_counter() - started)
     console.print(f"wrote [bold]{path}[/bold]")
 
 
 def _population_of(text: str, name: str):
-    """``"0.6/0.6/0.5/2"`` -> the population with those four knobs."""
+    """``"0.6/0.6/0.5/2/3/1.5"`` -> the population with those knobs (:data:`~canalsa.users.KNOB_NAMES`)."""
     from ..users import Population
     from .calibration import KNOBS
 
@@ -147,5 +148,5 @@ def _population_of(text: str, name: str):
     except ValueError:
         values = []
     if len(values) != len(KNOBS):
-        raise ConfigError(f"candidate {text!r}", "--candidates", f"Give {'/'.join(KNOBS)}, e.g. 1/1/1/1")
+        raise ConfigError(f"candidate {text!r}", "--candidates", f"Give {'/'.join(KNOBS)}, e.g. 1/1/1/1/1/1")
     return Population(name, **dict(zip(KNOBS, values)))

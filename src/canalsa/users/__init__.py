@@ -17,7 +17,15 @@ from .expectation import STICK_HYPOTHESES, ExpectationModel, belief_axes
 from .goals import Goal, Grasp, Press, Reach, Release, Stroke, TaskPlan, Travel, Wait, reach_plan, task_plan
 from .models import MODEL_NAMES, make_model
 from .motor import Hand
-from .participant import PARAMETER_RANGES, POPULATIONS, Participant, Population, sample_participant, sample_participants
+from .participant import (
+    KNOB_NAMES,
+    PARAMETER_RANGES,
+    POPULATIONS,
+    Participant,
+    Population,
+    sample_participant,
+    sample_participants,
+)
 from .perception import Percept, Perception, SceneView, disk_context
 from .simulated_user import SimulatedUser, StickModel
 
@@ -27,6 +35,7 @@ __all__ = [
     "Goal",
     "Grasp",
     "Hand",
+    "KNOB_NAMES",
     "MODEL_NAMES",
     "PARAMETER_RANGES",
     "Participant",
