@@ -27,11 +27,25 @@ class PoseTarget:
 
 
 def _as_vector(values, size: int) -> np.ndarray | None:
+    """``values`` as a new float array of shape (size,), or None if it is not ``size`` finite numbers."""
+    if isinstance(values, np.ndarray) and values.dtype.kind in "biuf":  # without NumPy's generic conversion
+        array = values.astype(float)
+    else:
+        try:
+            array = np.array(values, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            return None
+    return array if array.shape == (size,) and np.isfinite(array).all() else None
+
+
+def _as_number(value) -> float:
+    """``value`` as a float; NaN if it is not one number."""
     try:
-        array = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    return array if array.shape == (size,) and np.all(np.isfinite(array)) else None
+        if isinstance(value, (float, int)):
+            return float(value)
+        return float(value) if np.ndim(value) == 0 else math.nan
+    except (TypeError, ValueError, OverflowError):
+        return math.nan
 
 
 def dt_problem(dt, consequence: str) -> str:
@@ -50,10 +64,12 @@ def checked_pose(position, orientation, gripper) -> PoseTarget | str:
 
     The quaternion is normalised and the gripper clipped to [0, 1].
     """
-    target, turn, closure = _as_vector(position, 3), _as_vector(orientation, 4), _as_vector([gripper], 1)
-    if target is None or turn is None or closure is None or np.linalg.norm(turn) < 1e-6:
+    target, turn = _as_vector(position, 3), _as_vector(orientation, 4)
+    closure = _as_number(gripper)
+    norm = math.sqrt(float(np.dot(turn, turn))) if turn is not None else 0.0
+    if target is None or turn is None or not math.isfinite(closure) or norm < 1e-6:
         return (
             f"rejected command position={position!r} orientation={orientation!r} gripper={gripper!r}: "
             "need finite position (3,), non-zero finite quaternion (4,) and finite gripper; holding the last target"
         )
-    return PoseTarget(target, turn / np.linalg.norm(turn), float(np.clip(closure[0], 0.0, 1.0)))
+    return PoseTarget(target, turn / norm, min(max(closure, 0.0), 1.0))

@@ -36,6 +36,7 @@ import mujoco
 import numpy as np
 
 from ...errors import ConfigError
+from .dls import NOT_FINITE, NOT_POSITIVE_DEFINITE, dls_step, largest_gap
 from .model import RobotDescription
 
 __all__ = ["IKSettings", "DifferentialIK", "IKFailure", "DLS_SOLVER"]
@@ -179,8 +180,9 @@ class DifferentialIK:
         IKFailure
             If the damped least squares gives a non-finite step.
         """
-        q = self.configuration.q.copy()
-        if np.max(np.abs(q[self.arm_qpos] - measured_arm)) > self.settings.resync_threshold:
+        data = self.configuration.data
+        if largest_gap(data.qpos, self.arm_qpos, measured_arm) > self.settings.resync_threshold:
+            q = data.qpos.copy()
             q[self.arm_qpos] = np.clip(measured_arm, self._arm_range[:, 0], self._arm_range[:, 1])
             self.configuration.update(q)
         if self.settings.solver == DLS_SOLVER:
@@ -204,18 +206,10 @@ class DifferentialIK:
         self._site = model.site(ee_site).id
         self._jac_position = np.zeros((3, model.nv))
         self._jac_rotation = np.zeros((3, model.nv))
-        self._velocity_limits = np.asarray(description.velocity_limits, dtype=float)
-        self._target_wxyz = np.array([1.0, 0.0, 0.0, 0.0])
-        self._target_position = np.zeros(3)
-        self._scratch = {name: np.zeros(4) for name in ("current", "inverse", "error")}
-        self._rotation_error = np.zeros(3)
-        self._error = np.zeros(6)
+        self._site_wxyz = np.zeros(4)
+        self._step = np.zeros(len(self.arm_qpos))
         self._weights = np.array([self.settings.position_cost] * 3 + [self.settings.orientation_cost] * 3)
-        self._identity = np.eye(len(self.arm_qpos))
-        self._step_limits = self._velocity_limits * self.settings.period
-        dofs = self.arm_dofs
-        contiguous = bool(np.all(np.diff(dofs) == 1))
-        self._dof_columns = slice(int(dofs[0]), int(dofs[-1]) + 1) if contiguous else dofs
+        self._step_limits = np.asarray(description.velocity_limits, dtype=float) * self.settings.period
         self._low_gain = _LIMIT_GAIN * self._arm_range[:, 0]
         self._high_gain = _LIMIT_GAIN * self._arm_range[:, 1]
         self._home_arm = self.home[self.arm_qpos].copy()
@@ -226,43 +220,23 @@ class DifferentialIK:
         Minimises ``|W (J dq - e)|^2 + p^2 |dq - (q_home - q)|^2 + (damping + lm |W e|^2) |dq|^2``
         with ``W = diag(position_cost, orientation_cost)``, ``e`` the pose error (position, then
         rotation vector, world frame), ``p`` the posture cost, ``lm = 1`` (mink's FrameTask
-        damping); then limits the step ``dq`` (module docstring) and integrates ``q += dq``.
+        damping); then limits the step ``dq`` (module docstring) and integrates ``q += dq``
+        (:func:`canalsa.robots.sim.dls.dls_step`, compiled).
         """
-        data = self.configuration.data
-        settings, arm_q = self.settings, self.arm_qpos
-        mujoco.mj_jacSite(self._model, data, self._jac_position, self._jac_rotation, self._site)
-        s = self._scratch
-        mujoco.mju_mat2Quat(s["current"], data.site_xmat[self._site])
-        mujoco.mju_negQuat(s["inverse"], s["current"])
-        mujoco.mju_mulQuat(s["error"], self._target_wxyz, s["inverse"])
-        mujoco.mju_quat2Vel(self._rotation_error, s["error"], 1.0)
-        error = self._error
-        np.subtract(self._target_position, data.site_xpos[self._site], out=error[:3])
-        error[3:] = self._rotation_error
-        columns = self._dof_columns
-        jacobian = np.vstack((self._jac_position[:, columns], self._jac_rotation[:, columns]))
-        jacobian *= self._weights[:, None]
-        weighted = error * self._weights
-        current = data.qpos[arm_q]
-        posture = settings.posture_cost**2
-        regulariser = posture + settings.damping + float(weighted @ weighted)
-        hessian = jacobian.T @ jacobian + regulariser * self._identity
-        gradient = jacobian.T @ weighted + posture * (self._home_arm - current)
-        step = np.empty_like(gradient)
-        # symmetric positive definite (regulariser > 0): MuJoCo's Cholesky, far cheaper than
-        # numpy's general solver on a 7 x 7 system
-        if mujoco.mju_cholFactor(hessian, 0.0) < len(step):
+        model, data, site, settings = self._model, self.configuration.data, self._site, self.settings
+        mujoco.mj_jacSite(model, data, self._jac_position, self._jac_rotation, site)
+        mujoco.mju_mat2Quat(self._site_wxyz, data.site_xmat[site])
+        qpos = data.qpos
+        status = dls_step(
+            qpos, self.arm_qpos, self.arm_dofs, self._jac_position, self._jac_rotation,
+            data.site_xpos[site], self._site_wxyz, self._target_position, self._target_wxyz,
+            self._weights, settings.posture_cost, settings.damping, self._home_arm,
+            self._step_limits, self._low_gain, self._high_gain, _LIMIT_GAIN, self._step,
+        )  # fmt: skip
+        if status == NOT_POSITIVE_DEFINITE:
             raise IKFailure("the damped least-squares system is not positive definite")
-        mujoco.mju_cholSolve(step, hessian, gradient)
-        if not np.isfinite(step).all():
+        if status == NOT_FINITE:
             raise IKFailure("the damped least squares gave a non-finite step")
-        ratio = float((np.abs(step) / self._step_limits).max())
-        if ratio > 1.0:
-            step /= ratio
-        np.minimum(step, self._high_gain - _LIMIT_GAIN * current, out=step)
-        np.maximum(step, self._low_gain - _LIMIT_GAIN * current, out=step)
-        period = settings.period
-        data.qpos[arm_q] = current + step
-        mujoco.mj_kinematics(self._model, data)
-        mujoco.mj_comPos(self._model, data)
-        return data.qpos[arm_q].copy(), step / period
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        return qpos[self.arm_qpos], self._step / settings.period

@@ -31,6 +31,9 @@ from .model import PANDA, RobotDescription, SceneHook, build_spec, compile_model
 
 __all__ = ["SimRobot", "MAX_COMMAND_DT"]
 
+#: Scalar-first (MuJoCo) to scalar-last quaternion order.
+_XYZW = np.array([1, 2, 3, 0])
+
 
 class SimRobot:
     """A simulated robot arm in MuJoCo, tracking end-effector poses with mink IK.
@@ -91,6 +94,7 @@ class SimRobot:
         self._check_home()
         self._ik = DifferentialIK(self.model, description, description.ee_site, ik)
         self._site = self.model.site(description.ee_site).id
+        self._site_wxyz = np.zeros(4)
         self._arm_qpos = self._ik.arm_qpos
         self._arm_actuators = np.array([self.model.actuator(f"{name}_position").id for name in description.arm_joints])
         gains = self.model.actuator_gainprm[self._arm_actuators, 0]
@@ -160,15 +164,17 @@ class SimRobot:
     def state(self) -> RobotState:
         """The measured state now (no time passes)."""
         position, orientation = self._measured_pose()
+        target = self._target_orientation
         # angle of the rotation between two unit quaternions: 2 acos |<q_target, q>|
-        cosine = min(abs(float(self._target_orientation @ orientation)), 1.0)
+        cosine = min(abs(float(np.dot(target, orientation))), 1.0)
+        offset = self._target_position - position
         return RobotState(
             position=position,
             orientation=orientation,
             gripper=self._measured_closure(),
             joint_positions=self.data.qpos[self._arm_qpos],
             time=self.data.time,
-            position_error=float(np.linalg.norm(self._target_position - position)),
+            position_error=math.sqrt(float(np.dot(offset, offset))),
             orientation_error=2.0 * math.acos(cosine),
             ok=not self._error,
             error=self._error,
@@ -239,13 +245,22 @@ class SimRobot:
             )
 
     def _advance(self, dt: float) -> None:
+        """Step the physics ``dt`` further, with an IK solve every IK period (at its start)."""
         self._end_time += dt
-        timestep = self.model.opt.timestep
-        while self.data.time < self._end_time - 0.5 * timestep:
-            if self.data.time >= self._next_ik_time - 0.5 * timestep:
+        data, timestep = self.data, self.model.opt.timestep
+        half = 0.5 * timestep
+        while data.time < self._end_time - half:
+            if data.time >= self._next_ik_time - half:
                 self._control_tick()
                 self._next_ik_time += self._ik.settings.period
-            mujoco.mj_step(self.model, self.data)
+            # the steps up to the next IK solve or the end, in one call: as many as stepping one
+            # at a time while the time is half a step short of either
+            bound = min(self._end_time, self._next_ik_time) - half
+            self._physics(max(1, math.ceil((bound - data.time) / timestep)))
+
+    def _physics(self, steps: int) -> None:
+        """``steps`` MuJoCo steps holding the actuator targets."""
+        mujoco.mj_step(self.model, self.data, steps)
 
     def _control_tick(self) -> None:
         try:
@@ -255,23 +270,21 @@ class SimRobot:
         else:
             # Velocity feed-forward: kp (ctrl - q) - kv dq = kp (q* - q) + kv (v* - dq).
             ctrl = positions + self._velocity_lead * velocities
-            self.data.ctrl[self._arm_actuators] = np.clip(ctrl, self._ctrl_range[:, 0], self._ctrl_range[:, 1])
+            np.maximum(ctrl, self._ctrl_range[:, 0], out=ctrl)
+            self.data.ctrl[self._arm_actuators] = np.minimum(ctrl, self._ctrl_range[:, 1], out=ctrl)
         if self.description.finger_joints:
             open_, closed = self.description.finger_open, self.description.finger_closed
             self.data.ctrl[self._gripper_actuator] = open_ + self._gripper_target * (closed - open_)
 
     def _measured_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        w, x, y, z = self._quaternion_of_site()
-        return self.data.site_xpos[self._site].copy(), np.array((x, y, z, w))
-
-    def _quaternion_of_site(self) -> np.ndarray:
-        """The end-effector site's orientation, scalar-first (MuJoCo's order), shape (4,)."""
-        quaternion = np.empty(4)
-        mujoco.mju_mat2Quat(quaternion, self.data.site_xmat[self._site])
-        return quaternion
+        """The end-effector site's position (3,), m, and scalar-last orientation (4,): fresh arrays."""
+        wxyz = self._site_wxyz
+        mujoco.mju_mat2Quat(wxyz, self.data.site_xmat[self._site])
+        return self.data.site_xpos[self._site].copy(), wxyz[_XYZW]  # fancy indexing: a copy
 
     def _measured_closure(self) -> float:
         if not self.description.finger_joints:
             return 0.0
         open_, closed = self.description.finger_open, self.description.finger_closed
-        return float(np.clip((self.data.qpos[self._finger_qpos[0]] - open_) / (closed - open_), 0.0, 1.0))
+        closure = (float(self.data.qpos[self._finger_qpos[0]]) - open_) / (closed - open_)
+        return min(max(closure, 0.0), 1.0)
