@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import re
 import itertools
 from collections import Counter
 
@@ -202,6 +203,7 @@ def test_eval_command_writes_results_report_and_plots(tmp_path):
                   "excursions out of the canal"):  # fmt: skip
         assert f"| relocation | {label} |" in report
     assert "| geosacs | " in report and "real time" in report
+    assert re.search(r"- Machine: \d+ CPUs, load average (\d+\.\d / \d+\.\d / \d+\.\d|unknown)", report)
     assert "## The paper's Table I beside the simulation" in report
     assert "| relocation | completion time (s) | 259.02 ± 71.05 |" in report
     for name in ("episodes.csv", "participants.csv", "comparison.md", "comparison.csv", "boxplots_relocation.png",

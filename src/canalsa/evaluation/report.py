@@ -30,6 +30,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import itertools
+import os
 from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
@@ -165,7 +166,16 @@ def _speed(results: Sequence[EpisodeResult], wall_seconds: float, jobs: int) -> 
         f"- Real-time factor of the run loop in one process: {simulated / max(run, 1e-9):.1f}x "
         f"(episode median {np.median([r.real_time_factor for r in results]):.1f}x); building each episode's "
         f"robot and scene took {np.median([r.wall_seconds - r.run_seconds for r in results]):.1f} s (median).",
+        f"- Machine: {os.cpu_count()} CPUs, load average {_load()} (1, 5, 15 min) when the report was written "
+        "(wall-clock speeds fall with the load; the run-loop CPU cost does not).",
     ]
+
+
+def _load() -> str:
+    try:
+        return " / ".join(f"{value:.1f}" for value in os.getloadavg())
+    except OSError:  # not available on this platform
+        return "unknown"
 
 
 def write_report(

@@ -7,7 +7,9 @@ written by ``tools/make_task_demos.py``). Each demonstration is built in five st
 1. **Route.** A straight stretch out of the start target (along ``-approach``, ``clearance``
    long), two cubic Hermite arcs through a mid-path waypoint, and a straight stretch into the goal
    target. The two demonstrations use mid-path waypoints several centimetres apart across the
-   route (the canal's width) and end points about a centimetre apart (its narrow ends).
+   route (the canal's width) and end points about a centimetre apart (its narrow ends), except
+   where the task's objects spread (painting's sheet, relocation's rows of cubes and zones,
+   laundry's basket): there they end as far apart as the objects, as two real demonstrations do.
 2. **Timing.** Speed along the route is the sum of three overlapping minimum-jerk submovements
    (a slow lift-off creep, the bell-shaped transport, a slow approach creep), modulated by slow
    random irregularity, with a short still dwell at each end. Sampled at :data:`SAMPLE_RATE`.
