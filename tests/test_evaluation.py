@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import csv
-import re
 import itertools
+import re
 from collections import Counter
 
 import numpy as np
