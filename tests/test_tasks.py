@@ -257,7 +257,7 @@ def test_demonstrations_start_and_end_at_the_targets(task, generated):
     task_scene = scene(task)
     # Painting ends spread over the sheet; relocation's over the row of cubes and the row of zones.
     goal_tolerance = {"painting": 0.065, "relocation": 0.075}.get(task, 0.02)
-    start_tolerance = {"relocation": 0.075, "laundry": 0.095}.get(task, 0.02)
+    start_tolerance = 0.075 if task == "relocation" else 0.02
     for demo in generated[task]:
         assert np.linalg.norm(demo.positions[0] - task_scene.start.position) < start_tolerance
         assert np.linalg.norm(demo.positions[-1] - task_scene.goal.position) < goal_tolerance
@@ -312,9 +312,8 @@ def test_two_demonstrations_spread_mid_path_and_agree_at_the_ends(task, generate
     assert 0.02 < spread < 0.15
     start_gap = np.linalg.norm(first[0] - second[0])
     # Painting ends spread over the sheet (the end disk is the area to paint on); relocation's
-    # demonstrator picked and placed a different cube of the row each time, laundry's picked a
-    # different garment of the basket.
-    low, high = {"relocation": (0.08, 0.12), "laundry": (0.11, 0.15)}.get(task, (0.0, 0.03))
+    # demonstrator picked and placed a different cube of the row each time.
+    low, high = {"relocation": (0.08, 0.12)}.get(task, (0.0, 0.03))
     assert low < start_gap < high
     goal_gap = np.linalg.norm(first[-1] - second[-1])
     assert 0.07 < goal_gap < 0.11 if task in ("painting", "relocation") else goal_gap < 0.03
@@ -333,15 +332,6 @@ def test_relocation_canal_covers_every_cube_and_every_target_zone():
         # a cube within the zone's half width of its centre counts
         gap = np.linalg.norm((np.asarray(zone.center) - canal.centers[-1])[:2]) - relocation.ZONE_SIZE / 2
         assert gap < canal.radii[-1]
-
-
-def test_laundry_canal_start_covers_every_garment_in_the_basket():
-    from canalsa.tasks import laundry
-    from canalsa.tasks.movables import GRASP_REACH
-
-    canal = build_canal(bundled_demonstrations("laundry"))
-    for garment in laundry.GARMENT_SLOTS:
-        assert np.linalg.norm((garment - canal.centers[0])[:2]) < canal.radii[0] + GRASP_REACH - 0.005
 
 
 @pytest.mark.parametrize("task", TASKS)

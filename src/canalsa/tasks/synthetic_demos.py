@@ -81,7 +81,7 @@ _ROUTES = {
     "relocation": _Route(via=(0.40, 0.0, 0.68), duration=8.5, releases=True, start_spread=(0.09, 0.11),
                          goal_spread=(0.08, 0.10), spread_axis=(1.0, 0.0, 0.0)),
     "painting": _Route(via=(0.50, -0.17, 0.66), duration=7.0, releases=False, goal_spread=(0.08, 0.10)),
-    "laundry": _Route(via=(0.50, -0.03, 0.52), duration=9.5, releases=True, start_spread=(0.12, 0.14)),
+    "laundry": _Route(via=(0.50, -0.03, 0.52), duration=9.5, releases=True),
 }
 
 
