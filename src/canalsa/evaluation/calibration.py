@@ -227,7 +227,8 @@ def calibrate(
         Evaluate these (a grid) instead of searching; ``evaluations``, ``start`` and ``method``
         are unused.
     method : str
-        ``"surrogate"`` (Latin hypercube, then linear surrogates: the module docstring) or
+        ``"surrogate"`` (Latin hypercube, then linear surrogates for a third of the budget, at
+        least 2 steps: the module docstring) or
         ``"nelder-mead"`` (:data:`METHODS`).
     seed : int
         Seed of the search's own draws (the Latin hypercube), not of the participants.
@@ -272,9 +273,9 @@ def calibrate(
     if method == "surrogate":
         from .surrogate import refinement_steps, surrogate_search
 
+        steps = refinement_steps(evaluations, max(2, evaluations // 3))
         surrogate_search(lambda x: paper_statistics(evaluate(x).results), statistics_loss, x0, _LOWER, _UPPER,
-                         evaluations, seed=seed)  # fmt: skip
-        steps = refinement_steps(evaluations)
+                         evaluations, refinements=steps, seed=seed)  # fmt: skip
         label = (f"surrogate search: the start point, a Latin hypercube of {evaluations - steps - 1} points, "
                  f"then {steps} steps of a linear surrogate")  # fmt: skip
     else:

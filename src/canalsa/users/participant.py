@@ -279,9 +279,10 @@ POPULATIONS: dict[str, Population] = {
     for p in (
         Population("default", description="healthy adults with a gamepad thumbstick (the ranges above)"),
         Population(
-            "paper-geosacs-fit", reaction=2.0, noise=1.0, trial_and_error=0.5, learning=1.0,
-            description="fitted by canalsa calibrate on the paper's GeoSACS column (6 points of a coarse search, "
-            "2 participants, relocation and laundry; docs/evaluation.md)",
+            "paper-geosacs-fit", reaction=2.09, noise=1.94, trial_and_error=0.96, learning=1.69, pause=1.75,
+            spread=1.46,
+            description="fitted by canalsa calibrate on the paper's GeoSACS column (surrogate search, 6 evaluations, "
+            "3 participants, relocation and laundry; docs/evaluation.md)",
         ),  # fmt: skip
     )
 }
