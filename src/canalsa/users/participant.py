@@ -279,10 +279,10 @@ POPULATIONS: dict[str, Population] = {
     for p in (
         Population("default", description="healthy adults with a gamepad thumbstick (the ranges above)"),
         Population(
-            "paper-geosacs-fit", reaction=2.09, noise=1.94, trial_and_error=0.96, learning=1.69, pause=1.75,
-            spread=1.46,
-            description="fitted by canalsa calibrate on the paper's GeoSACS column (surrogate search, 6 evaluations, "
-            "3 participants, relocation and laundry; docs/evaluation.md)",
+            "paper-geosacs-fit", reaction=3.0, noise=3.0, trial_and_error=2.79, learning=0.25, pause=1.98,
+            spread=2.5,
+            description="fitted by canalsa calibrate on the paper's GeoSACS column (surrogate search, 15 evaluations, "
+            "4 participants, relocation and laundry; docs/evaluation.md)",
         ),  # fmt: skip
     )
 }
