@@ -19,7 +19,8 @@ least 0.1).
 **Search.** Over the logarithms of the knobs, within :data:`KNOB_BOUNDS`, with a budget of loss
 evaluations: by default a **surrogate search** (:func:`canalsa.evaluation.surrogate.surrogate_search`:
 the start point and a Latin hypercube, then linear models of the twelve statistics the loss is
-made of, whose predicted loss is minimised and the minimiser evaluated, twice); or Nelder-Mead
+made of, whose predicted loss is minimised and the minimiser evaluated, for a third of the
+budget); or Nelder-Mead
 (:func:`scipy.optimize.minimize`); or a given list of candidate populations (a grid). Every
 evaluation runs the ``geosacs`` episodes of a small study (few participants, the tasks of the
 paper's table) in ``jobs`` processes, with **common random numbers**: the same participants
