@@ -53,7 +53,7 @@ def _mount_sub_apps() -> None:
 
     from .evaluation.cli import calibrate_command, eval_command
     from .recording.cli import record_command
-    from .robots.place_cli import place_command
+    from .place_cli import place_command
 
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
     app.command("record")(record_command)
@@ -224,7 +224,7 @@ def info(
     canal = Canal.load(canal_file)
     console.print(canal_summary(canal))
     if robot is not None:
-        from .robots.place_cli import PLACE_ROBOTS
+        from .place_cli import PLACE_ROBOTS
 
         if robot not in PLACE_ROBOTS:
             from .errors import ConfigError

@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d, uniform_filter1d
+from numpy.lib.stride_tricks import sliding_window_view
 
 from .._version import __version__
 from .align import (
@@ -171,6 +171,15 @@ def _tangents(centers: np.ndarray, s: np.ndarray) -> np.ndarray:
     return tangents
 
 
+def _running(values: np.ndarray, width: int, reduce) -> np.ndarray:
+    """``reduce`` (np.max, np.mean) of ``values`` (N,) over centred windows of odd ``width``.
+
+    Beyond the ends the first and last values repeat (scipy.ndimage's ``mode="nearest"``).
+    """
+    padded = np.pad(values, width // 2, mode="edge")
+    return reduce(sliding_window_view(padded, width), axis=1)
+
+
 def _smoothed_radii(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
     """Smooth radii (N,) without lowering them, add the margin, apply the floor.
 
@@ -180,7 +189,7 @@ def _smoothed_radii(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
     half_width = min(0.5 * config.radius_smoothing / config.spacing, len(radii))  # at most the whole canal
     width = 2 * int(round(half_width)) + 1
     if width > 1:
-        radii = uniform_filter1d(maximum_filter1d(radii, width, mode="nearest"), width, mode="nearest")
+        radii = _running(_running(radii, width, np.max), width, np.mean)
     margin = config.radius_margin * 0.5 * (radii.max() + radii.min())
     return np.maximum(radii + margin, config.radius_floor)
 

@@ -12,13 +12,9 @@ from pathlib import Path
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from ..errors import ConfigError
-from ..files import fresh_folder
-from ..tasks.scenes import TASKS
-from .conditions import CONDITION_NAMES, PAPER_CONDITIONS
-from .simulated_study import PAPER_SEATS, PAPER_TIME_LIMIT, USER_MODELS, StudyConfig, run_study, study_design
+from ..vocabulary import CONDITION_NAMES, PAPER_CONDITIONS, PAPER_SEATS, PAPER_TIME_LIMIT, TASKS, USER_MODELS
 
 __all__ = ["eval_command", "calibrate_command"]
 
@@ -62,7 +58,11 @@ def eval_command(
     cluster: str = typer.Option("", help="Run the episodes on Ray: a cluster address, or 'local' to start one here."),
 ) -> None:
     """Run the simulated within-subjects study (by default the paper's: geosacs vs ours) and write its report."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from ..files import fresh_folder
     from .report import write_report
+    from .simulated_study import StudyConfig, run_study, study_design
 
     console = Console()
     config = StudyConfig(
@@ -119,6 +119,7 @@ def calibrate_command(
     """Fit the simulated participants on the paper's GeoSACS column, then predict its 'ours' column."""
     from .calibration import calibrate, predict
     from .calibration_report import write_calibration
+    from .simulated_study import StudyConfig
 
     console = Console()
     config = StudyConfig(tasks=_names(tasks), participants=participants, seed=seed, user_model=user_model)

@@ -34,6 +34,7 @@ from ..core.canal import Canal
 from ..core.mapping import MAPPING_NAMES
 from ..errors import ConfigError
 from ..tasks.scenes import TASKS
+from ..vocabulary import CONDITION_NAMES, PAPER_CONDITIONS
 
 __all__ = ["StudyCondition", "CONDITIONS", "CONDITION_NAMES", "PAPER_CONDITIONS", "condition_named", "condition_canal"]
 
@@ -156,11 +157,6 @@ CONDITIONS: dict[str, StudyCondition] = {
     )
 }
 
-#: Names of :data:`CONDITIONS`.
-CONDITION_NAMES = tuple(CONDITIONS)
-
-#: The paper's two conditions, the default of ``canalsa eval``.
-PAPER_CONDITIONS = ("geosacs", "ours")
 
 
 def condition_named(name: str) -> StudyCondition:

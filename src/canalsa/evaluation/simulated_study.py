@@ -43,6 +43,7 @@ from ..users import MODEL_NAMES, Participant, Population, sample_participants
 from .conditions import CONDITION_NAMES, PAPER_CONDITIONS, condition_named
 from ..study.session_measures import summarize_session
 from .measures import EpisodeMeasures
+from ..vocabulary import PAPER_SEATS, PAPER_TIME_LIMIT, USER_MODELS
 
 __all__ = [
     "USER_MODELS",
@@ -58,15 +59,6 @@ __all__ = [
     "run_study",
 ]
 
-#: Values of :attr:`StudyConfig.user_model`: one internal model for everyone, or "mixed"
-#: (even-numbered participants expect, odd-numbered ones adapt).
-USER_MODELS = (*MODEL_NAMES, "mixed")
-
-#: The paper's limit per task, s.
-PAPER_TIME_LIMIT = 480.0
-
-#: Where the paper's participants sat, per task (:data:`canalsa.core.mapping.VIEW_NAMES`).
-PAPER_SEATS: dict[str, str] = {"relocation": "front", "painting": "rear", "laundry": "left"}
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import scipy.io
 
 from ..core.demos import Demonstration
 from ..errors import FormatError
@@ -70,6 +69,8 @@ def read_tlgc_mat(path: Path) -> list[Demonstration]:
 
 def _load_mat(path: Path) -> dict[str, np.ndarray]:
     try:
+        import scipy.io  # here: its import costs every other command ~0.1 s
+
         return scipy.io.loadmat(path)
     except NotImplementedError as exc:  # scipy's answer to HDF5-based v7.3 files
         raise FormatError(

@@ -11,17 +11,27 @@
 See ``docs/ros.md`` ("Recording demonstrations").
 """
 
-from .recorder import DemonstrationRecorder, RecorderState
-from .rosbridge_feed import RosbridgeFeed
-from .session import record_from_rosbridge, record_from_sim
-from .teleop import Teleop, TeleopConfig
+from typing import TYPE_CHECKING
 
-__all__ = [
-    "DemonstrationRecorder",
-    "RecorderState",
-    "RosbridgeFeed",
-    "Teleop",
-    "TeleopConfig",
-    "record_from_rosbridge",
-    "record_from_sim",
-]
+from .._lazy import lazy_exports
+
+#: Public name -> the module that defines it (loaded on first use, so ``canalsa --help`` stays fast).
+_EXPORTS = {
+    "DemonstrationRecorder": ".recorder",
+    "RecorderState": ".recorder",
+    "RosbridgeFeed": ".rosbridge_feed",
+    "Teleop": ".teleop",
+    "TeleopConfig": ".teleop",
+    "record_from_rosbridge": ".session",
+    "record_from_sim": ".session",
+}
+
+__all__ = sorted(_EXPORTS)
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+
+if TYPE_CHECKING:  # the same names, eagerly, for type checkers
+    from .recorder import DemonstrationRecorder, RecorderState
+    from .rosbridge_feed import RosbridgeFeed
+    from .session import record_from_rosbridge, record_from_sim
+    from .teleop import Teleop, TeleopConfig

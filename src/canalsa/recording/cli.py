@@ -10,7 +10,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import typer
 from rich.console import Console
@@ -18,7 +18,9 @@ from rich.console import Console
 from ..errors import CanalsaError, ConfigError
 from ..files import check_new_output, check_writable_folder
 from ..stop_signals import current_stop_signals
-from .partial import PartialRecording
+
+if TYPE_CHECKING:
+    from .partial import PartialRecording
 
 __all__ = ["RECORD_INPUTS", "record_command", "check_output"]
 
@@ -122,6 +124,8 @@ def record_command(
         raise ConfigError("--url, --config, --topic and --gripper-topic are for a real robot", "--robot sim")
     if robot == "ros2" and url is not None:
         raise ConfigError("--url is for --robot rosbridge", "--robot ros2", "Drop --url")
+    from .partial import PartialRecording
+
     check_output(output, force)
     partial = PartialRecording(output, with_gripper=robot == "sim" or gripper_topic is not None)
     with current_stop_signals().deferred():  # from before the robot is reached until the file is written

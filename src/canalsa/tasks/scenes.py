@@ -16,6 +16,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import ConfigError
+from ..vocabulary import TASKS
 
 __all__ = [
     "TASKS",
@@ -31,8 +32,6 @@ __all__ = [
     "check_task",
 ]
 
-#: Names of the bundled study tasks.
-TASKS = ("relocation", "painting", "laundry")
 
 #: Where the user (in a wheelchair) sits, metres, world frame.
 USER_POSITION = (1.0, 0.0, 0.0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..errors import ConfigError
+from ..vocabulary import MODEL_NAMES
 from .adaptive import AdaptiveModel
 from .expectation import ExpectationModel
 from .participant import Participant
@@ -10,8 +11,6 @@ from .simulated_user import StickModel
 
 __all__ = ["MODEL_NAMES", "make_model"]
 
-#: Names accepted by :func:`make_model`.
-MODEL_NAMES = ("expectation", "adaptive")
 
 
 def make_model(name: str, participant: Participant) -> StickModel:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ...typed_config import config_from_mapping
 from ...errors import ConfigError
+from ...vocabulary import MAPPING_NAMES
 from .dynamic import DynamicMapping, DynamicMappingConfig
 from .fixed import FixedAxesMapping
 from .geosacs_axes import GeoSACSAxesMapping
@@ -13,8 +14,6 @@ from .view_aligned import ViewAlignedMapping
 __all__ = ["MAPPING_NAMES", "mapping_from_name"]
 
 
-#: Names accepted by :func:`mapping_from_name`.
-MAPPING_NAMES = ("fixed", "geosacs-axes", "dynamic", "view-aligned")
 
 
 def mapping_from_name(name: str, **config: object) -> InputMapping:

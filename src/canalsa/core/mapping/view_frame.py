@@ -9,14 +9,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ...errors import ConfigError, type_error
+from ...vocabulary import VIEW_NAMES
 from ..geometry import WORLD_Z, Vector3, dot3, read_only, scale3
 from .checks import check_orthogonal, components, horizontal_unit
 
 __all__ = ["VIEW_NAMES", "check_view", "ViewFrame"]
 
 
-#: Names accepted by :meth:`ViewFrame.from_name`: where the user sits around the robot.
-VIEW_NAMES = ("front", "left", "right", "rear")
 
 #: Unit vector from the robot base towards the user, for each named view.
 _VIEW_SIDES = {

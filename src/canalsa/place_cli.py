@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
-from ..errors import ConfigError
+from .errors import ConfigError
 
 console = Console()
 
@@ -26,16 +26,16 @@ def place_command(
     Prints the placement (reusable as 'canalsa build --place "x y z yaw"') and writes the placed
     canal; exits with status 1 if no placement makes every disk reachable.
     """
-    from ..core.canal import Canal
-    from ..core.placement import place_canal
-    from ..files import check_new_output
+    from .core.canal import Canal
+    from .core.placement import place_canal
+    from .files import check_new_output
 
     if robot not in PLACE_ROBOTS:
         raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
     check_new_output(output, force, inputs=[canal_file])
     canal = Canal.load(canal_file)
-    from .sim.place import find_placement
-    from .sim.reach import ReachSolver
+    from .robots.sim.place import find_placement
+    from .robots.sim.reach import ReachSolver
 
     console.print("searching placements (IK along the canal)…")
     placement, report = find_placement(canal, ReachSolver())
