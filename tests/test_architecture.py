@@ -15,8 +15,10 @@ PACKAGE = Path(canalsa.__file__).parent
 
 #: What each pure layer may import from canalsa (module-name prefixes).
 ALLOWED = {
-    "core": ("canalsa.core", "canalsa.errors", "canalsa.typed_config", "canalsa.files", "canalsa._version"),
-    "control": ("canalsa.control", "canalsa.core", "canalsa.errors", "canalsa.typed_config", "canalsa.files"),
+    "core": ("canalsa.core", "canalsa.errors", "canalsa.typed_config", "canalsa.files", "canalsa._version",
+             "canalsa.vocabulary"),
+    "control": ("canalsa.control", "canalsa.core", "canalsa.errors", "canalsa.typed_config", "canalsa.files",
+                "canalsa.vocabulary"),
 }
 
 
