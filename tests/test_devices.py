@@ -415,7 +415,7 @@ def test_a_bad_script_is_one_line_from_the_command_line_before_the_robot_starts(
 
     canal_from_directrix(arch_points(), 0.03).save(canal)
     out = tmp_path / "out"
-    argv = ["run", str(canal), "--headless", "--input", f"script:{script}", "--out", str(out)]
+    argv = ["run", str(canal), "--headless", "--input", f"script:{script}", "--output", str(out)]
     assert main(argv) == 1
     assert not out.exists(), "nothing ran"
 

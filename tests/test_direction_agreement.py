@@ -259,7 +259,7 @@ def test_plot_markdown_and_cli_on_a_saved_canal(tmp_path):
         assert f"| {name} |" in markdown
     canal_file = canal.save(tmp_path / "turn.npz")
     result = CliRunner().invoke(
-        study_app, ["alignment", "--canal", str(canal_file), "--user", "front", "--out", str(tmp_path / "out")],
+        study_app, ["alignment", "--canal", str(canal_file), "--user", "front", "--output", str(tmp_path / "out")],
         env={"COLUMNS": "200"},
     )
     assert result.exit_code == 0, result.output

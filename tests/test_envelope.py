@@ -299,7 +299,7 @@ def test_a_start_farther_than_the_limit_is_accepted_with_approach_far_on_the_com
 
     canal = build_canal(bundled_demonstrations("laundry"))
     path = canal.save(tmp_path / "laundry.npz")  # its start, in the basket, is 0.55 m from the Panda's home pose
-    args = ["run", str(path), "--headless", "--input", "autopilot", "--duration", "0.5", "--out", str(tmp_path / "o")]
+    args = ["run", str(path), "--headless", "--input", "autopilot", "--duration", "0.5", "--output", str(tmp_path / "o")]
     assert main(args) == 1
     assert main(args + ["--approach-far"]) == 0
     shifted = canal_from_directrix(arch_points() + [0.0, 0.0, 5e5], 0.03)

@@ -179,7 +179,7 @@ def test_eval_command_writes_results_report_and_plots(tmp_path):
     app.command("eval")(eval_command)
     app.callback()(lambda: None)
     out = tmp_path / "eval"
-    arguments = ["eval", "--participants", "2", "--tasks", "relocation", "--time-limit", "20", "--out", str(out)]
+    arguments = ["eval", "--participants", "2", "--task", "relocation", "--time-limit", "20", "--output", str(out)]
     result = CliRunner().invoke(app, arguments)
     assert result.exit_code == 0, result.output
     assert "real time" in result.output

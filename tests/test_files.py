@@ -349,7 +349,7 @@ def test_plot_mistakes_print_one_line(tmp_path, capsys):
 def test_a_folder_given_as_a_profile_or_a_script_prints_one_line(tmp_path, capsys):
     assert main(["controls", "--profile", str(tmp_path), "-o", str(tmp_path / "c.png")]) == 1
     assert "is a folder, not a profile file" in one_error_line(capsys)
-    assert main(["demo", "--headless", "--input", f"script:{tmp_path}", "--out", str(tmp_path / "out")]) == 1
+    assert main(["demo", "--headless", "--input", f"script:{tmp_path}", "--output", str(tmp_path / "out")]) == 1
     assert "is a folder, not an input script file" in one_error_line(capsys)
     assert main(["record", "-o", str(tmp_path / "d.csv"), "--input", f"script:{tmp_path}"]) == 1
     assert "is a folder, not an input script file" in one_error_line(capsys)
@@ -370,16 +370,16 @@ def test_every_run_gets_its_own_folder_and_the_study_layout_import_log_reads(tmp
     out = tmp_path / "out"
     script = _script(tmp_path)
     for _ in range(2):
-        assert main(["demo", "--headless", "--input", script, "--out", str(out)]) == 0
+        assert main(["demo", "--headless", "--input", script, "--output", str(out)]) == 0
     runs = sorted(p for p in out.iterdir())
     assert len(runs) == 2 and all(p.name.endswith("relocation") or p.name.endswith("relocation-2") for p in runs)
     assert all((p / "session.jsonl").is_file() and (p / "summary.json").is_file() for p in runs)
     assert f"output folder: {runs[0]}" in capsys.readouterr().out.replace("\n", "")
     study = tmp_path / "study"
     for participant in ("P01", "P02"):
-        assert main(["demo", "--headless", "--input", script, "--out", str(study), "--participant", participant,
+        assert main(["demo", "--headless", "--input", script, "--output", str(study), "--participant", participant,
                      "--mapping", "fixed"]) == 0  # fmt: skip
-    assert main(["demo", "--headless", "--input", script, "--out", str(study), "--participant", "P01",
+    assert main(["demo", "--headless", "--input", script, "--output", str(study), "--participant", "P01",
                  "--mapping", "fixed"]) == 0  # fmt: skip: a repeat goes beside, never over
     assert (study / "P01" / "fixed" / "relocation-2" / "session.jsonl").is_file()
     (study / "P01" / "fixed" / "relocation-2" / "session.jsonl").unlink()  # the experimenter drops the repeat
@@ -403,18 +403,18 @@ def test_an_unwritable_out_fails_before_the_robot_moves(tmp_path, tiny_disk, cap
         out.mkdir()
         fill(tiny_disk) if how == "full" else make_read_only(tiny_disk)
     for command in (["demo"], ["run", str(_canal(0.03).save(tmp_path / "c.npz"))]):
-        assert main([*command, "--headless", "--input", _script(tmp_path), "--out", str(out)]) == 1
+        assert main([*command, "--headless", "--input", _script(tmp_path), "--output", str(out)]) == 1
         line = one_error_line(capsys)
         assert str(out) in line and ("file" in line if how == "file in the way" else how.split()[0] in line), line
     assert made == []
 
 
 def test_eval_checks_its_folder_before_the_study(tmp_path, capsys, monkeypatch):
-    from canalsa.evaluation import cli as eval_cli
+    from canalsa.evaluation import simulated_study
 
-    monkeypatch.setattr(eval_cli, "run_study", lambda *a, **k: pytest.fail("the study ran"))
+    monkeypatch.setattr(simulated_study, "run_study", lambda *a, **k: pytest.fail("the study ran"))
     (tmp_path / "out").write_text("not a folder")
-    assert main(["eval", "--participants", "1", "--out", str(tmp_path / "out")]) == 1
+    assert main(["eval", "--participants", "1", "--output", str(tmp_path / "out")]) == 1
     assert "is a file, not a folder" in one_error_line(capsys)
 
 

@@ -121,7 +121,7 @@ def test_run_refuses_an_unreachable_canal_before_the_arm_moves(relocation, tmp_p
 
     far = place_canal(relocation, ELSEWHERE).save(tmp_path / "far.npz")
     out = tmp_path / "out"
-    status = main(["run", str(far), "--headless", "--input", "autopilot", "--out", str(out)])
+    status = main(["run", str(far), "--headless", "--input", "autopilot", "--output", str(out)])
     assert status == 1
     err = capsys.readouterr().err
     assert "out of the arm's reach" in err and "canalsa place" in err
@@ -139,7 +139,7 @@ def test_place_then_run_tracks_within_a_centimetre(relocation, tmp_path, capsys)
     assert main(["info", str(placed), "--robot", "sim"]) == 0
     assert "100.0 % of" in capsys.readouterr().out
     out = tmp_path / "out"
-    assert main(["run", str(placed), "--headless", "--input", "autopilot", "--out", str(out)]) == 0
+    assert main(["run", str(placed), "--headless", "--input", "autopilot", "--output", str(out)]) == 0
     (summary_path,) = out.rglob("summary.json")
     summary = json.loads(summary_path.read_text())
     assert summary["max_tracking_error_m"] < 0.01

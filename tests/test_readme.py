@@ -51,7 +51,7 @@ def test_the_demo_runs_without_the_developer_tools(tmp_path):
         "    sys.modules[name] = None  # importing it raises ImportError\n"
         "from canalsa.cli import main\n"
         f"sys.exit(main(['demo', '--input', 'autopilot', '--port', '{free_port()}', '--duration', '0.5', "
-        f"'--out', {str(tmp_path / 'out')!r}]))\n"
+        f"'--output', {str(tmp_path / 'out')!r}]))\n"
     )
     env = dict(os.environ, PYTHONPATH=str(REPO_ROOT / "src"))
     done = subprocess.run([sys.executable, "-c", blocker], capture_output=True, text=True, env=env, timeout=600)

@@ -340,7 +340,7 @@ def test_canalsa_run_drives_a_ros2_arm(domain, arms, tmp_path, arch_canal):
     script.write_text("".join(json.dumps(step) + "\n" for step in steps))
     out = tmp_path / "out"
     status = main(["run", str(canal_path), "--robot", "ros2", "--config", str(_robot_file(tmp_path, domain)),
-                   "--headless", "--input", f"script:{script}", "--out", str(out)])  # fmt: skip
+                   "--headless", "--input", f"script:{script}", "--output", str(out)])  # fmt: skip
     assert status == 0
     arm.expect("commanded")
     logs = list(out.rglob("session.jsonl"))

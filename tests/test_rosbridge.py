@@ -595,7 +595,7 @@ def test_canalsa_run_drives_a_rosbridge_robot_like_the_simulator(server, tmp_pat
 
     with PoseFeeder(server, POSE_TOPIC, position=follow):
         status = main(["run", str(canal_path), "--robot", "rosbridge", "--url", server.url, "--config", str(config),
-                       "--headless", "--input", f"script:{script}", "--out", str(tmp_path / "out")])  # fmt: skip
+                       "--headless", "--input", f"script:{script}", "--output", str(tmp_path / "out")])  # fmt: skip
     assert status == 0
     poses = server.published("/commanded_pose")
     assert len(poses) > 20

@@ -78,7 +78,7 @@ def test_cli_run_with_a_scripted_correction_gripper_and_reverse(tmp_path, painti
         + "\n"
     )
     out = tmp_path / "out"
-    status = main(["run", str(canal_path), "--headless", "--input", f"script:{script}", "--out", str(out)])
+    status = main(["run", str(canal_path), "--headless", "--input", f"script:{script}", "--output", str(out)])
     assert status == 0
     log = SessionLog.read_jsonl(only_run_folder(out) / "session.jsonl")
     events = [r["event"] for r in log.to_records()]
@@ -97,7 +97,7 @@ def test_cli_run_with_a_scripted_correction_gripper_and_reverse(tmp_path, painti
 
 def test_headless_run_needs_a_way_to_end(tmp_path, painting_canal):
     canal_path = painting_canal.save(tmp_path / "painting.npz")
-    assert main(["run", str(canal_path), "--headless", "--input", "gamepad", "--out", str(tmp_path)]) == 1
+    assert main(["run", str(canal_path), "--headless", "--input", "gamepad", "--output", str(tmp_path)]) == 1
 
 
 @pytest.mark.parametrize("task", ["relocation", "painting", "laundry"])
@@ -113,7 +113,7 @@ def test_demo_runs_each_task_headless_with_a_script(tmp_path, task):
     )
     script.write_text("".join(json.dumps(step) + "\n" for step in steps))
     out = tmp_path / "out"
-    assert main(["demo", "--task", task, "--headless", "--input", f"script:{script}", "--out", str(out)]) == 0
+    assert main(["demo", "--task", task, "--headless", "--input", f"script:{script}", "--output", str(out)]) == 0
     out = only_run_folder(out)
     assert out.name.endswith(f"_{task}")
     events = [r["event"] for r in SessionLog.read_jsonl(out / "session.jsonl").to_records()]

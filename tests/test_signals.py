@@ -160,7 +160,7 @@ def canal_and_script(tmp_path_factory) -> tuple[Path, Path]:
 
 
 def run_args(canal: Path, script: Path, out: Path) -> list[str]:
-    return ["run", str(canal), "--headless", "--input", f"script:{script}", "--duration", "600", "--out", str(out)]
+    return ["run", str(canal), "--headless", "--input", f"script:{script}", "--duration", "600", "--output", str(out)]
 
 
 def test_sigint_and_sigterm_end_a_cli_run_with_a_valid_log_and_summary(canal_and_script, tmp_path, cli_runs):
@@ -203,7 +203,7 @@ def test_signals_during_a_demos_approach_hold_the_arm_and_write_the_log(signum, 
     """``canalsa demo --headless``: the task's own approach, signalled (three times) once it begins."""
     pytest.importorskip("mujoco", reason="canalsa demo drives the simulated robot")
     out = tmp_path / "out"
-    run = cli_runs("demo", "--task", "relocation", "--headless", "--duration", "600", "--out", str(out))
+    run = cli_runs("demo", "--task", "relocation", "--headless", "--duration", "600", "--output", str(out))
     run.wait_for(APPROACHING)  # printed before the first command of the approach
     run.signal(signum, times=3)
     status, stdout, stderr = run.finish()

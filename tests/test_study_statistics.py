@@ -102,7 +102,7 @@ def test_compare_forces_the_test_per_measure_as_the_paper_did(tmp_path):
     with pytest.raises(ConfigError, match="unknown test"):
         compare_conditions(table, tests={"objects": "anova"})
     out = tmp_path / "out"
-    result = invoke("compare", tmp_path / "r.csv", "--test", "objects=t", "--test", "completion_time=wilcoxon", "--out", out)
+    result = invoke("compare", tmp_path / "r.csv", "--test", "objects=t", "--test", "completion_time=wilcoxon", "--output", out)
     assert result.exit_code == 0, result.output
     assert "Test forced (not chosen by Shapiro–Wilk) for completion_time: Wilcoxon signed-rank; objects: paired t-test" in (
         out / "comparison.md"
@@ -275,7 +275,7 @@ def test_compare_command_prints_and_writes_markdown_csv_and_box_plots(tmp_path):
     rows = [r for r in rows if not (r[0] == "P01" and r[1] == "fixed")]
     results = write_csv(tmp_path / "results.csv", HEADER, rows)
     out = tmp_path / "out"
-    result = invoke("compare", results, "--measure", "completion_time", "--out", out)
+    result = invoke("compare", results, "--measure", "completion_time", "--output", out)
     assert result.exit_code == 0, result.output
     assert "completion_time" in result.output and "objects" not in result.output
     assert "warning" in result.output and "P01" in result.output  # CliRunner mixes stderr in
@@ -384,7 +384,7 @@ def test_questionnaire_commands_score_and_compare(tmp_path):
         for condition, offset in (("fixed", 4), ("dynamic", 0)):
             rows.append([f"P{p}", condition, *(5 * int(np.clip(rng.integers(4, 12) + offset, 0, 20)) for _ in range(6))])
     tlx_path = write_csv(tmp_path / "tlx.csv", TLX_HEADER, rows)
-    result = invoke("tlx", tlx_path, "--out", tmp_path / "out")
+    result = invoke("tlx", tlx_path, "--output", tmp_path / "out")
     assert result.exit_code == 0, result.output
     assert "tlx_raw" in result.output and "mean of mental, physical" in result.output
     scores = read_results(tmp_path / "out" / "tlx_scores.csv")
@@ -392,10 +392,10 @@ def test_questionnaire_commands_score_and_compare(tmp_path):
     assert (tmp_path / "out" / "tlx.md").is_file() and (tmp_path / "out" / "tlx_all.png").is_file()
     use_rows = [[f"P{p}", c, *(int(rng.integers(1, 8)) for _ in range(4))] for p in range(6) for c in ("fixed", "dynamic")]
     use_path = write_csv(tmp_path / "use.csv", ["participant", "condition", "use_20", "use_21", "use_22", "use_23"], use_rows)
-    result = invoke("use", use_path, "--out", tmp_path / "out")
+    result = invoke("use", use_path, "--output", tmp_path / "out")
     assert result.exit_code == 0, result.output
     assert "use_ease_of_learning" in (tmp_path / "out" / "use.md").read_text()
-    bad = invoke("tlx", tlx_path, "--scale", "20", "--out", tmp_path / "out")
+    bad = invoke("tlx", tlx_path, "--scale", "20", "--output", tmp_path / "out")
     assert isinstance(bad.exception, FormatError) and "line 2" in str(bad.exception)
 
 
@@ -507,10 +507,10 @@ def test_tlx_and_use_commands_take_the_papers_tests(tmp_path):
             use_rows.append([f"P{p}", condition, *(int(rng.integers(3, 7)) + k for _ in range(3))])
     tlx = write_csv(tmp_path / "tlx.csv", TLX_HEADER, tlx_rows)
     use = write_csv(tmp_path / "use.csv", ["participant", "condition", "use_1", "use_2", "use_3"], use_rows)
-    assert invoke("tlx", tlx, "--test", "wilcoxon", "--out", tmp_path / "t").exit_code == 0
-    assert invoke("use", use, "--test", "t", "--out", tmp_path / "u").exit_code == 0
+    assert invoke("tlx", tlx, "--test", "wilcoxon", "--output", tmp_path / "t").exit_code == 0
+    assert invoke("use", use, "--test", "t", "--output", tmp_path / "u").exit_code == 0
     tlx_md, use_md = (tmp_path / "t" / "tlx.md").read_text(), (tmp_path / "u" / "use.md").read_text()
     assert "tlx_raw: Wilcoxon signed-rank" in tlx_md and "paired t-test |" not in tlx_md
     assert "paired t-test" in use_md and "Wilcoxon signed-rank |" not in use_md
-    bad = invoke("use", use, "--test", "anova", "--out", tmp_path / "u")
+    bad = invoke("use", use, "--test", "anova", "--output", tmp_path / "u")
     assert bad.exit_code != 0 and "unknown test 'anova'" in str(bad.exception) + bad.output

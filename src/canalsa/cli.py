@@ -19,10 +19,22 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from .cli_vocabulary import (
+    VocabularyGroup,
+    folder_option,
+    force_option,
+    mapping_option,
+    output_option,
+    seed_option,
+    task_option,
+    user_option,
+)
 from .errors import CanalsaError, OutputError
 from .stop_signals import Interrupted, StopSignals, current_stop_signals
 
 app = typer.Typer(
+    cls=VocabularyGroup,
+    rich_markup_mode=None,  # plain help: no "<bool>" on flags, "[speech]" shown as typed, ~60 ms faster
     add_completion=False,
     no_args_is_help=True,
     help="canalsa: shared-autonomy control of assistive robot arms with canal surfaces.",
@@ -177,12 +189,12 @@ def smoothing_radius_summary(record: dict) -> str:
 @app.command()
 def build(
     demos: list[Path] = typer.Argument(..., help="Demonstration files (GeoSACS/canalsa .npz, .csv, TLGC .mat, ROS bags)."),
-    output: Path = typer.Option(..., "-o", "--output", help="Where to write the canal (.npz)."),
+    output: Path = output_option("Where to write the canal (.npz)."),
     spacing: float = typer.Option(0.005, help="Distance between disks along the canal, metres."),
     format: Optional[str] = typer.Option(None, "--format", help="Force the file format instead of detecting it."),
     topic: Optional[str] = typer.Option(None, help="ROS bag topic with geometry_msgs/PoseStamped."),
     smooth: bool = typer.Option(True, help="Align the ends with the horizontal/vertical and remove disk crossings."),
-    force: bool = typer.Option(False, "--force", help="Overwrite the output canal if it exists."),
+    force: bool = force_option("Overwrite the output canal if it exists."),
     place: Optional[str] = typer.Option(
         None, help='Move the canal into another arm\'s frame: "x y z yaw" (metres; radians, or degrees as 90deg).'
     ),
@@ -238,13 +250,16 @@ def info(
 @app.command()
 def plot(
     canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
-    output: Path = typer.Option(..., "-o", "--output", help="Image file to write (.png, .pdf, .svg)."),
+    output: Path = output_option("Image file to write (.png, .pdf, .svg)."),
     disks: int = typer.Option(20, help="Number of disks to draw."),
+    force: bool = force_option("Overwrite the image if it exists."),
 ) -> None:
     """Draw a canal in 3-D: demonstrations, directrix, disks and correction axes."""
     from .core.canal import Canal
+    from .files import check_new_output
     from .plotting import plot_canal
 
+    check_new_output(output, force, inputs=[canal_file])
     plot_canal(Canal.load(canal_file), output, disks=disks, title=canal_file.name)
     console.print(f"wrote [bold]{output}[/bold]")
 
@@ -252,21 +267,31 @@ def plot(
 @app.command()
 def controls(
     profile: str = typer.Option("xbox", help="A bundled profile name (xbox, dualsense, ps5_access, generic) or a .toml file."),
-    output: Path = typer.Option(..., "-o", "--output", help="Image to write (.png, .pdf, .svg)."),
+    output: Path = output_option("Image to write (.png, .pdf, .svg)."),
+    force: bool = force_option("Overwrite the image if it exists."),
 ) -> None:
     """Render a printable cheat sheet of a controller profile's buttons."""
     from .devices import load_profile, render_cheat_sheet
+    from .files import check_new_output
 
+    check_new_output(output, force)
     render_cheat_sheet(load_profile(profile), output)
     console.print(f"wrote [bold]{output}[/bold]")
 
 
 @app.command()
-def tasks(out: Path = typer.Option(Path("out"), help="Folder for canals and plots.")) -> None:
+def tasks(
+    out: Path = folder_option(Path("out"), "Folder for the canals (TASK.npz) and plots (TASK.png)."),
+    force: bool = force_option("Overwrite the canals and plots if they exist."),
+) -> None:
     """Build the canals of the three bundled study tasks, summarise them and plot them."""
+    from .files import check_new_output
     from .plotting import plot_canal
-    from .tasks import TASKS
+    from .vocabulary import TASKS
 
+    for task in TASKS:
+        for suffix in (".npz", ".png"):
+            check_new_output(out / f"{task}{suffix}", force)
     for task in TASKS:
         canal, seconds = _bundled_canal(task)
         canal_path = canal.save(out / f"{task}.npz")
@@ -294,11 +319,17 @@ def _bundled_canal(task: str):
     return _built_canal(bundled_demonstrations(task))
 
 
-_INPUT_HELP = "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE."
-_USER_HELP = "Where the user sits: front, left, right or rear."
+_INPUT_HELP = (
+    "auto, gamepad, keyboard, web, autopilot, joy (ROS /joy) or script:FILE. auto: a connected gamepad "
+    "and the terminal's keys; without either, the viewer's on-screen joystick (web), or the autopilot "
+    "with --headless."
+)
+_MAPPING_HELP = "Input mapping: dynamic, fixed, geosacs-axes or view-aligned."
+_DURATION_HELP = "Simulated seconds to run."
+_DURATION_DEFAULT = "none: until Ctrl-C, or the autopilot or script ends"
 _APPROACH_FAR_HELP = "Drive to a canal whose start is more than 0.5 m from the arm (still speed-limited)."
-_OUT_HELP = "Folder below which each run gets its own folder (session log, summary, painting)."
-_PARTICIPANT_HELP = "Study participant (e.g. P01): the run goes to OUT/PARTICIPANT/CONDITION/TASK."
+_OUT_HELP = "Folder below which each run gets a new folder of its own (session log, summary, painting)."
+_PARTICIPANT_HELP = "Study participant (e.g. P01): the run goes to OUTPUT/PARTICIPANT/CONDITION/TASK."
 _CONDITION_HELP = "Study condition (default: the mapping name); with --participant."
 _SPEECH_HELP = "Speak the run's events (espeak-ng); the profile's [speech] table sets voice, rate and events."
 
@@ -332,17 +363,17 @@ def canal_run_summary(result) -> Table:
 
 @app.command()
 def demo(
-    task: str = typer.Option("relocation", help="relocation, painting or laundry."),
+    task: str = task_option("relocation", "The bundled task: relocation, painting or laundry."),
     input: str = typer.Option("auto", "--input", help=_INPUT_HELP),
-    mapping: str = typer.Option("dynamic", help="dynamic, fixed or view-aligned."),
-    user: str = typer.Option("front", help=_USER_HELP),
+    mapping: str = mapping_option("dynamic", _MAPPING_HELP),
+    user: str = user_option(),
     profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
     host: str = typer.Option("127.0.0.1", help="Viewer address; any other needs the printed access token to control."),
     port: int = typer.Option(8080, help="Viewer port."),
-    headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
-    duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
-    out: Path = typer.Option(Path("out"), help=_OUT_HELP),
-    seed: int = typer.Option(0, help="Seed of the task's randomised start."),
+    headless: bool = typer.Option(False, "--headless", help="No viewer; run as fast as possible."),
+    duration: Optional[float] = typer.Option(None, help=_DURATION_HELP, show_default=_DURATION_DEFAULT),
+    out: Path = folder_option(Path("out"), _OUT_HELP),
+    seed: int = seed_option("Seed of the task's randomised start (object layout)."),
     approach_far: bool = typer.Option(False, "--approach-far", help=_APPROACH_FAR_HELP),
     participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
     condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
@@ -361,16 +392,17 @@ def run(
     robot: str = typer.Option("sim", help="The robot: sim, rosbridge or ros2."),
     url: Optional[str] = typer.Option(None, help="rosbridge server ws://HOST:9090 (--robot rosbridge)."),
     config: Optional[Path] = typer.Option(None, help="Robot settings TOML (docs/ros.md)."),
-    scene: Optional[str] = typer.Option(None, help="Simulated task scene: relocation, painting or laundry."),
+    task: Optional[str] = task_option(None, "Show this bundled task's scene (--robot sim): relocation, painting or laundry."),
     input: str = typer.Option("auto", "--input", help=_INPUT_HELP),
-    mapping: str = typer.Option("dynamic", help="dynamic, fixed or view-aligned."),
-    user: str = typer.Option("front", help=_USER_HELP),
+    mapping: str = mapping_option("dynamic", _MAPPING_HELP),
+    user: str = user_option(),
     profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
-    host: str = typer.Option("127.0.0.1", help="Viewer address."),
+    host: str = typer.Option("127.0.0.1", help="Viewer address; any other needs the printed access token to control."),
     port: int = typer.Option(8080, help="Viewer port."),
-    headless: bool = typer.Option(False, help="No viewer; run as fast as possible."),
-    duration: Optional[float] = typer.Option(None, help="Simulated seconds to run."),
-    out: Path = typer.Option(Path("out"), help=_OUT_HELP),
+    headless: bool = typer.Option(False, "--headless", help="No viewer; run as fast as possible."),
+    duration: Optional[float] = typer.Option(None, help=_DURATION_HELP, show_default=_DURATION_DEFAULT),
+    out: Path = folder_option(Path("out"), _OUT_HELP),
+    seed: int = seed_option("Seed of the task scene's randomised start (with --task)."),
     approach_far: bool = typer.Option(False, "--approach-far", help=_APPROACH_FAR_HELP),
     allow_unreachable: bool = typer.Option(
         False, "--allow-unreachable", help="Run even if part of the canal is out of the arm's reach (sim check)."
@@ -382,7 +414,7 @@ def run(
     """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .core.canal import Canal
 
-    _launch(Canal.load(canal_file), scene, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
+    _launch(Canal.load(canal_file), task, seed=seed, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
             port=port, headless=headless, duration=duration, out=out, approach_far=approach_far,
             allow_unreachable=allow_unreachable, speech=speech, name=canal_file.stem, participant=participant,
             condition=condition)  # fmt: skip

@@ -259,7 +259,7 @@ def check_writable_folder(folder: str | Path) -> Path:
             os.close(fd)
     except OSError as exc:
         raise OutputError(
-            f"the output folder is not writable ({os_error_cause(exc)})", str(folder), _FIX + " with --out"
+            f"the output folder is not writable ({os_error_cause(exc)})", str(folder), _FIX + " with -o/--output"
         ) from None
     finally:
         _remove(probe)
@@ -348,7 +348,7 @@ def new_run_folder(
     Parameters
     ----------
     out : str or Path
-        The output folder given by the user (``--out``).
+        The output folder given by the user (``-o/--output``).
     name : str
         What runs, e.g. the task (``relocation``) or the canal's file stem.
     layout : sequence of str, optional

@@ -113,7 +113,7 @@ class LaunchOptions:
             )
         if self.task is not None and self.robot != "sim":
             raise ConfigError(
-                "task scenes exist only in the simulator", "--scene", f"Drop --scene with --robot {self.robot}"
+                "task scenes exist only in the simulator", "--task", f"Drop --task with --robot {self.robot}"
             )
         if self.headless and self.input == "web":
             raise ConfigError("--input web needs the viewer", "--headless", "Drop --headless or pick another input")

@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
+from .cli_vocabulary import force_option, output_option
 from .errors import ConfigError
 
 console = Console()
@@ -17,9 +18,9 @@ PLACE_ROBOTS = ("sim",)
 
 def place_command(
     canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
-    output: Path = typer.Option(..., "-o", "--output", help="Where to write the placed canal (.npz)."),
+    output: Path = output_option("Where to write the placed canal (.npz)."),
     robot: str = typer.Option("sim", help="The arm whose reach counts: sim (the simulated Panda)."),
-    force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
+    force: bool = force_option("Overwrite the output canal if it exists."),
 ) -> None:
     """Find a turn about the vertical and a shift that put the whole canal in the arm's reach.
 

@@ -9,28 +9,34 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Optional
 
 import typer
 from rich.console import Console
 
+from ..cli_vocabulary import folder_option, force_option, names_of, seed_option, task_option, user_option
 from ..errors import ConfigError
 from ..vocabulary import CONDITION_NAMES, PAPER_CONDITIONS, PAPER_SEATS, PAPER_TIME_LIMIT, TASKS, USER_MODELS
 
 __all__ = ["eval_command", "calibrate_command"]
 
 
-def _names(text: str) -> tuple[str, ...]:
-    return tuple(part.strip() for part in text.split(",") if part.strip())
+def _seats(values: list[str] | None) -> dict[str, str]:
+    """``--user`` values -> the seat of each task.
 
-
-def _seats(text: str) -> dict[str, str]:
-    """``"painting=front,laundry=rear"`` -> ``{"painting": "front", "laundry": "rear"}``."""
-    seats = {}
-    for part in _names(text):
+    A bare seat (``rear``) puts the participants there in every task; ``TASK=SEAT`` pairs
+    (``painting=front``) then set single tasks. Unnamed tasks keep the paper's seats.
+    """
+    names = names_of(values)
+    everywhere = {part for part in names if "=" not in part}
+    if len(everywhere) > 1:
+        raise ConfigError(f"several seats for every task: {', '.join(sorted(everywhere))}", "--user",
+                          "Give one seat, or TASK=SEAT pairs, e.g. --user painting=front,laundry=rear")  # fmt: skip
+    seats = {task: next(iter(everywhere), seat) for task, seat in PAPER_SEATS.items()}
+    for part in names:
         task, equals, seat = part.partition("=")
-        if not equals:
-            raise ConfigError(f"seat {part!r} is not task=side", "--seats", "Write e.g. painting=front,laundry=rear")
-        seats[task.strip()] = seat.strip()
+        if equals:
+            seats[task.strip()] = seat.strip()
     return seats
 
 
@@ -38,46 +44,51 @@ _PAPER_SEATS_TEXT = ",".join(f"{task}={seat}" for task, seat in PAPER_SEATS.item
 
 
 def eval_command(
-    tasks: str = typer.Option(",".join(TASKS), help="Comma-separated tasks: relocation, painting, laundry."),
-    conditions: str = typer.Option(
-        ",".join(PAPER_CONDITIONS), help=f"Comma-separated conditions: {', '.join(CONDITION_NAMES)}."
+    tasks: Optional[list[str]] = task_option(
+        None, "Tasks of the study (repeat, or comma-separated): relocation, painting, laundry. Default: all three."
     ),
+    conditions: Optional[list[str]] = typer.Option(
+        None, "--condition", metavar="CONDITION",
+        help=f"Conditions (repeat, or comma-separated): {', '.join(CONDITION_NAMES)}. "
+        f"Default: the paper's, {','.join(PAPER_CONDITIONS)}.",
+    ),  # fmt: skip
     participants: int = typer.Option(20, help="Number of simulated participants."),
-    seed: int = typer.Option(0, help="Study seed: participants, layouts and noise follow from it."),
+    seed: int = seed_option("Study seed: participants, layouts and noise follow from it."),
     time_limit: float = typer.Option(PAPER_TIME_LIMIT, help="Limit per task, seconds (the paper: 480)."),
     jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
-    out: Path = typer.Option(
-        Path("out/eval"), help="Folder for results.csv, report.md and the plots (OUT-2, ... if OUT is not empty)."
+    out: Path = folder_option(
+        Path("out/eval"), "Folder for results.csv, report.md and the plots; if it is not empty, "
+        "a new OUTPUT-2, OUTPUT-3, ... unless --force."
     ),
+    force: bool = force_option("Write into --output even if it holds files, replacing them (instead of a new OUTPUT-2)."),
     user_model: str = typer.Option("adaptive", help=f"Participants' internal model: {', '.join(USER_MODELS)}."),
-    seats: str = typer.Option(
-        _PAPER_SEATS_TEXT, help="Where the participants sit per task (task=front|left|right|rear); the paper's by default."
+    seats: Optional[list[str]] = user_option(
+        None, "Where the participants sit: one seat (front, left, right, rear) for every task, or TASK=SEAT "
+        f"pairs (repeat, or comma-separated). Default: the paper's, {_PAPER_SEATS_TEXT}."
     ),
-    view: str = typer.Option("", help="One seat for every task (front, left, right or rear), overriding --seats."),
     population: str = typer.Option("default", help="Participants' parameter preset (e.g. paper-geosacs-fit)."),
     cluster: str = typer.Option("", help="Run the episodes on Ray: a cluster address, or 'local' to start one here."),
 ) -> None:
     """Run the simulated within-subjects study (by default the paper's: geosacs vs ours) and write its report."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    from ..files import fresh_folder
+    from ..files import check_writable_folder, fresh_folder
     from .report import write_report
     from .simulated_study import StudyConfig, run_study, study_design
 
     console = Console()
     config = StudyConfig(
-        tasks=_names(tasks),
-        conditions=_names(conditions),
+        tasks=names_of(tasks, TASKS),
+        conditions=names_of(conditions, PAPER_CONDITIONS),
         participants=participants,
         seed=seed,
         time_limit=time_limit,
         user_model=user_model,
         seats=_seats(seats),
-        view=view or None,
         population=population,
     )
     specs = study_design(config)
-    out = fresh_folder(out)  # before the study: a read-only or full folder fails now, not in an hour
+    out = check_writable_folder(out) if force else fresh_folder(out)  # a full disk fails now, not in an hour
     console.print(f"output folder: {out}")
     started = time.perf_counter()
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -105,12 +116,18 @@ def eval_command(
 
 def calibrate_command(
     participants: int = typer.Option(2, help="Simulated participants per loss evaluation (keep it small)."),
-    tasks: str = typer.Option("relocation,laundry", help="Tasks of the fit (the paper's table has relocation, laundry)."),
+    tasks: Optional[list[str]] = task_option(
+        None, "Tasks of the fit (repeat, or comma-separated). Default: relocation,laundry (the paper's table)."
+    ),
     evaluations: int = typer.Option(8, help="Budget of loss evaluations (Nelder-Mead)."),
-    seed: int = typer.Option(0, help="Study seed: participants, layouts and noise follow from it."),
+    seed: int = seed_option("Study seed: participants, layouts and noise follow from it."),
     jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
     user_model: str = typer.Option("adaptive", help=f"Participants' internal model: {', '.join(USER_MODELS)}."),
-    out: Path = typer.Option(Path("out/calibration"), help="Folder for calibration.md and the results CSVs."),
+    out: Path = folder_option(
+        Path("out/calibration"), "Folder for calibration.md and the results CSVs; if it is not empty, "
+        "a new OUTPUT-2, OUTPUT-3, ... unless --force."
+    ),
+    force: bool = force_option("Write into --output even if it holds files, replacing them (instead of a new OUTPUT-2)."),
     candidates: str = typer.Option(
         "", help="A grid instead of Nelder-Mead: populations as reaction/noise/trial_and_error/learning, "
         "comma-separated, e.g. '1/1/1/1,0.6/0.6/0.5/2'."
@@ -118,18 +135,21 @@ def calibrate_command(
 ) -> None:
     """Fit the simulated participants on the paper's GeoSACS column, then predict its 'ours' column."""
     from .calibration import calibrate, predict
+    from ..files import check_writable_folder, fresh_folder
     from .calibration_report import write_calibration
     from .simulated_study import StudyConfig
 
     console = Console()
-    config = StudyConfig(tasks=_names(tasks), participants=participants, seed=seed, user_model=user_model)
+    out = check_writable_folder(out) if force else fresh_folder(out)
+    console.print(f"output folder: {out}")
+    config = StudyConfig(tasks=names_of(tasks, ("relocation", "laundry")), participants=participants, seed=seed, user_model=user_model)
     started = time.perf_counter()
 
     def show(evaluation) -> None:
         knobs = ", ".join(f"{k} {v:.3g}" for k, v in evaluation.population.knobs().items())
         console.print(f"loss {evaluation.loss:8.3f}  ({knobs})  after {time.perf_counter() - started:.0f} s")
 
-    grid = [_population_of(text, f"candidate {k}") for k, text in enumerate(_names(candidates.replace(";", ",")), 1)]
+    grid = [_population_of(text, f"candidate {k}") for k, text in enumerate(names_of([candidates.replace(";", ",")]), 1)]
     fit = calibrate(config, evaluations=evaluations, jobs=jobs, name="calibrated", on_evaluation=show,
                     candidates=grid or None)  # fmt: skip
     prediction = predict(config, fit.population, jobs=jobs, fitted=fit.best.results)

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Optional
 import typer
 from rich.console import Console
 
+from ..cli_vocabulary import force_option, output_option, user_option
 from ..errors import CanalsaError, ConfigError
 from ..files import check_new_output, check_writable_folder
 from ..stop_signals import current_stop_signals
@@ -85,7 +86,7 @@ def _save(demo, output: Path) -> None:
 
 
 def record_command(
-    output: Path = typer.Option(..., "-o", "--output", help="Demonstration file to write (.csv or .npz)."),
+    output: Path = output_option("Demonstration file to write (.csv or .npz)."),
     robot: str = typer.Option(
         "sim", help="sim (teleoperate the simulated arm), rosbridge or ros2 (a real robot moved by hand)."
     ),
@@ -99,8 +100,8 @@ def record_command(
         "auto", "--input", help="auto, keyboard, gamepad, joy (rosbridge, ros2) or script:FILE."
     ),
     profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
-    user: str = typer.Option("front", help="Where you sit (sim): front, left, right or rear."),
-    force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
+    user: str = user_option(help="Where you sit (--robot sim): front, left, right or rear."),
+    force: bool = force_option(),
     allow_gaps: bool = typer.Option(
         False, "--allow-gaps", help="Save a recording even if samples were skipped or the robot's clock jumped."
     ),

@@ -66,7 +66,7 @@ def make_robot(
     if kind == "rosbridge":
         if scene is not None:
             raise ConfigError(
-                "a simulated task scene cannot be added to a real robot", "--robot rosbridge", "Drop --scene / --task"
+                "a simulated task scene cannot be added to a real robot", "--robot rosbridge", "Drop --task"
             )
         from .rosbridge import RosbridgeRobot, load_rosbridge_config
 
@@ -74,7 +74,7 @@ def make_robot(
     if kind == "ros2":
         if scene is not None or url is not None:
             raise ConfigError(
-                "--url and simulated task scenes are not for a ROS 2 robot", "--robot ros2", "Drop --url / --scene"
+                "--url and simulated task scenes are not for a ROS 2 robot", "--robot ros2", "Drop --url and --task"
             )
         from .ros2 import Ros2Robot, load_ros2_config
 

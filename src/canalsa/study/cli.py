@@ -14,8 +14,10 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from ..cli_vocabulary import VocabularyGroup, folder_option, force_option, mapping_option, names_of, output_option
+from ..cli_vocabulary import task_option, user_option
 from ..errors import ConfigError
-from ..files import write_text
+from ..files import check_new_output, write_text
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # only annotations here; the commands import what they run (scipy.stats is slow)
@@ -25,6 +27,8 @@ if TYPE_CHECKING:  # only annotations here; the commands import what they run (s
 __all__ = ["study_app", "compare", "tlx", "use", "import_log", "alignment"]
 
 study_app = typer.Typer(
+    cls=VocabularyGroup,
+    rich_markup_mode=None,
     add_completion=False,
     no_args_is_help=True,
     help="Statistics for user studies: paired comparisons, NASA-TLX and USE scores, session logs, mapping alignment.",
@@ -32,18 +36,25 @@ study_app = typer.Typer(
 console = Console()
 errors = Console(stderr=True)
 
-_CONDITIONS_HELP = "Conditions to compare, comma-separated, in order (default: all, in file order)."
+_CONDITIONS_HELP = "Conditions to compare, in order (repeat, or comma-separated). Default: all, in file order."
 _TEST_HELP = "Test: auto (Shapiro-Wilk chooses), t (paired t-test) or wilcoxon (signed-rank)."
 _OUT_HELP = "Folder for the tables and plots."
 
 
-def _split(text: str | None) -> list[str] | None:
-    if text is None:
+def _conditions(values: list[str] | None) -> list[str] | None:
+    """``--condition`` values as names in order; None (all conditions) when not given."""
+    if values is None:
         return None
-    items = [item.strip() for item in text.split(",") if item.strip()]
-    if not items:
-        raise ConfigError(f"{text!r} names nothing", "option", "Give comma-separated names")
-    return items
+    names = list(names_of(values))
+    if not names:
+        raise ConfigError(f"{values!r} names no condition", "--condition", "Give names, e.g. --condition geosacs,ours")
+    return names
+
+
+def _check_outputs(paths, force: bool) -> None:
+    """Refuse, before anything is written, to replace any of ``paths`` without ``--force``."""
+    for path in paths:
+        check_new_output(path, force)
 
 
 def _comparison_table(study: StudyComparison, task: str) -> Table:
@@ -54,6 +65,11 @@ def _comparison_table(study: StudyComparison, task: str) -> Table:
     for row in rows:
         table.add_row(*row)
     return table
+
+
+def _report_files(out: Path, stem: str, tasks) -> list[Path]:
+    """The files :func:`_report` writes: Markdown, CSV and one box plot per task."""
+    return [out / f"{stem}.md", out / f"{stem}.csv", *(out / f"{stem}_{task}.png" for task in tasks)]
 
 
 def _report(study: StudyComparison, table: StudyTable, out: Path, stem: str, title: str) -> None:
@@ -92,17 +108,19 @@ def compare(
     participant_col: str = typer.Option("participant", help="Column naming the participant."),
     condition_col: str = typer.Option("condition", help="Column naming the condition."),
     task_col: Optional[str] = typer.Option(None, help="Column naming the task (default: 'task' if present)."),
-    conditions: Optional[str] = typer.Option(None, help=_CONDITIONS_HELP),
+    conditions: Optional[list[str]] = typer.Option(None, "--condition", metavar="CONDITION", help=_CONDITIONS_HELP),
     holm: bool = typer.Option(False, "--holm", help="Holm-correct the pairwise p-values (more than two conditions)."),
     test: Optional[list[str]] = typer.Option(None, "--test", help=_TEST_HELP + " Or MEASURE=TEST (repeat)."),
-    out: Path = typer.Option(Path("out/study"), help=_OUT_HELP),
+    out: Path = folder_option(Path("out/study"), _OUT_HELP),
+    force: bool = force_option("Overwrite the tables and plots if they exist."),
 ) -> None:
     """Compare conditions per task and measure (Shapiro-Wilk, then paired t-test or Wilcoxon)."""
     from .results import read_results
     from .statistics import compare_conditions
 
     table = read_results(results, measure or None, participant_col, condition_col, task_col)
-    study = compare_conditions(table, measure or None, _split(conditions), "holm" if holm else None, _tests(test))
+    study = compare_conditions(table, measure or None, _conditions(conditions), "holm" if holm else None, _tests(test))
+    _check_outputs(_report_files(out, "comparison", study.tasks), force)
     _report(study, table, out, "comparison", f"Paired comparison of {results.name}")
 
 
@@ -122,17 +140,18 @@ def _tests(values: list[str] | None) -> dict[str, str] | str:
 
 
 def _questionnaire_report(
-    scores, out: Path, stem: str, title: str, conditions: str | None, holm: bool, test: str = "auto"
+    scores, out: Path, stem: str, title: str, conditions: list[str] | None, holm: bool, test: str, force: bool
 ) -> None:
     from .results import write_results
     from .statistics import compare_conditions
 
     table = scores.table
+    study = compare_conditions(table, None, _conditions(conditions), "holm" if holm else None, test.strip().lower())
+    _check_outputs([out / f"{stem}_scores.csv", *_report_files(out, stem, study.tasks)], force)
     path = write_results(table.rows, out / f"{stem}_scores.csv", table.measures)
     console.print(f"scored {len(table.rows)} answer rows; wrote [bold]{path}[/bold]")
     for measure, columns in scores.columns.items():
         console.print(f"  {measure}: mean of {', '.join(columns)}", highlight=False)
-    study = compare_conditions(table, None, _split(conditions), "holm" if holm else None, test.strip().lower())
     _report(study, table, out, stem, title)
 
 
@@ -145,16 +164,17 @@ def tlx(
     participant_col: str = typer.Option("participant", help="Column naming the participant."),
     condition_col: str = typer.Option("condition", help="Column naming the condition."),
     task_col: Optional[str] = typer.Option(None, help="Column naming the task (default: 'task' if present)."),
-    conditions: Optional[str] = typer.Option(None, help=_CONDITIONS_HELP),
+    conditions: Optional[list[str]] = typer.Option(None, "--condition", metavar="CONDITION", help=_CONDITIONS_HELP),
     holm: bool = typer.Option(False, "--holm", help="Holm-correct the pairwise p-values."),
     test: str = typer.Option("auto", help=_TEST_HELP + " The paper: wilcoxon."),
-    out: Path = typer.Option(Path("out/study"), help=_OUT_HELP),
+    out: Path = folder_option(Path("out/study"), _OUT_HELP),
+    force: bool = force_option("Overwrite the tables and plots if they exist."),
 ) -> None:
     """Score raw NASA-TLX (six subscales and their mean, 0-100) and compare the conditions."""
     from .questionnaires import score_tlx
 
     scores = score_tlx(answers, scale, performance_reversed, prefix, participant_col, condition_col, task_col)
-    _questionnaire_report(scores, out, "tlx", f"NASA-TLX (raw) of {answers.name}", conditions, holm, test)
+    _questionnaire_report(scores, out, "tlx", f"NASA-TLX (raw) of {answers.name}", conditions, holm, test, force)
 
 
 @study_app.command()
@@ -165,30 +185,33 @@ def use(
     participant_col: str = typer.Option("participant", help="Column naming the participant."),
     condition_col: str = typer.Option("condition", help="Column naming the condition."),
     task_col: Optional[str] = typer.Option(None, help="Column naming the task (default: 'task' if present)."),
-    conditions: Optional[str] = typer.Option(None, help=_CONDITIONS_HELP),
+    conditions: Optional[list[str]] = typer.Option(None, "--condition", metavar="CONDITION", help=_CONDITIONS_HELP),
     holm: bool = typer.Option(False, "--holm", help="Holm-correct the pairwise p-values."),
     test: str = typer.Option("auto", help=_TEST_HELP + " The paper: t."),
-    out: Path = typer.Option(Path("out/study"), help=_OUT_HELP),
+    out: Path = folder_option(Path("out/study"), _OUT_HELP),
+    force: bool = force_option("Overwrite the tables and plots if they exist."),
 ) -> None:
     """Score the USE questionnaire (mean per subscale) and compare the conditions."""
     from .questionnaires import score_use
 
     scores = score_use(answers, points, prefix, participant_col, condition_col, task_col)
-    _questionnaire_report(scores, out, "use", f"USE questionnaire of {answers.name}", conditions, holm, test)
+    _questionnaire_report(scores, out, "use", f"USE questionnaire of {answers.name}", conditions, holm, test, force)
 
 
 @study_app.command("import-log")
 def import_log(
     directory: Path = typer.Argument(..., help="Folder of session logs: DIR/<participant>/<condition>/<task>.jsonl."),
-    output: Path = typer.Option(Path("results.csv"), "-o", "--output", help="Results CSV to write."),
+    output: Path = output_option("Results CSV to write.", Path("results.csv")),
     time_limit: float = typer.Option(
         480.0, help="Time limit per task, s (the paper: 480): longer task times count as the limit; 0 for none."
     ),
+    force: bool = force_option("Overwrite the results CSV if it exists."),
 ) -> None:
     """Turn canalsa session logs into a results CSV for 'canalsa study compare'."""
     from .logs import import_logs
     from .results import write_results
 
+    check_new_output(output, force)
     imported = import_logs(directory, time_limit if time_limit > 0 else None)
     table = imported.table
     extra = {"mapping": imported.mappings, "source": [str(p.relative_to(directory)) for p in imported.files]}
@@ -201,14 +224,21 @@ def import_log(
     console.print(f"wrote [bold]{path}[/bold]")
 
 
+#: The mappings ``canalsa study alignment`` assesses by default.
+_ALIGNMENT_MAPPINGS = ("fixed", "dynamic", "view-aligned")
+
+
 @study_app.command()
 def alignment(
-    task: Optional[str] = typer.Option(None, help="A bundled task (relocation, painting, laundry); default relocation."),
+    task: Optional[str] = task_option(None, "A bundled task (relocation, painting, laundry); default relocation."),
     canal: Optional[Path] = typer.Option(None, help="A canal saved by 'canalsa build', instead of a task."),
-    user: str = typer.Option("front", help="Where the user sits: front, left, right or rear."),
+    user: str = user_option(),
     distance: float = typer.Option(1.0, help="Distance of the user from the robot base, m."),
-    mappings: str = typer.Option("fixed,dynamic,view-aligned", help="Mappings to assess, comma-separated."),
-    out: Path = typer.Option(Path("out/study"), help=_OUT_HELP),
+    mappings: Optional[list[str]] = mapping_option(
+        None, f"Mappings to assess (repeat, or comma-separated). Default: {','.join(_ALIGNMENT_MAPPINGS)}."
+    ),
+    out: Path = folder_option(Path("out/study"), _OUT_HELP),
+    force: bool = force_option("Overwrite the tables and plots if they exist."),
 ) -> None:
     """How well each mapping's stick directions match what the user expects, disk by disk."""
     from ..core.mapping import ViewFrame
@@ -219,9 +249,10 @@ def alignment(
     if task is not None and canal is not None:
         raise ConfigError("both --task and --canal given", "canalsa study alignment", "Give one of them")
     name, loaded = _alignment_canal(task, canal)
-    report = agreement_report(loaded, ViewFrame.from_name(user, distance), _split(mappings))
-    console.print(_alignment_table(report, f"{name}, user {user}"))
+    report = agreement_report(loaded, ViewFrame.from_name(user, distance), list(names_of(mappings, _ALIGNMENT_MAPPINGS)))
     stem = f"alignment_{name}_{user}"
+    _check_outputs([out / f"{stem}.md", out / f"{stem}.png"], force)
+    console.print(_alignment_table(report, f"{name}, user {user}"))
     markdown = write_text(out / f"{stem}.md", agreement_markdown(report, f"Mapping alignment: {name}, user {user}"))
     plot = plot_agreement(report, out / f"{stem}.png", title=f"{name}: user {user}")
     console.print(f"wrote [bold]{markdown}[/bold] and [bold]{plot}[/bold]")
