@@ -328,7 +328,7 @@ def test_terminal_keyboard_reads_a_real_pty_without_blocking_and_restores_it():
 
 def test_terminal_keyboard_refuses_a_non_terminal(tmp_path):
     with open(tmp_path / "not_a_tty", "w") as handle:
-        with pytest.raises(ConfigError, match="needs a terminal"):
+        with pytest.raises(ConfigError, match="standard input is not a terminal"):
             TerminalKeyboard(fd=handle.fileno())
 
 

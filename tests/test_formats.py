@@ -268,7 +268,7 @@ def test_content_decides_over_a_foreign_suffix(tmp_path):
 
 def test_format_override_reads_csv_under_another_suffix(tmp_path):
     path = write_csv(tmp_path, "t,x,y,z\n" + "\n".join(csv_rows()), "demo.txt")
-    with pytest.raises(FormatError, match=r"cannot tell the format .*Pass format= one of geosacs-npz, npz, csv"):
+    with pytest.raises(FormatError, match=r"cannot tell the format .*--format \(format= in Python\): one of geosacs-npz, npz, csv"):
         load_demonstrations(path)
     [demo] = load_demonstrations(path, format="csv")
     assert demo.n_samples == 10

@@ -21,6 +21,7 @@ from rich.table import Table
 
 from .cli_vocabulary import (
     VocabularyGroup,
+    checked_choice,
     folder_option,
     force_option,
     mapping_option,
@@ -31,6 +32,7 @@ from .cli_vocabulary import (
 )
 from .errors import CanalsaError, OutputError
 from .stop_signals import Interrupted, StopSignals, current_stop_signals
+from .vocabulary import MAPPING_NAMES, TASKS, VIEW_NAMES
 
 app = typer.Typer(
     cls=VocabularyGroup,
@@ -337,6 +339,8 @@ _SPEECH_HELP = "Speak the run's events (espeak-ng); the profile's [speech] table
 def _launch(canal, task: str | None, **choices) -> None:
     from .launch import LaunchOptions, launch
 
+    choices["mapping"] = checked_choice(choices["mapping"], MAPPING_NAMES, "--mapping", "input mapping")
+    choices["user"] = checked_choice(choices["user"], VIEW_NAMES, "--user", "seat")
     options = LaunchOptions(task=task, **choices)
     with current_stop_signals().deferred():  # a signal in the run ends the command after these lines
         result, files = launch(canal, options, print_line=console.print)
@@ -380,6 +384,7 @@ def demo(
     speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
+    task = checked_choice(task, TASKS, "--task", "task")
     canal, _ = _bundled_canal(task)
     _launch(canal, task, input=input, mapping=mapping, user=user, profile=profile, host=host, port=port,
             headless=headless, duration=duration, out=out, seed=seed, approach_far=approach_far, speech=speech,
@@ -414,6 +419,7 @@ def run(
     """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .core.canal import Canal
 
+    task = None if task is None else checked_choice(task, TASKS, "--task", "task")
     _launch(Canal.load(canal_file), task, seed=seed, robot=robot, url=url, robot_config=config, input=input, mapping=mapping, user=user, profile=profile, host=host,
             port=port, headless=headless, duration=duration, out=out, approach_far=approach_far,
             allow_unreachable=allow_unreachable, speech=speech, name=canal_file.stem, participant=participant,

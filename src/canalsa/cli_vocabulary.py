@@ -27,6 +27,7 @@ __all__ = [
     "VocabularyGroup",
     "renamed_options",
     "names_of",
+    "checked_choice",
     "user_option",
     "task_option",
     "mapping_option",
@@ -93,6 +94,22 @@ def names_of(values: Iterable[str] | None, default: Sequence[str] = ()) -> tuple
     """Repeated option values, each possibly comma-separated, as names in order (``default`` if none)."""
     names = tuple(part.strip() for value in values or () for part in value.split(",") if part.strip())
     return names or tuple(default)
+
+
+def checked_choice(value: str, choices: Sequence[str], option: str, what: str) -> str:
+    """``value`` in its canonical spelling (lower case, hyphens), if it is one of ``choices``.
+
+    Raises
+    ------
+    ConfigError
+        Naming the option as the user typed it: ``--task: unknown task 'kitchen'. Use one of ...``.
+    """
+    from .errors import ConfigError
+
+    key = value.strip().lower().replace("_", "-")
+    if key not in choices:
+        raise ConfigError(f"unknown {what} {value!r}", option, f"Use one of {', '.join(choices)}")
+    return key
 
 
 _SEATS = ", ".join(VIEW_NAMES[:-1]) + " or " + VIEW_NAMES[-1]

@@ -226,7 +226,7 @@ class TerminalKeyboard:
         self.fd = sys.stdin.fileno() if fd is None else fd
         if not os.isatty(self.fd):
             raise ConfigError(
-                "keyboard input needs a terminal, and standard input is not one",
+                "standard input is not a terminal",
                 "keyboard input",
                 "Run in a terminal, or use the browser page (--input web) or a script (--input script:FILE)",
             )

@@ -14,11 +14,15 @@ from typing import Optional
 import typer
 from rich.console import Console
 
-from ..cli_vocabulary import folder_option, force_option, names_of, seed_option, task_option, user_option
+from ..cli_vocabulary import checked_choice, folder_option, force_option, names_of, seed_option, task_option, user_option
 from ..errors import ConfigError
-from ..vocabulary import CONDITION_NAMES, PAPER_CONDITIONS, PAPER_SEATS, PAPER_TIME_LIMIT, TASKS, USER_MODELS
+from ..vocabulary import CONDITION_NAMES, PAPER_CONDITIONS, PAPER_SEATS, PAPER_TIME_LIMIT, TASKS, USER_MODELS, VIEW_NAMES
 
 __all__ = ["eval_command", "calibrate_command"]
+
+
+def _checked(names: tuple[str, ...], choices: tuple[str, ...], option: str, what: str) -> tuple[str, ...]:
+    return tuple(checked_choice(name, choices, option, what) for name in names)
 
 
 def _seats(values: list[str] | None) -> dict[str, str]:
@@ -32,11 +36,12 @@ def _seats(values: list[str] | None) -> dict[str, str]:
     if len(everywhere) > 1:
         raise ConfigError(f"several seats for every task: {', '.join(sorted(everywhere))}", "--user",
                           "Give one seat, or TASK=SEAT pairs, e.g. --user painting=front,laundry=rear")  # fmt: skip
-    seats = {task: next(iter(everywhere), seat) for task, seat in PAPER_SEATS.items()}
+    seats = {task: checked_choice(next(iter(everywhere), seat), VIEW_NAMES, "--user", "seat")
+             for task, seat in PAPER_SEATS.items()}  # fmt: skip
     for part in names:
         task, equals, seat = part.partition("=")
         if equals:
-            seats[task.strip()] = seat.strip()
+            seats[checked_choice(task, TASKS, "--user", "task")] = checked_choice(seat, VIEW_NAMES, "--user", "seat")
     return seats
 
 
@@ -78,8 +83,8 @@ def eval_command(
 
     console = Console()
     config = StudyConfig(
-        tasks=names_of(tasks, TASKS),
-        conditions=names_of(conditions, PAPER_CONDITIONS),
+        tasks=_checked(names_of(tasks, TASKS), TASKS, "--task", "task"),
+        conditions=_checked(names_of(conditions, PAPER_CONDITIONS), CONDITION_NAMES, "--condition", "condition"),
         participants=participants,
         seed=seed,
         time_limit=time_limit,
@@ -142,7 +147,7 @@ def calibrate_command(
     console = Console()
     out = check_writable_folder(out) if force else fresh_folder(out)
     console.print(f"output folder: {out}")
-    config = StudyConfig(tasks=names_of(tasks, ("relocation", "laundry")), participants=participants, seed=seed, user_model=user_model)
+    config = StudyConfig(tasks=_checked(names_of(tasks, ("relocation", "laundry")), TASKS, "--task", "task"), participants=participants, seed=seed, user_model=user_model)
     started = time.perf_counter()
 
     def show(evaluation) -> None:

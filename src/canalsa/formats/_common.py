@@ -26,6 +26,19 @@ __all__ = [
 _NPZ_FIX = "The file may be truncated or not an .npz archive; save it again with numpy.savez"
 
 
+def _unreadable(what: str, path: Path, exc: Exception) -> FormatError:
+    """The error for numpy failing on ``path``; pickled object arrays are named as such, not in numpy's words."""
+    if isinstance(exc, ValueError) and "Object arrays" in str(exc):
+        return FormatError(
+            "holds Python objects (pickled arrays), which canalsa never loads",
+            str(path),
+            "A demonstration holds only numbers: save float arrays with numpy.savez (docs/formats.md)",
+        )
+    if isinstance(exc, ValueError) and "pickle" in str(exc):  # numpy's word for any file it cannot parse
+        return FormatError(f"{what} (not a numpy file)", str(path), _NPZ_FIX)
+    return FormatError(f"{what} ({type(exc).__name__}: {exc})", str(path), _NPZ_FIX)
+
+
 def require_existing(path: Path) -> None:
     """Raise :class:`FormatError` unless ``path`` exists (file or directory)."""
     if not path.exists():
@@ -41,7 +54,7 @@ def _open_npz(path: Path) -> np.lib.npyio.NpzFile:
     try:
         archive = np.load(path, allow_pickle=False)
     except Exception as exc:  # any parser failure means an unreadable file
-        raise FormatError(f"cannot read as .npz ({type(exc).__name__}: {exc})", str(path), _NPZ_FIX) from exc
+        raise _unreadable("cannot read as .npz", path, exc) from exc
     if not isinstance(archive, np.lib.npyio.NpzFile):
         raise FormatError("is a single .npy array, not an .npz archive", str(path), "Save with numpy.savez")
     return archive
@@ -94,9 +107,7 @@ def read_npz_arrays(
             try:
                 arrays[key] = archive[key]
             except Exception as exc:  # damaged member or pickled object array
-                raise FormatError(
-                    f"cannot read array {key!r} ({type(exc).__name__}: {exc})", str(path), _NPZ_FIX
-                ) from exc
+                raise _unreadable(f"cannot read array {key!r}", path, exc) from exc
         return arrays
 
 

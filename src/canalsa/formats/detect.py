@@ -72,7 +72,7 @@ def detect_format(path: Path | str) -> str:
         raise FormatError(
             f"cannot tell the format (suffix {path.suffix!r}, content not recognised)",
             str(path),
-            f"Pass format= one of {', '.join(FORMATS)}",
+            f"Name it with --format (format= in Python): one of {', '.join(FORMATS)}",
         )
     return _npz_flavour(path) if kind == _ZIP else kind
 

@@ -15,10 +15,11 @@ from typing import TYPE_CHECKING, Optional
 import typer
 from rich.console import Console
 
-from ..cli_vocabulary import force_option, output_option, user_option
+from ..cli_vocabulary import checked_choice, force_option, output_option, user_option
 from ..errors import CanalsaError, ConfigError
 from ..files import check_new_output, check_writable_folder
 from ..stop_signals import current_stop_signals
+from ..vocabulary import VIEW_NAMES
 
 if TYPE_CHECKING:
     from .partial import PartialRecording
@@ -127,6 +128,7 @@ def record_command(
         raise ConfigError("--url is for --robot rosbridge", "--robot ros2", "Drop --url")
     from .partial import PartialRecording
 
+    user = checked_choice(user, VIEW_NAMES, "--user", "seat")
     check_output(output, force)
     partial = PartialRecording(output, with_gripper=robot == "sim" or gripper_topic is not None)
     with current_stop_signals().deferred():  # from before the robot is reached until the file is written

@@ -15,8 +15,9 @@ from rich.console import Console
 from rich.table import Table
 
 from ..cli_vocabulary import VocabularyGroup, folder_option, force_option, mapping_option, names_of, output_option
-from ..cli_vocabulary import task_option, user_option
+from ..cli_vocabulary import checked_choice, task_option, user_option
 from ..errors import ConfigError
+from ..vocabulary import MAPPING_NAMES, TASKS, VIEW_NAMES
 from ..files import check_new_output, write_text
 from typing import TYPE_CHECKING
 
@@ -248,8 +249,11 @@ def alignment(
 
     if task is not None and canal is not None:
         raise ConfigError("both --task and --canal given", "canalsa study alignment", "Give one of them")
+    task = None if task is None else checked_choice(task, TASKS, "--task", "task")
+    user = checked_choice(user, VIEW_NAMES, "--user", "seat")
+    chosen = [checked_choice(m, MAPPING_NAMES, "--mapping", "input mapping") for m in names_of(mappings, _ALIGNMENT_MAPPINGS)]
     name, loaded = _alignment_canal(task, canal)
-    report = agreement_report(loaded, ViewFrame.from_name(user, distance), list(names_of(mappings, _ALIGNMENT_MAPPINGS)))
+    report = agreement_report(loaded, ViewFrame.from_name(user, distance), chosen)
     stem = f"alignment_{name}_{user}"
     _check_outputs([out / f"{stem}.md", out / f"{stem}.png"], force)
     console.print(_alignment_table(report, f"{name}, user {user}"))

@@ -38,7 +38,7 @@ def mapping_from_name(name: str, **config: object) -> InputMapping:
     if key == "dynamic":
         return DynamicMapping(config_from_mapping(DynamicMappingConfig, config, where))
     if key not in MAPPING_NAMES:
-        raise ConfigError(f"unknown input mapping {name!r}", "mapping_from_name", f"Use one of {list(MAPPING_NAMES)}")
+        raise ConfigError(f"unknown input mapping {name!r}", fix=f"Use one of {', '.join(MAPPING_NAMES)}")
     if config:
         raise ConfigError(
             f"settings {sorted(config)} given to a mapping that takes none",

@@ -131,10 +131,10 @@ class ViewFrame:
         """
         key = name.strip().lower() if isinstance(name, str) else None
         if key not in _VIEW_SIDES:
-            raise ConfigError(f"unknown view {name!r}", "ViewFrame.from_name", f"Use one of {list(VIEW_NAMES)}")
+            raise ConfigError(f"unknown seat {name!r} for the user", fix=f"Use one of {', '.join(VIEW_NAMES)}")
         if isinstance(distance, bool) or not isinstance(distance, (int, float)) or not 0.0 < distance < math.inf:
             raise ConfigError(
-                f"distance {distance!r} is not a positive number of metres", "ViewFrame.from_name", "Pass e.g. 1.0"
+                f"the user's distance {distance!r} is not a positive number of metres", fix="Give e.g. 1.0"
             )
         side = _VIEW_SIDES[key]
         return cls.from_forward(scale3(side, float(distance)), scale3(side, -1.0))
