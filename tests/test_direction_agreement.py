@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import io
 
 import numpy as np
 import pytest
@@ -271,3 +272,25 @@ def test_plot_markdown_and_cli_on_a_saved_canal(tmp_path):
     assert "60.0° / 60.0° / 108.0° / 120.0°" in fixed_row  # mean, median, p90, max of 0..120 deg
     bad = CliRunner().invoke(study_app, ["alignment", "--canal", str(canal_file), "--task", "painting"])
     assert isinstance(bad.exception, ConfigError)
+
+
+def test_alignment_table_fits_in_100_columns_with_every_mapping():
+    from rich.console import Console
+
+    from canalsa.study.cli import _alignment_table
+    from canalsa.tasks import bundled_demonstrations
+    from canalsa.core.build import build_canal
+
+    canal = build_canal(bundled_demonstrations("painting"))
+    report = agreement_report(canal, ViewFrame.from_name("left"), ["fixed", "geosacs-axes", "dynamic", "view-aligned"])
+    console = Console(width=200, record=True, file=io.StringIO())
+    console.print(_alignment_table(report, "painting, user left"))
+    lines = console.export_text().splitlines()
+    assert max(len(line.rstrip()) for line in lines) <= 100
+    names = {m.name for m in report.mappings}
+    rows = {line.split()[0]: line for line in lines if line.split() and line.split()[0] in names}
+    assert set(rows) == {"fixed", "geosacs-axes", "dynamic", "view-aligned"}
+    for row in report.summary_rows():  # every number whole, none cut off
+        cells = rows[row["mapping"]].split()
+        assert f"{row['right_mean']:.0f}/{row['right_p90']:.0f}/{row['right_max']:.0f}" in cells
+        assert cells[-1] == str(row["duplicated"])

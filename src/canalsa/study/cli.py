@@ -274,17 +274,29 @@ def _alignment_canal(task: str | None, canal_file: Path | None):
     return task, build_canal(bundled_demonstrations(task))
 
 
+#: Columns of the alignment table: (header, rich justification). Two-line headers and angles
+#: without a degree sign in every cell keep it within 100 columns.
+_ALIGNMENT_COLUMNS = (
+    ("mapping", "left"), ("right, °\nmean/p90/max", "right"), ("right\n≤45°", "right"),
+    ("forward, °\nmean/p90/max", "right"), ("fwd\n≤45°", "right"), ("both\n≤45°", "right"),
+    ("mapping\nchanges", "right"), ("meaning\nchanges R/F", "right"), ("dead", "right"), ("dupli-\ncated", "right"),
+)  # fmt: skip
+
+
 def _alignment_table(report, title: str) -> Table:
-    table = Table(title=f"[bold]{title}", title_justify="left")
-    for name in ("mapping", "right mean / p90 / max", "right ≤45°", "forward mean / p90 / max", "forward ≤45°",
-                 "both ≤45°", "mapping changes", "meaning changes (R/F)", "dead", "duplicated"):  # fmt: skip
-        table.add_column(name)
+    """The mappings side by side, at most 100 columns wide (``docs/study.md`` explains each column)."""
+    from rich import box
+
+    table = Table(title=f"[bold]{title}", title_justify="left", box=box.SIMPLE_HEAD, show_edge=False,
+                  pad_edge=False, collapse_padding=True)
+    for name, justify in _ALIGNMENT_COLUMNS:
+        table.add_column(name, justify=justify, no_wrap=True)
     for row in report.summary_rows():
         table.add_row(
             str(row["mapping"]),
-            f"{row['right_mean']:.0f}° / {row['right_p90']:.0f}° / {row['right_max']:.0f}°",
+            f"{row['right_mean']:.0f}/{row['right_p90']:.0f}/{row['right_max']:.0f}",
             f"{row['right_within_45']:.0%}",
-            f"{row['forward_mean']:.0f}° / {row['forward_p90']:.0f}° / {row['forward_max']:.0f}°",
+            f"{row['forward_mean']:.0f}/{row['forward_p90']:.0f}/{row['forward_max']:.0f}",
             f"{row['forward_within_45']:.0%}",
             f"{row['both_within_45']:.0%}",
             str(row["mapping_changes"]),
