@@ -11,7 +11,7 @@ import pytest
 import scipy.io
 
 from canalsa import Canal, Demonstration, save_demonstration
-from canalsa.cli import main, smoothing_radius_summary
+from canalsa.cli import main, smoothing_margin_summary, smoothing_radius_summary
 from canalsa.core.geometry import quaternions_xyzw_to_wxyz
 
 from test_build import human_demo
@@ -36,7 +36,8 @@ def test_build_info_plot_from_csv(tmp_path, csv_demos):
     result = run("build", *map(str, csv_demos), "-o", str(canal_path), "--spacing", "0.01")
     assert result.returncode == 0, result.stderr
     for expected in ("read 2 demonstrations", "(canalsa CSV)", "samples in", "500 + 450", "aligned",
-                     "mm apart on average", "disks", "length", "radius", "radius lowered", "computed in"):  # fmt: skip
+                     "mm apart on average", "disks", "length", "radius", "radius lowered", "disks apart", "margin kept",
+                     "computed in"):  # fmt: skip
         assert expected in result.stdout
     canal = Canal.load(canal_path)
     assert canal.spacing == pytest.approx(0.01, rel=0.02)
@@ -63,7 +64,16 @@ def test_build_of_millimetre_demonstrations_fails_in_one_line_naming_the_unit(tm
 def test_radius_lowering_is_summarised_for_the_build_output():
     assert smoothing_radius_summary({"radius_reduced_disks": 0}).startswith("no disk")
     record = {"radius_reduced_disks": 30, "max_radius_reduction": 0.034}
-    assert smoothing_radius_summary(record) == "30 disks, by up to 3.4 % (to remove crossings)"
+    assert smoothing_radius_summary(record) == "30 disks, by up to 3.4 % (to keep the disks apart)"
+
+
+def test_margin_check_is_summarised_for_the_build_output():
+    kept = {"margin": 0.05, "pairs": 900, "short": 0, "smallest_ratio": 0.0652}
+    assert smoothing_margin_summary(kept) == (
+        "margin kept: nearby disks at least 5 % of their distance apart (closest 6.5 %)"
+    )
+    short = {"margin": 0.05, "pairs": 900, "short": 3, "smallest_ratio": 0.021}
+    assert smoothing_margin_summary(short).startswith("3 nearby pairs closer than the 5 % margin (closest 2.1 %)")
 
 
 def test_build_from_geosacs_npz(tmp_path):

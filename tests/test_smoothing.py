@@ -489,15 +489,30 @@ def test_banded_cholesky_solves_like_a_dense_solver():
 
 # ------------------------------------------------------------------ bundled and real canals
 @pytest.mark.parametrize("task", TASKS)
-def test_bundled_task_canals_have_no_crossings_after_smoothing(task):
+def test_bundled_task_canals_have_no_crossings_and_keep_the_margin_after_smoothing(task):
     canal = build_canal(bundled_demonstrations(task))
     result = smooth_canal(canal)
     assert result.intersections_after == 0 == disk_intersections(result.canal)
     assert result.radius_reduced == 0
+    assert_margin_honoured(result, canal)
     assert_finite(result.canal)
     assert_ends_exactly_aligned(result)
     assert_aligned_parts_follow_the_rule(result, canal)
     assert_axes_valid(result.canal)
+
+
+def assert_margin_honoured(result, canal):
+    """Every pair within reach of the input radii clears by the margin, recomputed from the canal."""
+    from canalsa.core.smoothing.margin import pair_clearances
+
+    smoothed, margin = result.canal, SmoothingConfig().crossing_margin
+    pairs = reach_pairs(canal.s, canal.radii)
+    g_a, g_b, _ = pair_clearances(smoothed.centers, smoothed.tangents, smoothed.radii, pairs)
+    distance = smoothed.s[pairs[:, 1]] - smoothed.s[pairs[:, 0]]
+    assert (np.maximum(g_a, g_b) >= margin * distance).all()
+    assert result.margin.honoured and result.margin.pairs == len(pairs)
+    assert result.margin.smallest_ratio >= margin
+    assert smoothed.provenance["smoothing"]["margin"]["short"] == 0
 
 
 def test_tlgc_canals_have_no_crossings_after_smoothing(tlgc_dir):
@@ -511,7 +526,11 @@ def test_tlgc_canals_have_no_crossings_after_smoothing(tlgc_dir):
         result = smooth_canal(canal)
         crossed += result.intersections_before > 0
         assert result.intersections_after == 0, path.name
-        assert result.radius_reduced == 0, path.name
+        assert_margin_honoured(result, canal)
+        # The margin costs pick and place (radii 28 spacings wide round a bend) a few % of some
+        # radii; the other canals keep theirs.
+        assert result.max_radius_reduction < 0.1, path.name
+        assert (result.radius_reduced == 0) == (path.stem != "pick_place"), path.name
         assert_finite(result.canal)
         assert_ends_exactly_aligned(result)
         assert_aligned_parts_follow_the_rule(result, canal)
@@ -547,3 +566,4 @@ def test_random_canals_end_aligned_without_crossings_or_nan(seed, n, max_curvatu
     assert np.einsum("ij,ij->i", smoothed.y_axes[1:], smoothed.y_axes[:-1])[same_hand].min() > 0.7
     assert (result.canal.radii <= canal.radii).all()
     assert result.radius_reduced == np.count_nonzero(result.canal.radii < canal.radii)
+    assert_margin_honoured(result, canal)

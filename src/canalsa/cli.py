@@ -168,6 +168,8 @@ def _build_rows(provenance: dict) -> list[tuple[str, str]]:
         rows.append(("disk crossings", f"{before} before smoothing, {after} after"))
     if "smoothing" in provenance:
         rows.append(("radius lowered", smoothing_radius_summary(provenance["smoothing"])))
+        if "margin" in provenance["smoothing"]:
+            rows.append(("disks apart", smoothing_margin_summary(provenance["smoothing"]["margin"])))
     return rows
 
 
@@ -185,7 +187,19 @@ def smoothing_radius_summary(record: dict) -> str:
     if disks == 0:
         return "no disk (smoothing kept every radius)"
     reduction = record.get("max_radius_reduction", 1.0 - record.get("smallest_radius_ratio", 1.0))
-    return f"{disks} disk{'s' if disks != 1 else ''}, by up to {100.0 * reduction:.1f} % (to remove crossings)"
+    return f"{disks} disk{'s' if disks != 1 else ''}, by up to {100.0 * reduction:.1f} % (to keep the disks apart)"
+
+
+def smoothing_margin_summary(record: dict) -> str:
+    """The margin check, from ``provenance["smoothing"]["margin"]``: does every nearby pair keep it?"""
+    margin, short, smallest = float(record["margin"]), int(record["short"]), float(record["smallest_ratio"])
+    if int(record["pairs"]) == 0:
+        return "no two disks near enough to touch"
+    closest = f"closest {100.0 * smallest:.1f} %"
+    if short == 0:
+        return f"margin kept: nearby disks at least {100.0 * margin:g} % of their distance apart ({closest})"
+    return (f"{short} nearby pair{'s' if short != 1 else ''} closer than the {100.0 * margin:g} % margin ({closest}); "
+            "smooth with reduce_radius on to keep it")  # fmt: skip
 
 
 @app.command()

@@ -22,10 +22,11 @@
    entirely on its own side of the other's plane, by a clearance of ``crossing_margin`` times
    their distance along the canal. The aligned ends are held fixed, so no pass
    can undo them.
-4. **Last resort.** Where crossings remain (a bend sharper than the canal is wide with no room
-   to spread the turn, or an end whose classification window itself turns, so that disks held
-   at the aligned tangent lie coplanar), the radii of the crossing disks are lowered just
-   enough, with a bounded slope, and the result says so.
+4. **Last resort.** Where pairs remain closer than the margin (the optimiser's penalty is soft)
+   or crossing (a bend sharper than the canal is wide with no room to spread the turn, or an
+   end whose classification window itself turns, so that disks held at the aligned tangent
+   lie coplanar), the radii of their disks are lowered just enough, with a bounded slope, and
+   the result says how many and by how much, with the margin check (:mod:`.margin`).
 
 The correction axes are then recomputed (:func:`canalsa.core.axes.correction_axes`) and snapped on the
 aligned ends: on vertical disks one axis is exactly world up and the other horizontal; on
@@ -35,7 +36,7 @@ about the tangent, so they stay continuous. See ``docs/smoothing.md`` for the de
 Modules, in the order of the steps: :mod:`.ends` (classify and snap the ends),
 :mod:`.crossings` (which disks cross), :mod:`.tangent_problem` (the crossing removal as least
 squares) solved by :mod:`.least_squares` (a generic banded Levenberg-Marquardt),
-:mod:`.radius_fallback` (the last resort), :mod:`.axis_snapping` (the new correction axes),
+:mod:`.margin` (how far apart the disks stay), :mod:`.radius_fallback` (the last resort), :mod:`.axis_snapping` (the new correction axes),
 :mod:`.smooth` (:func:`smooth_canal`) and :mod:`.smoothing_config`.
 """
 
@@ -43,12 +44,15 @@ from __future__ import annotations
 
 from .crossings import crossing_pairs, disk_intersections, disks_intersect, reach_pairs
 from .ends import EndKind, SnappedEnd, classify_end
+from .margin import MarginCheck, margin_check
 from .hand_alignment import align_ends
 from .smoothing_config import SmoothingConfig
 from .smooth import SmoothingResult, smooth_canal
 
 __all__ = [
     "EndKind",
+    "MarginCheck",
+    "margin_check",
     "SnappedEnd",
     "SmoothingConfig",
     "SmoothingResult",

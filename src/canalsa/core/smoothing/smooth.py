@@ -10,13 +10,19 @@ import numpy as np
 from ..canal import Canal
 from ...typed_config import config_to_dict
 from .axis_snapping import snapped_axes
-from .crossings import crossing_pairs_of, disk_intersections
+from .crossings import crossing_pairs_of, disk_intersections, reach_pairs
 from .ends import EndKind, classify_end, reference_tangents
+from .margin import MarginCheck, margin_check
 from .radius_fallback import lower_radii
 from .smoothing_config import SmoothingConfig
 from .tangent_problem import optimise_tangents
 
 __all__ = ["SmoothingResult", "smooth_canal"]
+
+# The optimiser aims at this multiple of ``crossing_margin``: its penalty is soft, so pairs it
+# presses end a little short of what it aims at; aiming above the margin leaves the last resort
+# (lowering radii until every pair keeps the margin itself) little or nothing to do.
+_OPTIMISER_MARGIN = 1.5
 
 
 @dataclass(frozen=True)
@@ -36,10 +42,14 @@ class SmoothingResult:
     intersections_before, intersections_after : int
         :func:`disk_intersections` of the input and of the output canal.
     radius_reduced : int
-        Number of disks whose radius was lowered as a last resort (0 almost always).
+        Number of disks whose radius was lowered as a last resort, so that every pair within
+        reach keeps the margin (0 on most canals).
     max_radius_reduction : float
         Largest fraction by which a radius was lowered, ``max(1 - r_out / r_in)``, in [0, 1)
         (0 when none was); ``canalsa build`` prints it with ``radius_reduced``.
+    margin : MarginCheck
+        How far apart the disks ended: every pair within reach (of the input radii) against
+        ``crossing_margin``; honoured unless ``reduce_radius`` is off.
     max_tangent_change : float
         Largest angle between an input and an output tangent, radians.
     evaluations : int
@@ -53,6 +63,7 @@ class SmoothingResult:
     intersections_after: int
     radius_reduced: int
     max_radius_reduction: float
+    margin: MarginCheck
     max_tangent_change: float
     evaluations: int
 
@@ -84,10 +95,13 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
     )
     reference, fixed, aligned, bands = reference_tangents(canal.tangents, canal.s, canal.spacing, ends, config)
     radii = np.array(canal.radii, dtype=float)
-    tangents, evaluations = optimise_tangents(canal, radii, reference, fixed, config)
+    aim = dataclasses.replace(config, crossing_margin=min(_OPTIMISER_MARGIN * config.crossing_margin, 0.49))
+    tangents, evaluations = optimise_tangents(canal, radii, reference, fixed, aim)
     tangents[fixed] = reference[fixed]  # exact, whatever round-off the optimiser had
     if config.reduce_radius:
-        radii = lower_radii(canal, tangents, radii)
+        radii = lower_radii(canal, tangents, radii, config.crossing_margin)
+    check = margin_check(canal.s, canal.centers, tangents, radii, reach_pairs(canal.s, canal.radii),
+                         config.crossing_margin)  # fmt: skip
     x_axes, y_axes, handedness = snapped_axes(canal, tangents, ends, aligned, bands)
     after = len(crossing_pairs_of(canal.s, canal.centers, tangents, radii))
     reduced = int(np.count_nonzero(radii < canal.radii))
@@ -101,6 +115,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         "radius_reduced_disks": reduced,
         "max_radius_reduction": reduction,
         "smallest_radius_ratio": float(np.min(radii / canal.radii)),
+        "margin": check.as_record(),
         "max_tangent_change_rad": change,
         "optimiser_evaluations": evaluations,
         "config": config_to_dict(config),
@@ -122,6 +137,7 @@ def smooth_canal(canal: Canal, config: SmoothingConfig | None = None) -> Smoothi
         intersections_after=after,
         radius_reduced=reduced,
         max_radius_reduction=reduction,
+        margin=check,
         max_tangent_change=change,
         evaluations=evaluations,
     )
