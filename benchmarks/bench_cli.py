@@ -4,12 +4,24 @@ A newcomer's first impression is how fast the command answers. Goals (issue 12):
 ``--version`` in at most 0.3 s, ``build`` of the bundled demonstrations in at most 1 s, end to
 end, in a fresh process (numba kernels cached on disk after the first run).
 
-Run ``python benchmarks/bench_cli.py``; prints one JSON object (median of fresh processes).
+Reported, each the median of fresh processes:
+
+* ``python_startup_s``, ``help_s``, ``version_s``, ``build_s`` (numba cache warm);
+* ``build_cold_cache_s``: ``build`` with an empty numba cache (``NUMBA_CACHE_DIR``), so every
+  kernel is compiled: what the very first build after installing costs;
+* ``numba_first_load_s``: in one process, the first call of the cached DTW kernel (numba's
+  target set-up plus loading the cached machine code), against a later call;
+* ``subcommand_help_s``: ``canalsa SUBCOMMAND --help`` for each subcommand (must stay light);
+* ``subcommand_import_s``: the import of the modules each subcommand loads when it runs.
+
+Run ``python benchmarks/bench_cli.py`` (``--repeats N``); prints one JSON object.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -19,36 +31,65 @@ from pathlib import Path
 
 from canalsa.tasks import bundled_demonstration_paths
 
-#: Modules whose import a subcommand pays before doing anything.
+#: What each subcommand imports when it runs (its ``--help`` imports none of it).
 SUBCOMMAND_MODULES = {
-    "cli": "canalsa.cli",
-    "build": "canalsa.core.build",
-    "smoothing": "canalsa.core.smoothing",
-    "plot": "canalsa.plotting",
-    "record": "canalsa.recording.cli",
-    "eval": "canalsa.evaluation.cli",
-    "study": "canalsa.study.cli",
-    "sim": "canalsa.robots.sim",
-    "viewer": "canalsa.viewer",
+    "cli (--help)": ["canalsa.cli"],
+    "build": ["canalsa.formats", "canalsa.core.build", "canalsa.core.smoothing"],
+    "info": ["canalsa.core.canal"],
+    "plot": ["canalsa.core.canal", "canalsa.plotting"],
+    "controls": ["canalsa.devices.cheatsheet"],
+    "demo / run": ["canalsa.launch", "canalsa.robots.sim"],
+    "record": ["canalsa.recording.session", "canalsa.recording.partial"],
+    "eval": ["canalsa.evaluation.simulated_study", "canalsa.evaluation.report"],
+    "calibrate": ["canalsa.evaluation.calibration", "canalsa.evaluation.calibration_report"],
+    "place": ["canalsa.robots.sim.place", "canalsa.robots.sim.reach"],
+    "study": ["canalsa.study.statistics", "canalsa.study.plots"],
+    "viewer": ["canalsa.viewer"],
 }
 
+#: Subcommands whose ``--help`` is timed.
+SUBCOMMANDS = ["build", "demo", "run", "record", "eval", "study compare", "study alignment"]
 
-def _seconds(command: list[str], repeats: int) -> float:
+
+def _seconds(command: list[str], repeats: int, env: dict | None = None, before=None) -> float:
     times = []
     for _ in range(repeats):
+        if before is not None:
+            before()
         started = time.perf_counter()
-        subprocess.run(command, check=True, capture_output=True)
+        subprocess.run(command, check=True, capture_output=True, env=env)
         times.append(time.perf_counter() - started)
     return statistics.median(times)
 
 
-def _import_seconds(module: str, repeats: int) -> float:
-    code = f"import time; t = time.perf_counter(); import {module}; print(time.perf_counter() - t)"
+def _import_seconds(modules: list[str], repeats: int) -> float:
+    code = f"import time; t = time.perf_counter(); import {', '.join(modules)}; print(time.perf_counter() - t)"
     values = []
     for _ in range(repeats):
         output = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
         values.append(float(output.stdout.strip()))
     return statistics.median(values)
+
+
+_FIRST_LOAD = """
+import time
+from canalsa.tasks import bundled_demonstrations
+from canalsa.core.align import dtw
+a, b = (d.positions for d in bundled_demonstrations("relocation"))
+t = time.perf_counter(); dtw(a, b); first = time.perf_counter() - t
+t = time.perf_counter(); dtw(a, b); later = time.perf_counter() - t
+print(first, later)
+"""
+
+
+def _numba_first_load(repeats: int) -> dict:
+    firsts, laters = [], []
+    for _ in range(repeats):
+        output = subprocess.run([sys.executable, "-c", _FIRST_LOAD], check=True, capture_output=True, text=True)
+        first, later = map(float, output.stdout.split())
+        firsts.append(first)
+        laters.append(later)
+    return {"first_call_s": statistics.median(firsts), "later_call_s": statistics.median(laters)}
 
 
 def run(repeats: int = 5) -> dict:
@@ -64,9 +105,20 @@ def run(repeats: int = 5) -> dict:
             "version_s": _seconds([*canalsa, "--version"], repeats),
             "build_s": _seconds(build, repeats),
         }
-    results["import_s"] = {name: _import_seconds(module, 3) for name, module in SUBCOMMAND_MODULES.items()}
+        cold = Path(folder) / "numba-cache"
+
+        def empty_cache() -> None:
+            subprocess.run(["rm", "-rf", str(cold)], check=True)
+
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(cold))
+        results["build_cold_cache_s"] = _seconds(build, max(1, repeats // 2), env=env, before=empty_cache)
+    results["numba_first_load_s"] = _numba_first_load(3)
+    results["subcommand_help_s"] = {name: _seconds([*canalsa, *name.split(), "--help"], 3) for name in SUBCOMMANDS}
+    results["subcommand_import_s"] = {name: _import_seconds(modules, 3) for name, modules in SUBCOMMAND_MODULES.items()}
     return results
 
 
 if __name__ == "__main__":
-    print(json.dumps(run(), indent=2))
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    print(json.dumps(run(parser.parse_args().repeats), indent=2))
