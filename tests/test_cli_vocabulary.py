@@ -191,3 +191,20 @@ def test_condition_names_the_cli_offers_are_the_conditions():
     from canalsa.vocabulary import CONDITION_NAMES
 
     assert tuple(CONDITIONS) == CONDITION_NAMES
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["--version"], ["eval", "--help"], ["study", "alignment", "--help"]])
+def test_help_and_version_load_no_numpy(argv):
+    """``--help`` lists every option's names without the modules that implement them (docs/cli.md)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from canalsa.cli import main\n"
+        f"status = main({argv!r})\n"
+        "heavy = sorted(m for m in ('numpy', 'scipy', 'numba', 'matplotlib', 'mujoco') if m in sys.modules)\n"
+        "print(status, heavy, file=sys.stderr)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.stderr.strip().splitlines()[-1] == "0 []", done.stderr
