@@ -139,7 +139,15 @@ def test_help_shows_no_bool_and_the_duration_default(capsys):
 def test_flags_have_no_type_in_help(name, capsys):
     assert main([*name.split(), "--help"]) == 0
     text = capsys.readouterr().out
-    assert "<bool>" not in text and "--no-headless" not in text
+    assert "<bool>" not in text
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_off_by_default_flags_have_no_negative_twin(name):
+    """``--headless``, not ``--headless / --no-headless``: a ``--no-`` form only turns off what is on."""
+    for p in COMMANDS[name].params:
+        if getattr(p, "is_flag", False) and p.secondary_opts:
+            assert p.default is True, (p.opts, p.secondary_opts)
 
 
 def test_an_old_spelling_is_rewritten_with_one_note():

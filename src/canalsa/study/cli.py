@@ -160,7 +160,7 @@ def _questionnaire_report(
 def tlx(
     answers: Path = typer.Argument(..., help="CSV of NASA-TLX answers: one row per participant x condition (x task)."),
     scale: int = typer.Option(100, help="100: answers 0-100 in steps of 5; 20: raw marks 0-20."),
-    performance_reversed: bool = typer.Option(False, help="The form anchored performance 'failure' (0) to 'perfect'."),
+    performance_reversed: bool = typer.Option(False, "--performance-reversed", help="The form anchored performance 'failure' (0) to 'perfect'."),
     prefix: str = typer.Option("", help="Prefix of the subscale columns, e.g. 'tlx_'."),
     participant_col: str = typer.Option("participant", help="Column naming the participant."),
     condition_col: str = typer.Option("condition", help="Column naming the condition."),
