@@ -198,8 +198,7 @@ def smoothing_margin_summary(record: dict) -> str:
     closest = f"closest {100.0 * smallest:.1f} %"
     if short == 0:
         return f"margin kept: nearby disks at least {100.0 * margin:g} % of their distance apart ({closest})"
-    return (f"{short} nearby pair{'s' if short != 1 else ''} closer than the {100.0 * margin:g} % margin ({closest}); "
-            "smooth with reduce_radius on to keep it")  # fmt: skip
+    return f"{short} nearby pair{'s' if short != 1 else ''} closer than the {100.0 * margin:g} % margin ({closest})"
 
 
 @app.command()
