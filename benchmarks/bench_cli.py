@@ -6,7 +6,7 @@ end, in a fresh process (numba kernels cached on disk after the first run).
 
 Reported, each the median of fresh processes:
 
-* ``python_startup_s``, ``help_s``, ``version_s``, ``build_s`` (numba cache warm);
+* ``python_startup_s``, ``help_s``, ``version_s``, ``build_s`` (numba cache warm): wall and CPU;
 * ``build_cold_cache_s``: ``build`` with an empty numba cache (``NUMBA_CACHE_DIR``), so every
   kernel is compiled: what the very first build after installing costs;
 * ``numba_first_load_s``: in one process, the first call of the cached DTW kernel (numba's
@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -52,14 +53,24 @@ SUBCOMMANDS = ["build", "demo", "run", "record", "eval", "study compare", "study
 
 
 def _seconds(command: list[str], repeats: int, env: dict | None = None, before=None) -> float:
-    times = []
+    """Median wall time of ``command`` in fresh processes."""
+    return _timed(command, repeats, env, before)["wall"]
+
+
+def _timed(command: list[str], repeats: int, env: dict | None = None, before=None) -> dict[str, float]:
+    """Median wall and CPU (user + system) seconds of ``command``; CPU time is what a busy machine
+    inflates least (on 2 shared cores the wall time can be several times the CPU time)."""
+    walls, cpus = [], []
     for _ in range(repeats):
         if before is not None:
             before()
+        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
         started = time.perf_counter()
         subprocess.run(command, check=True, capture_output=True, env=env)
-        times.append(time.perf_counter() - started)
-    return statistics.median(times)
+        walls.append(time.perf_counter() - started)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - usage.ru_utime + after.ru_stime - usage.ru_stime)
+    return {"wall": statistics.median(walls), "cpu": statistics.median(cpus)}
 
 
 def _import_seconds(modules: list[str], repeats: int) -> float:
@@ -100,10 +111,10 @@ def run(repeats: int = 5) -> dict:
         build = [*canalsa, "build", *demos, "-o", output, "--force"]
         subprocess.run(build, check=True, capture_output=True)  # fills the numba cache
         results = {
-            "python_startup_s": _seconds([sys.executable, "-c", "pass"], repeats),
-            "help_s": _seconds([*canalsa, "--help"], repeats),
-            "version_s": _seconds([*canalsa, "--version"], repeats),
-            "build_s": _seconds(build, repeats),
+            "python_startup_s": _timed([sys.executable, "-c", "pass"], repeats),
+            "help_s": _timed([*canalsa, "--help"], repeats),
+            "version_s": _timed([*canalsa, "--version"], repeats),
+            "build_s": _timed(build, repeats),
         }
         cold = Path(folder) / "numba-cache"
 
@@ -111,7 +122,7 @@ def run(repeats: int = 5) -> dict:
             subprocess.run(["rm", "-rf", str(cold)], check=True)
 
         env = dict(os.environ, NUMBA_CACHE_DIR=str(cold))
-        results["build_cold_cache_s"] = _seconds(build, max(1, repeats // 2), env=env, before=empty_cache)
+        results["build_cold_cache_s"] = _timed(build, max(1, repeats // 2), env=env, before=empty_cache)
     results["numba_first_load_s"] = _numba_first_load(3)
     results["subcommand_help_s"] = {name: _seconds([*canalsa, *name.split(), "--help"], 3) for name in SUBCOMMANDS}
     results["subcommand_import_s"] = {name: _import_seconds(modules, 3) for name, modules in SUBCOMMAND_MODULES.items()}
