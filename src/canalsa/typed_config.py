@@ -12,6 +12,7 @@ from __future__ import annotations
 import collections.abc
 import dataclasses
 import math
+import numbers
 import re
 import tomllib
 import types
@@ -22,9 +23,37 @@ from typing import Any, Callable, Mapping, TypeVar
 from .errors import ConfigError
 from .files import read_user_text
 
-__all__ = ["TomlDocument", "config_from_mapping", "config_from_toml", "config_to_dict"]
+__all__ = [
+    "TomlDocument",
+    "config_from_mapping",
+    "config_from_toml",
+    "config_to_dict",
+    "is_real",
+    "is_number",
+    "is_integer",
+]
 
 T = TypeVar("T")
+
+
+def is_real(value: Any) -> bool:
+    """Whether ``value`` is a real number (Python or numpy, NaN and infinities included), not a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def is_number(value: Any) -> bool:
+    """Whether ``value`` is a finite real number, not a bool; a 400-digit integer is not (no float holds it)."""
+    if not is_real(value):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
+def is_integer(value: Any) -> bool:
+    """Whether ``value`` is an integer (Python or numpy), not a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 def _coerce(value: Any, annotation: Any, where: str) -> Any:

@@ -1,4 +1,4 @@
-"""The canal surface: an immutable value with geometry queries and a file format.
+"""The canal surface: an immutable value with geometry queries.
 
 A :class:`Canal` holds N disks sampled uniformly in arc length along the directrix. Between
 disks, positions and radii are interpolated linearly and unit vectors (tangents, correction axes)
@@ -6,91 +6,29 @@ and orientations by slerp, so every query is defined at any arc length ``s`` in 
 
 Canal coordinates of a point ``p`` on the disk at ``s`` are ``(rho, phi)``: ``rho`` is the
 distance from the centre divided by the radius ``r(s)`` (1 on the boundary) and ``phi`` the
-angle from ``x_s`` towards ``y_s``. The ratio rule (:mod:`canalsa.core.ratio`) keeps them while the
-robot advances.
+angle from ``x_s`` towards ``y_s`` (:mod:`canalsa.core.disk`). The ratio rule
+(:mod:`canalsa.core.ratio`) keeps them while the robot advances.
 
-**File format** (schema 2): an ``.npz`` archive with the arrays, a ``canalsa_format`` marker, the
-``schema_version`` and ``meta_json`` (the typed :class:`~canalsa.core.canal_config.CanalConfig`
-and the provenance). The same canal always gives the same bytes: no clock readings in the
-provenance, and fixed timestamps in the archive. Schema-1 files (whose configuration could be an
-incomplete dictionary) still load; missing settings take their defaults.
+:meth:`Canal.save` and :meth:`Canal.load` write and read the canal file
+(:mod:`canalsa.core.canal_file`: schema, deterministic bytes, old schemas).
 """
 
 from __future__ import annotations
 
 import bisect
-import io
-import json
-import math
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from ..errors import CanalFileError, ConfigError, type_error
-from ..files import atomic_open
-from ..typed_config import config_from_mapping, config_to_dict
+from ..errors import CanalFileError, type_error
 from .canal_config import CanalConfig
+from .canal_file import CANAL_ARRAYS, CANAL_SCHEMA_VERSION, READABLE_SCHEMA_VERSIONS, read_canal, write_canal
 from .demos import MAX_COORDINATE
+from .disk import Disk, coordinates_on_disk, point_on_disk
 from .geometry import cross3, in_plane3, read_only, slerp3, slerp_quaternion, unit3
 
 __all__ = ["Canal", "Disk", "CANAL_SCHEMA_VERSION", "READABLE_SCHEMA_VERSIONS"]
-
-#: Version of the ``.npz`` layout written by :meth:`Canal.save` (2: typed configuration).
-CANAL_SCHEMA_VERSION = 2
-
-#: Schema versions :meth:`Canal.load` reads.
-READABLE_SCHEMA_VERSIONS = (1, 2)
-
-#: Timestamp of every member of a canal archive, so that equal canals give equal bytes.
-_ARCHIVE_TIME = (1980, 1, 1, 0, 0, 0)
-
-_FORMAT_MARKER = "canalsa-canal"
-
-_ARRAY_FIELDS = (
-    "s",
-    "centers",
-    "tangents",
-    "radii",
-    "x_axes",
-    "y_axes",
-    "handedness",
-    "orientations",
-    "orientation_spread",
-)
-
-
-@dataclass(frozen=True)
-class Disk:
-    """The canal's cross-section at one arc length.
-
-    Attributes
-    ----------
-    s : float
-        Arc length of the disk along the directrix, metres.
-    index : int
-        Index of the nearest stored disk.
-    center, tangent, x_axis, y_axis : tuple of 3 floats
-        Centre (metres) and unit vectors; ``x_axis`` and ``y_axis`` span the disk.
-    radius : float
-        Radius, metres.
-    orientation : tuple of 4 floats
-        Demonstrated tool orientation, scalar-last quaternion.
-    """
-
-    s: float
-    index: int
-    center: tuple[float, float, float]
-    tangent: tuple[float, float, float]
-    x_axis: tuple[float, float, float]
-    y_axis: tuple[float, float, float]
-    radius: float
-    orientation: tuple[float, float, float, float]
-
-
-
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,7 +81,7 @@ class Canal:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        for name in _ARRAY_FIELDS:
+        for name in CANAL_ARRAYS:
             set_(self, name, read_only(getattr(self, name), np.int8 if name == "handedness" else float))
         for name in ("gripper", "demonstrations"):
             if getattr(self, name) is not None:
@@ -179,7 +117,7 @@ class Canal:
             self.demonstrations.ndim != 3 or self.demonstrations.shape[1:] != (n, 3)
         ):
             raise CanalFileError(f"field 'demonstrations' has shape {self.demonstrations.shape}, expected (K, {n}, 3)")
-        for name in _ARRAY_FIELDS:
+        for name in CANAL_ARRAYS:
             if not np.isfinite(getattr(self, name)).all():
                 raise CanalFileError(f"field {name!r} contains NaN or infinite values")
         if (np.diff(self.s) <= 0).any() or self.s[0] != 0.0:
@@ -294,7 +232,7 @@ class Canal:
             World position, metres.
         """
         disk = self.disk_at(s)
-        return np.array(_point_on_disk(disk, rho, phi))
+        return np.array(point_on_disk(disk, rho, phi))
 
     def coordinates(self, p: np.ndarray, s: float) -> tuple[float, float]:
         """Canal coordinates ``(rho, phi)`` of point ``p`` (3,) on the disk at ``s``.
@@ -303,39 +241,24 @@ class Canal:
         ``phi`` in ``(-pi, pi]``; a point at the centre has ``phi = 0``.
         """
         disk = self.disk_at(s)
-        return _coordinates_on_disk(disk, (float(p[0]), float(p[1]), float(p[2])))
+        return coordinates_on_disk(disk, (float(p[0]), float(p[1]), float(p[2])))
 
     # ------------------------------------------------------------------------- file I/O
     def save(self, path: str | Path) -> Path:
         """Write the canal to an ``.npz`` file with a schema version, atomically; returns the path.
+
+        The same canal always gives the same bytes (:func:`~canalsa.core.canal_file.write_canal`).
 
         Raises
         ------
         OutputError
             When the file cannot be written (the previous file, if any, is unchanged).
         """
-        path = Path(path)
-        arrays = {name: getattr(self, name) for name in _ARRAY_FIELDS}
-        if self.gripper is not None:
-            arrays["gripper"] = self.gripper
-        if self.demonstrations is not None:
-            arrays["demonstrations"] = self.demonstrations
-        meta = {"config": config_to_dict(self.config), "provenance": self.provenance}
-        with atomic_open(path, "wb") as handle:
-            _write_npz(
-                handle,
-                {
-                    "canalsa_format": np.array(_FORMAT_MARKER),
-                    "schema_version": np.array(CANAL_SCHEMA_VERSION),
-                    "meta_json": np.array(json.dumps(meta, default=_json_default)),
-                    **arrays,
-                },
-            )
-        return path
+        return write_canal(self, path)
 
     @classmethod
     def load(cls, path: str | Path) -> "Canal":
-        """Read a canal written by :meth:`save`.
+        """Read a canal written by :meth:`save` (:func:`~canalsa.core.canal_file.read_canal`).
 
         Raises
         ------
@@ -343,138 +266,4 @@ class Canal:
             When the file is missing, not an ``.npz``, not a canalsa canal, of another schema
             version, or has inconsistent fields.
         """
-        path = Path(path)
-        if path.is_dir():
-            raise CanalFileError("is a folder, not a canal file", str(path), "Give the .npz file 'canalsa build' wrote")
-        if not path.is_file():
-            raise CanalFileError("no such file", str(path), "Build one with 'canalsa build DEMO... -o CANAL.npz'")
-        _check_is_zip(path)
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                if "canalsa_format" not in data.files:
-                    return cls._from_contents({}, path)
-                contents = {key: data[key] for key in data.files}
-        except CanalFileError:
-            raise
-        except ValueError as exc:
-            if "pickle" not in str(exc) and "Object arrays" not in str(exc):
-                raise CanalFileError(f"not a readable .npz file ({exc})", str(path), "Rebuild it with 'canalsa build'") from None
-            raise CanalFileError(
-                "holds Python objects (pickled arrays), which canalsa never loads",
-                str(path),
-                "A canal holds only numbers; rebuild it with 'canalsa build'",
-            ) from None
-        except Exception as exc:  # any parser failure (zip, zlib, npy header, ...) means an unreadable file
-            raise CanalFileError(
-                f"not a readable .npz file ({type(exc).__name__}: {exc})",
-                str(path),
-                "The file is corrupt or not a canal; rebuild it with 'canalsa build'",
-            ) from None
-        return cls._from_contents(contents, path)
-
-    @classmethod
-    def _from_contents(cls, contents: dict, path: Path) -> "Canal":
-        marker = contents.get("canalsa_format")
-        if marker is None or str(marker) != _FORMAT_MARKER:
-            raise CanalFileError(
-                "this .npz file is not a canalsa canal (no 'canalsa_format' marker)",
-                str(path),
-                "Demonstration files are built into canals with 'canalsa build'",
-            )
-        raw = contents.get("schema_version", np.array(-1))
-        version = int(raw) if raw.shape == () and np.issubdtype(raw.dtype, np.integer) else repr(raw)
-        if version not in READABLE_SCHEMA_VERSIONS:
-            raise CanalFileError(
-                f"canal schema version {version} is not supported (this canalsa reads {list(READABLE_SCHEMA_VERSIONS)})",
-                str(path),
-                "Rebuild the canal from its demonstrations with this version of canalsa",
-            )
-        missing = [name for name in _ARRAY_FIELDS + ("meta_json",) if name not in contents]
-        if missing:
-            raise CanalFileError(f"missing fields {missing}", str(path), "Rebuild the canal with 'canalsa build'")
-        unreal = [name for name in (*_ARRAY_FIELDS, "gripper", "demonstrations") if name in contents
-                  and contents[name].dtype.kind not in "biuf"]  # fmt: skip
-        if unreal or not np.isin(contents["handedness"], (-1, 1)).all():
-            what = f"fields {unreal} do not hold real numbers" if unreal else "handedness is not +1 or -1 everywhere"
-            raise CanalFileError(what, str(path), "Rebuild the canal with 'canalsa build'")
-        try:
-            meta = json.loads(str(contents["meta_json"]))
-            arrays = {name: contents[name] for name in _ARRAY_FIELDS}
-            return cls(
-                **arrays,
-                gripper=contents.get("gripper"),
-                demonstrations=contents.get("demonstrations"),
-                config=config_from_mapping(CanalConfig, meta.get("config", {}), "the canal's config"),
-                provenance=dict(meta.get("provenance", {})),
-            )
-        except CanalFileError as exc:
-            raise CanalFileError(exc.what, str(path), "Rebuild the canal with 'canalsa build'") from None
-        except ConfigError as exc:  # the stored configuration
-            what = f"{exc.where}: {exc.what}" if exc.where else exc.what
-            raise CanalFileError(what, str(path), "Rebuild the canal with 'canalsa build'") from None
-        except (ValueError, TypeError, AttributeError) as exc:
-            raise CanalFileError(f"inconsistent contents ({exc})", str(path), "Rebuild the canal") from None
-
-
-_ZIP_MAGIC = b"PK\x03\x04"
-
-
-def _check_is_zip(path: Path) -> None:
-    """Refuse at once a file that is not a zip archive (an ``.npz``), e.g. a CSV demonstration."""
-    try:
-        with path.open("rb") as handle:
-            head = handle.read(len(_ZIP_MAGIC))
-    except OSError as exc:
-        raise CanalFileError(f"cannot read the file ({exc.strerror})", str(path), "Check its permissions") from None
-    if head == _ZIP_MAGIC:
-        return
-    demo = path.suffix.lower() in (".csv", ".mat", ".bag", ".db3", ".mcap")
-    raise CanalFileError(
-        f"is not a canal (an .npz archive){': it looks like a demonstration' if demo else ''}",
-        str(path),
-        "Build a canal from demonstrations with 'canalsa build DEMO1 DEMO2 -o canal.npz' and pass that",
-    )
-
-
-def _write_npz(handle: Any, arrays: dict[str, np.ndarray]) -> None:
-    """Write ``arrays`` as a compressed ``.npz`` archive to the binary file ``handle``.
-
-    Like ``numpy.savez_compressed``, but every member has the same fixed timestamp, so the
-    bytes depend on the arrays alone.
-    """
-    with zipfile.ZipFile(handle, "w", compression=zipfile.ZIP_DEFLATED) as archive:
-        for name, array in arrays.items():
-            member = zipfile.ZipInfo(f"{name}.npy", date_time=_ARCHIVE_TIME)
-            member.compress_type = zipfile.ZIP_DEFLATED
-            buffer = io.BytesIO()
-            np.lib.format.write_array(buffer, np.asanyarray(array), allow_pickle=False)
-            archive.writestr(member, buffer.getvalue())
-
-
-def _json_default(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, Path):
-        return str(value)
-    raise TypeError(f"cannot store {type(value).__name__} in canal metadata")
-
-
-
-
-def _point_on_disk(disk: Disk, rho: float, phi: float) -> tuple[float, float, float]:
-    a = rho * disk.radius * math.cos(phi)
-    b = rho * disk.radius * math.sin(phi)
-    c, x, y = disk.center, disk.x_axis, disk.y_axis
-    return (c[0] + a * x[0] + b * y[0], c[1] + a * x[1] + b * y[1], c[2] + a * x[2] + b * y[2])
-
-
-def _coordinates_on_disk(disk: Disk, p: tuple[float, float, float]) -> tuple[float, float]:
-    c, x, y = disk.center, disk.x_axis, disk.y_axis
-    d = (p[0] - c[0], p[1] - c[1], p[2] - c[2])
-    a = d[0] * x[0] + d[1] * x[1] + d[2] * x[2]
-    b = d[0] * y[0] + d[1] * y[1] + d[2] * y[2]
-    rho = math.hypot(a, b) / disk.radius
-    phi = math.atan2(b, a) if rho > 0.0 else 0.0
-    return rho, phi
+        return read_canal(path, cls)
