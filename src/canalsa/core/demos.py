@@ -24,6 +24,7 @@ __all__ = [
     "MAX_PATH_LENGTH",
     "PATH_LENGTH_SAMPLES",
     "check_demonstration_set",
+    "check_finite_rows",
     "check_plausible_scale",
     "trim_still_ends",
 ]
@@ -70,6 +71,27 @@ def _first_bad_row(values: np.ndarray) -> int:
     if bad.ndim > 1:
         bad = bad.any(axis=tuple(range(1, bad.ndim)))
     return int(np.flatnonzero(bad)[0])
+
+
+def check_finite_rows(values: np.ndarray, label: str, fix: str = "Remove or interpolate the broken samples") -> None:
+    """Refuse samples that hold NaN or an infinity, naming the first one.
+
+    Parameters
+    ----------
+    values : ndarray, shape (N, ...)
+        One row per sample.
+    label : str
+        What the rows are, for the message (``"aligned values"``, ``"demonstration 1"``).
+    fix : str
+        What to do about it.
+
+    Raises
+    ------
+    DemonstrationError
+        At ``"label, sample i"`` for the first row ``i`` with a value that is not finite.
+    """
+    if not np.isfinite(values).all():
+        raise DemonstrationError("value is NaN or infinite", f"{label}, sample {_first_bad_row(values)}", fix)
 
 
 @dataclass(frozen=True, eq=False)

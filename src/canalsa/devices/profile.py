@@ -23,10 +23,10 @@ from ..control.intent import PRESS_ACTIONS
 from ..errors import ConfigError
 from ..files import read_user_text
 from ..feedback.speech import SpeechSettings
-from ..typed_config import TomlDocument
+from ..typed_config import TomlDocument, is_number
 from .buttons import ACTIONS, BUTTONS, BUTTON_ALIASES, ButtonBinding, LAYOUTS, TRIGGER_BUTTONS
 from .speed_limits import MAX_SPEED_LIMIT, SpeedLimits
-from .stick import CURVES, MAX_DEADZONE, MAX_EXPONENT, MIN_EXPONENT, StickSettings, is_number, shape_stick
+from .stick import CURVES, MAX_DEADZONE, MAX_EXPONENT, MIN_EXPONENT, StickSettings, shape_stick
 
 __all__ = ["Profile", "bundled_profiles", "load_profile", "parse_profile"]
 

@@ -29,7 +29,6 @@ is not an action name or not a list, ``connected`` that is not true or false). :
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, TextIO
@@ -37,6 +36,7 @@ from typing import Any, Iterable, TextIO
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
 from ..errors import CanalsaError, ConfigError, InputError, InputTypeError, brief
 from ..files import read_user_text
+from ..typed_config import is_number
 
 __all__ = ["ScriptStep", "parse_script", "load_script", "ScriptedInput", "ScriptRecorder"]
 
@@ -119,7 +119,7 @@ def _parse_step(data: Any, where: str, number: int) -> ScriptStep:
     if "t" not in data:
         raise ConfigError("the step has no time 't'", where, _FIX)
     t = data["t"]
-    if not _is_number(t) or t < 0:
+    if not is_number(t) or t < 0:
         raise ConfigError(f"time t = {brief(t)} is not a finite number >= 0", where, "Give seconds from the start")
     stick = data.get("stick")
     if stick is not None:
@@ -157,15 +157,6 @@ def _action_list(value: Any, allowed: tuple[str, ...], key: str, where: str) -> 
             raise ConfigError(f"{key}: unknown action {brief(name)}", where, f"{key} takes {list(allowed)}")
     return tuple(value)
 
-
-def _is_number(value: Any) -> bool:
-    """A finite int or float (not a bool); a 400-digit integer is not (it overflows a float)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return False
-    try:
-        return math.isfinite(value)
-    except OverflowError:
-        return False
 
 
 class ScriptedInput:
@@ -225,7 +216,7 @@ def _checked_steps(steps: tuple[ScriptStep, ...]) -> tuple[ScriptStep, ...]:
     """Steps built in code, checked as a file's are (so a wrong one fails here, not mid-run)."""
     for index, step in enumerate(steps):
         where = f"ScriptedInput step {index}"
-        if not _is_number(step.t) or step.t < 0 or (index and step.t < steps[index - 1].t):
+        if not is_number(step.t) or step.t < 0 or (index and step.t < steps[index - 1].t):
             raise ConfigError(f"time t = {brief(step.t)} is not a finite number >= 0 in time order", where)
         try:
             Intent.from_actions(step.stick or (0.0, 0.0), step.press, step.hold or ())

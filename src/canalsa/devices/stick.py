@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
 from ..errors import ConfigError
+from ..typed_config import is_number
 
-__all__ = ["CURVES", "MAX_DEADZONE", "MIN_EXPONENT", "MAX_EXPONENT", "StickSettings", "shape_stick", "is_number"]
+__all__ = ["CURVES", "MAX_DEADZONE", "MIN_EXPONENT", "MAX_EXPONENT", "StickSettings", "shape_stick"]
 
 #: Largest stick deadzone of a profile, fraction of full deflection.
 MAX_DEADZONE = 0.9
@@ -65,10 +66,6 @@ class StickSettings:
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"{name} = {getattr(self, name)!r} is not true or false", "StickSettings")
 
-
-def is_number(value: Any) -> bool:
-    """Whether ``value`` is a finite real number (not a bool)."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def shape_stick(x: float, y: float, deadzone: float, exponent: float) -> tuple[float, float]:

@@ -13,6 +13,7 @@ import numpy as np
 
 from ...errors import ConfigError, DemonstrationError
 from ...typed_config import is_integer
+from ..demos import check_finite_rows
 from ..geometry import read_only
 from .coarse import COARSE_SAMPLES
 from .dtw import checked_band, checked_coarse_samples, checked_sequence, dtw_checked
@@ -96,13 +97,7 @@ class Alignment:
                 f"demonstration {k}",
                 "Give one row per sample of that demonstration",
             )
-        bad = ~np.isfinite(values.reshape(len(values), -1)).all(axis=1)
-        if bad.any():
-            raise DemonstrationError(
-                "value is NaN or infinite",
-                f"demonstration {k}, sample {int(np.flatnonzero(bad)[0])}",
-                "Remove or interpolate the broken samples before aligning",
-            )
+        check_finite_rows(values, f"demonstration {k}", "Remove or interpolate the broken samples before aligning")
         return _interpolate_rows(values, self.indices[k])
 
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from ...errors import ConfigError, DemonstrationError
 from ...typed_config import is_integer, is_real
+from ..demos import check_finite_rows
 from .coarse import COARSE_SAMPLES, coarse_to_fine_limits, overflow_error
 from .kernel import band_limits, dtw_kernel
 
@@ -49,13 +50,7 @@ def checked_sequence(values, label: str) -> np.ndarray:
         raise DemonstrationError(
             f"samples have shape {array.shape}, expected (N, D) with N, D >= 1", label, fix
         )
-    bad = ~np.isfinite(array).all(axis=1)
-    if bad.any():
-        raise DemonstrationError(
-            "sample is NaN or infinite",
-            f"{label}, sample {int(np.flatnonzero(bad)[0])}",
-            "Remove or interpolate the broken samples before aligning",
-        )
+    check_finite_rows(array, label, "Remove or interpolate the broken samples before aligning")
     return np.ascontiguousarray(array)
 
 

@@ -8,8 +8,8 @@ import numpy as np
 
 from ...errors import ConfigError, DemonstrationError
 from ...typed_config import is_real
+from ..demos import check_finite_rows
 from ..geometry import arc_length
-from .step_filter import check_finite_rows
 
 __all__ = ["MAX_RESAMPLED_POINTS", "resample_by_arc_length"]
 

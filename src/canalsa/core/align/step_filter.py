@@ -17,6 +17,7 @@ from scipy.spatial.transform import Rotation, RotationSpline
 from ...errors import ConfigError, DemonstrationError
 from ...typed_config import is_integer
 from ..canal_config import CanalConfig
+from ..demos import check_finite_rows
 from ..geometry import make_quaternions_continuous
 
 __all__ = [
@@ -168,15 +169,6 @@ def step_filter_spline(values: np.ndarray, step: int | None = None, parameters: 
     u = _knot_parameters(kept, len(values), parameters)
     return CubicSpline(u, values[kept], axis=0, bc_type="not-a-knot")
 
-
-def check_finite_rows(values: np.ndarray, label: str) -> None:
-    bad = ~np.isfinite(values).all(axis=1)
-    if bad.any():
-        raise DemonstrationError(
-            "value is NaN or infinite",
-            f"{label}, sample {int(np.flatnonzero(bad)[0])}",
-            "Remove or interpolate the broken samples",
-        )
 
 
 @dataclass(frozen=True, eq=False)
