@@ -25,10 +25,10 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...typed_config import TomlDocument, config_from_mapping
+from ...typed_config import config_from_mapping
 from ...errors import ConfigError
 from ...control.envelope import Workspace
-from ..rosbridge.config import JoyLayout, RosbridgeConfig
+from ..rosbridge.config import JoyLayout, RosbridgeConfig, read_robot_toml
 
 __all__ = ["OUTPUTS", "Ros2Options", "Ros2Config", "load_ros2_config"]
 
@@ -121,15 +121,7 @@ def load_ros2_config(path: str | Path | None = None, domain_id: int | None = Non
     ConfigError
         For a missing or invalid file, an unknown table or key, or a value out of range.
     """
-    if path is None:
-        document = TomlDocument("", "robot configuration")
-    else:
-        document = TomlDocument.read(path, "robot configuration", "Check the path given to --config")
-    unknown = sorted(set(document.data) - set(_TABLES))
-    if unknown:
-        raise ConfigError(
-            f"unknown table(s) or key(s) {unknown}", document.where(unknown[0]), "Put the settings under [ros2] and [joy]"
-        )
+    document = read_robot_toml(path, _TABLES, "Put the settings under [ros2] and [joy]")
     table = document.table("ros2")
     refused = sorted(set(table) & set(_NOT_FOR_ROS2))
     if refused:

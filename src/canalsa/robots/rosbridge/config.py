@@ -48,6 +48,7 @@ __all__ = [
     "JoyLayout",
     "RosbridgeConfig",
     "load_rosbridge_config",
+    "read_robot_toml",
     "parse_url",
 ]
 
@@ -266,6 +267,24 @@ def parse_url(url: str) -> tuple[str, int]:
     return parts.hostname, 9090 if port is None else port
 
 
+def read_robot_toml(path: str | Path | None, tables: tuple[str, ...], fix: str) -> TomlDocument:
+    """The robot TOML file ``path`` (``--config``; None: an empty one), with only the tables ``tables``.
+
+    Raises
+    ------
+    ConfigError
+        For a missing or unreadable file, a TOML syntax error, or a table or key at the top level
+        that is not one of ``tables`` (``fix`` says where the settings go).
+    """
+    if path is None:
+        return TomlDocument("", "robot configuration")
+    document = TomlDocument.read(path, "robot configuration", "Check the path given to --config")
+    unknown = sorted(set(document.data) - set(tables))
+    if unknown:
+        raise ConfigError(f"unknown table(s) or key(s) {unknown}", document.where(unknown[0]), fix)
+    return document
+
+
 def load_rosbridge_config(path: str | Path | None = None, url: str | None = None) -> RosbridgeConfig:
     """Read the settings from a TOML file (tables ``[rosbridge]`` and ``[joy]``), or the defaults.
 
@@ -281,17 +300,7 @@ def load_rosbridge_config(path: str | Path | None = None, url: str | None = None
     ConfigError
         For a missing or invalid file, an unknown table or key, or a value out of range.
     """
-    if path is None:
-        document = TomlDocument("", "robot configuration")
-    else:
-        document = TomlDocument.read(path, "configuration", "Check the path given to --config")
-    unknown = sorted(set(document.data) - set(_TABLES))
-    if unknown:
-        raise ConfigError(
-            f"unknown table(s) or key(s) {unknown}",
-            document.where(unknown[0]),
-            "Put the settings under [rosbridge] and [joy]",
-        )
+    document = read_robot_toml(path, _TABLES, "Put the settings under [rosbridge] and [joy]")
     joy = document.dataclass(JoyLayout, "joy")
     workspace = Workspace.from_mapping(document.table("workspace"), document.label("workspace"))
     config = document.dataclass(RosbridgeConfig, "rosbridge", overrides=None if url is None else {"url": url})
