@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from canalsa.errors import DemonstrationError, FormatError
+from canalsa.errors import DemonstrationError, FormatError, MissingDependencyError
 from canalsa.formats import detect_format, load_demonstrations
 
 pytest.importorskip("rosbags", reason="rosbags is the optional extra canalsa[bags]")
@@ -200,5 +200,5 @@ def test_rosbag_override_on_a_non_bag(tmp_path):
 def test_missing_rosbags_package_says_how_to_install(tmp_path, monkeypatch):
     path = write_bag(tmp_path / "demo.bag", 1, {"/ee_pose": POSE})
     monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)  # makes the import fail
-    with pytest.raises(FormatError, match=re.escape("pip install 'canalsa[bags]'")):
+    with pytest.raises(MissingDependencyError, match=re.escape("pip install 'canalsa[bags]'")):
         load_demonstrations(path)

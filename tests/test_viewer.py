@@ -110,7 +110,7 @@ def test_a_non_local_host_warns(arch_canal):
 
 def test_update_before_start_and_bad_arguments_raise(arch_canal, controller):
     viewer = Viewer(arch_canal, port=free_port(), show_robot=False)
-    with pytest.raises(ConfigError, match="not running"):
+    with pytest.raises(RuntimeError, match="not running"):
         viewer.update(controller.tick(0.01))
     with pytest.raises(ConfigError, match="port"):
         Viewer(arch_canal, port=70000)

@@ -13,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import DemonstrationError
+from ..errors import DemonstrationError, type_error
 from .geometry import make_quaternions_continuous, read_only
 
 __all__ = [
@@ -292,9 +292,10 @@ def check_demonstration_set(demos: Sequence[Demonstration]) -> list[Demonstratio
         )
     for demo in demos:
         if not isinstance(demo, Demonstration):
-            raise DemonstrationError(
+            raise type_error(
                 f"expected Demonstration, got {type(demo).__name__}",
-                fix="Load files with canalsa.load_demonstrations()",
+                "check_demonstration_set",
+                "Load files with canalsa.load_demonstrations()",
             )
     for demo in demos:
         check_plausible_scale(demo)

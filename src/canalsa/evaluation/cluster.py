@@ -15,7 +15,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Sequence
 
-from ..errors import ConfigError
+from ..errors import ConfigError, MissingDependencyError
 
 __all__ = ["LOCAL", "run_on_ray"]
 
@@ -27,7 +27,7 @@ def _ray():
     try:
         import ray
     except ImportError:
-        raise ConfigError(
+        raise MissingDependencyError(
             "Ray is not installed", "canalsa eval --cluster", "Install the extra: pip install 'canalsa[cluster]'"
         ) from None
     return ray

@@ -15,7 +15,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..core.demos import Demonstration
-from ..errors import CanalsaError, FormatError
+from ..errors import CanalsaError, FormatError, MissingDependencyError
 
 __all__ = ["POSE_MESSAGE_TYPES", "read_rosbag"]
 
@@ -50,8 +50,10 @@ def read_rosbag(path: Path, topic: str | None = None) -> list[Demonstration]:
 
     Raises
     ------
+    MissingDependencyError
+        When ``rosbags`` (the extra ``canalsa[bags]``) is not installed.
     FormatError
-        When ``rosbags`` is not installed, the bag is unreadable, the topic is missing or
+        When the bag is unreadable, the topic is missing or
         ambiguous (the message lists the pose topics), or all header stamps are equal.
     DemonstrationError
         When the poses are unusable (too few, NaN, not moving, ...).
@@ -87,7 +89,7 @@ def _import_rosbags() -> tuple[Any, Any]:
         from rosbags.highlevel import AnyReader
         from rosbags.typesys import Stores, get_typestore
     except ImportError as exc:
-        raise FormatError(
+        raise MissingDependencyError(
             "reading ROS bags needs the rosbags package", fix="Install it with: pip install 'canalsa[bags]'"
         ) from exc
     # Used for ROS 2 bags recorded without embedded message definitions (before ROS 2 Iron).

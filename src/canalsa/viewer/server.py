@@ -273,7 +273,7 @@ class Viewer:
 
     def _checked_server(self) -> viser.ViserServer:
         if self._server is None:
-            raise ConfigError("the viewer is not running", "Viewer", "Call start() first (or use it as a context manager)")
+            raise RuntimeError("Viewer: the viewer is not running. Call start() first (or use it as a context manager)")
         return self._server
 
     # -- per tick ------------------------------------------------------------------------------
