@@ -4,8 +4,10 @@
   expects, disk by disk along a canal (no users needed);
 * :mod:`~canalsa.study.results`: the results table (one row per participant x condition x task)
   and its CSV file;
-* :mod:`~canalsa.study.statistics`: paired comparisons chosen as the paper did (Shapiro-Wilk,
-  then paired t-test or Wilcoxon signed-rank), effect sizes, Tukey's fences, Holm's correction;
+* :mod:`~canalsa.study.statistics`: paired comparisons of every pair of conditions, per task and
+  measure, with Holm's correction; one test is :mod:`~canalsa.study.paired_tests` (Shapiro-Wilk,
+  then paired t-test or Wilcoxon signed-rank, effect sizes), the summary of one condition with
+  its outliers (Tukey's fences) :mod:`~canalsa.study.condition_summary`;
 * :mod:`~canalsa.study.questionnaires`: NASA-TLX (raw) and USE scoring;
 * :mod:`~canalsa.study.session_measures`: the measures of one session, from its log;
 * :mod:`~canalsa.study.logs`: session logs to a results table;

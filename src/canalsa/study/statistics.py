@@ -20,20 +20,35 @@ per condition with Tukey's fences (outside ``[Q1 - 1.5 IQR, Q3 + 1.5 IQR]``, qua
 interpolation); they are reported, not removed. With more than two conditions every pair is
 compared; Holm's correction may be applied within each task x measure. ``docs/study.md``
 explains the choices.
+
+One test is :func:`~canalsa.study.paired_tests.paired_test` (:mod:`.paired_tests`); the summary of
+each condition, with its outliers, is :class:`~canalsa.study.condition_summary.ConditionSummary`
+(:mod:`.condition_summary`). Their names are importable from here too.
 """
 
 from __future__ import annotations
 
 import itertools
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
-from scipy import stats
 
 from ..errors import ConfigError
+from .condition_summary import TUKEY_K, ConditionSummary, TukeyFences, tukey_fences
+from .paired_tests import (
+    MIN_PAIRS,
+    NORMALITY_ALPHA,
+    T_TEST,
+    TEST_CHOICES,
+    WILCOXON,
+    PairedTest,
+    check_test,
+    holm_adjust,
+    paired_test,
+    rank_biserial,
+)
 from .results import StudyTable
 
 __all__ = [
@@ -54,246 +69,6 @@ __all__ = [
     "holm_adjust",
     "compare_conditions",
 ]
-
-#: Shapiro-Wilk p-value above which the differences are treated as normal.
-NORMALITY_ALPHA = 0.05
-
-#: Multiple of the interquartile range of Tukey's fences.
-TUKEY_K = 1.5
-
-#: Fewest pairs a test is run on (Shapiro-Wilk needs 3).
-MIN_PAIRS = 3
-
-#: Names of the two tests, as reported.
-T_TEST = "paired t-test"
-WILCOXON = "Wilcoxon signed-rank"
-
-#: Values of the ``test`` choice: Shapiro-Wilk decides, or the test is forced.
-TEST_CHOICES = ("auto", "t", "wilcoxon")
-
-
-def _check_test(choice: object, where: str) -> str:
-    if choice not in TEST_CHOICES:
-        raise ConfigError(f"unknown test {choice!r}", where, f"Use one of {list(TEST_CHOICES)}")
-    return str(choice)
-
-
-@dataclass(frozen=True)
-class TukeyFences:
-    """Tukey's fences of a sample: values outside ``[lower, upper]`` are outliers.
-
-    Attributes
-    ----------
-    q1, q3 : float
-        First and third quartiles (linear interpolation, ``numpy.percentile`` default).
-    lower, upper : float
-        ``q1 - k IQR`` and ``q3 + k IQR`` with ``k =`` :data:`TUKEY_K`.
-    """
-
-    q1: float
-    q3: float
-    lower: float
-    upper: float
-
-    def outside(self, values: np.ndarray) -> np.ndarray:
-        """Boolean mask (N,) of the values outside the fences."""
-        values = np.asarray(values, dtype=float)
-        return (values < self.lower) | (values > self.upper)
-
-
-def tukey_fences(values: Sequence[float], k: float = TUKEY_K) -> TukeyFences:
-    """Tukey's fences of ``values`` (at least one finite number).
-
-    Raises
-    ------
-    ConfigError
-        If ``values`` is empty or not finite, or ``k`` is negative.
-    """
-    values = np.asarray(values, dtype=float)
-    if values.size == 0 or not np.isfinite(values).all() or not k >= 0.0:
-        raise ConfigError("Tukey's fences need finite values and k >= 0", "tukey_fences")
-    q1, q3 = (float(q) for q in np.percentile(values, [25.0, 75.0]))
-    iqr = q3 - q1
-    return TukeyFences(q1, q3, q1 - k * iqr, q3 + k * iqr)
-
-
-@dataclass(frozen=True)
-class ConditionSummary:
-    """Descriptive statistics of one condition over the paired participants.
-
-    Attributes
-    ----------
-    condition : str
-    n : int
-        Number of values (the paired participants).
-    mean, sd, median : float
-        Mean, sample standard deviation (``ddof = 1``; 0 for a single value) and median.
-    fences : TukeyFences
-    outliers : tuple of str
-        Participants whose value is outside the fences.
-    """
-
-    condition: str
-    n: int
-    mean: float
-    sd: float
-    median: float
-    fences: TukeyFences
-    outliers: tuple[str, ...]
-
-    @classmethod
-    def of(cls, condition: str, participants: Sequence[str], values: np.ndarray) -> ConditionSummary:
-        """Summarise ``values`` (N,) of ``participants`` (N) in ``condition``."""
-        values = np.asarray(values, dtype=float)
-        fences = tukey_fences(values)
-        outside = fences.outside(values)
-        return cls(
-            condition=condition,
-            n=len(values),
-            mean=float(values.mean()),
-            sd=float(values.std(ddof=1)) if len(values) > 1 else 0.0,
-            median=float(np.median(values)),
-            fences=fences,
-            outliers=tuple(p for p, out in zip(participants, outside) if out),
-        )
-
-
-@dataclass(frozen=True)
-class PairedTest:
-    """The result of :func:`paired_test` on differences ``d = b - a``.
-
-    Attributes
-    ----------
-    test : str
-        :data:`T_TEST` or :data:`WILCOXON`.
-    statistic : float
-        t (t-test) or W, the smaller of the signed-rank sums (Wilcoxon, as scipy reports it).
-    p_value : float
-        Two-sided p-value.
-    df : int or None
-        Degrees of freedom of the t-test (n - 1); None for Wilcoxon.
-    effect_size : float
-        Cohen's d_z (t-test) or the matched-pairs rank-biserial correlation (Wilcoxon).
-    effect_size_name : str
-        ``"d_z"`` or ``"rank-biserial r"``.
-    normality_statistic, normality_p : float
-        Shapiro-Wilk W and p-value of the differences.
-    """
-
-    test: str
-    statistic: float
-    p_value: float
-    df: int | None
-    effect_size: float
-    effect_size_name: str
-    normality_statistic: float
-    normality_p: float
-
-
-def rank_biserial(differences: Sequence[float]) -> float:
-    """Matched-pairs rank-biserial correlation of paired differences.
-
-    ``r = (R+ - R-) / (R+ + R-)``, where ``R+`` and ``R-`` are the sums of the ranks of ``|d|``
-    (average ranks for ties) of the positive and negative differences; zero differences are
-    discarded, as in the Wilcoxon test.
-
-    Raises
-    ------
-    ConfigError
-        If every difference is zero.
-    """
-    d = np.asarray(differences, dtype=float)
-    d = d[d != 0.0]
-    if d.size == 0:
-        raise ConfigError("every difference is zero", "rank_biserial", "There is no effect to measure")
-    ranks = stats.rankdata(np.abs(d))
-    positive, negative = ranks[d > 0].sum(), ranks[d < 0].sum()
-    return float((positive - negative) / (positive + negative))
-
-
-def paired_test(
-    a: Sequence[float], b: Sequence[float], alpha: float = NORMALITY_ALPHA, test: str = "auto"
-) -> PairedTest:
-    """Compare paired samples: Shapiro-Wilk on ``b - a``, then a paired t-test or Wilcoxon.
-
-    Parameters
-    ----------
-    a, b : sequence of float, shape (N,)
-        Values of the same N participants in conditions a and b.
-    alpha : float
-        Shapiro-Wilk p-values above ``alpha`` choose the t-test.
-    test : {"auto", "t", "wilcoxon"}
-        ``"auto"``: Shapiro-Wilk chooses; otherwise the test is forced (Shapiro-Wilk is still
-        reported).
-
-    Returns
-    -------
-    PairedTest
-
-    Raises
-    ------
-    ConfigError
-        If the samples differ in length or are not finite, there are fewer than
-        :data:`MIN_PAIRS` pairs, every difference is the same (no test is defined), or the
-        test is unknown.
-    """
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    where = "paired_test"
-    test = _check_test(test, where)
-    if a.shape != b.shape or a.ndim != 1 or not (np.isfinite(a).all() and np.isfinite(b).all()):
-        raise ConfigError("the samples must be finite and of equal length", where, "Pass one value per participant")
-    if len(a) < MIN_PAIRS:
-        raise ConfigError(f"only {len(a)} pairs", where, f"A paired test here needs at least {MIN_PAIRS} participants")
-    d = b - a
-    if np.ptp(d) == 0.0:
-        raise ConfigError(f"every difference equals {d[0]:g}", where, "No test is defined on constant differences")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # scipy warns about small samples
-        normality = stats.shapiro(d)
-    if test == "t" or (test == "auto" and normality.pvalue > alpha):
-        result = stats.ttest_rel(b, a)
-        return PairedTest(
-            test=T_TEST,
-            statistic=float(result.statistic),
-            p_value=float(result.pvalue),
-            df=int(result.df),
-            effect_size=float(d.mean() / d.std(ddof=1)),
-            effect_size_name="d_z",
-            normality_statistic=float(normality.statistic),
-            normality_p=float(normality.pvalue),
-        )
-    result = stats.wilcoxon(d)
-    return PairedTest(
-        test=WILCOXON,
-        statistic=float(result.statistic),
-        p_value=float(result.pvalue),
-        df=None,
-        effect_size=rank_biserial(d),
-        effect_size_name="rank-biserial r",
-        normality_statistic=float(normality.statistic),
-        normality_p=float(normality.pvalue),
-    )
-
-
-def holm_adjust(p_values: Sequence[float]) -> tuple[float, ...]:
-    """Holm's step-down adjustment of a family of p-values, in the input order.
-
-    The k-th smallest of m p-values becomes ``max_{j <= k} min(1, (m - j + 1) p_(j))``.
-
-    Raises
-    ------
-    ConfigError
-        If a p-value is outside [0, 1].
-    """
-    p = np.asarray(p_values, dtype=float)
-    if not ((p >= 0.0) & (p <= 1.0)).all():
-        raise ConfigError("p-values must lie in [0, 1]", "holm_adjust")
-    m = len(p)
-    order = np.argsort(p, kind="stable")
-    scaled = np.minimum(1.0, (m - np.arange(m)) * p[order])
-    adjusted = np.empty(m)
-    adjusted[order] = np.maximum.accumulate(scaled)
-    return tuple(float(x) for x in adjusted)
 
 
 @dataclass(frozen=True)
@@ -460,11 +235,11 @@ def _values(table: StudyTable, task: str, measure: str, condition: str) -> dict[
 
 def _tests_per_measure(tests: Mapping[str, str] | str, measures: Sequence[str], where: str) -> dict[str, str]:
     if isinstance(tests, str):
-        return {m: _check_test(tests, where) for m in measures}
+        return {m: check_test(tests, where) for m in measures}
     unknown = [m for m in tests if m not in measures]
     if unknown:
         raise ConfigError(f"test given for {unknown}, not compared", where, f"Measures compared: {list(measures)}")
-    return {m: _check_test(tests.get(m, "auto"), f"{where}: test of {m}") for m in measures}
+    return {m: check_test(tests.get(m, "auto"), f"{where}: test of {m}") for m in measures}
 
 
 def _compare_pair(table: StudyTable, task: str, measure: str, a: str, b: str, test: str = "auto") -> PairedComparison:
