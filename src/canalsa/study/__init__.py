@@ -1,7 +1,8 @@
 """Measures and statistics for real and simulated user studies.
 
 * :mod:`~canalsa.study.direction_agreement`: what each mapping's stick directions do against what the user
-  expects, disk by disk along a canal (no users needed);
+  expects, disk by disk along a canal (no users needed); its results are
+  :mod:`~canalsa.study.agreement_results`;
 * :mod:`~canalsa.study.results`: the results table (one row per participant x condition x task)
   and its CSV file;
 * :mod:`~canalsa.study.statistics`: paired comparisons of every pair of conditions, per task and
