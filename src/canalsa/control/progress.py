@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from ..core.canal import Canal
+from ..core.geometry import read_only
 from .controller_config import ControllerConfig
 
 __all__ = ["zone_factors", "ProgressProfile"]
@@ -66,9 +67,8 @@ class ProgressProfile:
     """
 
     def __init__(self, canal: Canal, config: ControllerConfig) -> None:
-        self.factors = zone_factors(canal, config)
+        self.factors = read_only(zone_factors(canal, config))
         """ndarray, shape (N,), read-only: speed factor at each disk."""
-        self.factors.flags.writeable = False
         self._s = canal.s.tolist()
         self._f = self.factors.tolist()
         self._k = [

@@ -14,6 +14,7 @@ import numpy as np
 from ...errors import ConfigError, DemonstrationError
 from ...typed_config import is_integer, is_real
 from ..demos import check_finite_rows
+from ..geometry import read_only
 from .coarse import COARSE_SAMPLES, coarse_to_fine_limits, overflow_error
 from .kernel import band_limits, dtw_kernel
 
@@ -89,8 +90,7 @@ def dtw_checked(
     cost, path = dtw_kernel(a, b, lo, hi, squared)
     if not np.isfinite(cost):
         raise overflow_error(cost)
-    path.flags.writeable = False
-    return DTWResult(cost=float(cost), path=path)
+    return DTWResult(cost=float(cost), path=read_only(path, np.int64))
 
 
 def dtw(
