@@ -234,7 +234,7 @@ def _report_text(
         "(see comparison.md). Completion time is the task time, start to stop, capped at the limit.",
         "",
         *([ "## The paper's Table I beside the simulation", "", paper, ""] if paper else []),
-        "## Mapping alignment along each task's canal",
+        "## Direction agreement along each task's canal",
         "",
         *alignment_sections,
         "",

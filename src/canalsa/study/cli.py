@@ -222,7 +222,7 @@ def alignment(
     report = agreement_report(loaded, ViewFrame.from_name(user, distance), _split(mappings))
     console.print(_alignment_table(report, f"{name}, user {user}"))
     stem = f"alignment_{name}_{user}"
-    markdown = write_text(out / f"{stem}.md", agreement_markdown(report, f"Mapping alignment: {name}, user {user}"))
+    markdown = write_text(out / f"{stem}.md", agreement_markdown(report, f"Direction agreement: {name}, user {user}"))
     plot = plot_agreement(report, out / f"{stem}.png", title=f"{name}: user {user}")
     console.print(f"wrote [bold]{markdown}[/bold] and [bold]{plot}[/bold]")
 

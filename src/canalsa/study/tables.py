@@ -209,7 +209,7 @@ def _csv_values(c: PairedComparison) -> list:
     ]
 
 
-def agreement_markdown(report: AgreementReport, title: str = "Mapping alignment") -> str:
+def agreement_markdown(report: AgreementReport, title: str = "Direction agreement") -> str:
     """The alignment summary as Markdown: one row per mapping, angles in degrees."""
     view = report.view
     lines = [
