@@ -1,29 +1,17 @@
 """Paired comparison of study conditions, chosen as the paper did, with scipy.stats.
 
 For each task and measure, the participants who have a value in both conditions are paired and
-the test is chosen on the differences ``d = b - a``:
+compared by :func:`~canalsa.study.paired_tests.paired_test` (:mod:`.paired_tests`): Shapiro-Wilk
+on the differences ``d = b - a``, then a paired t-test (Cohen's d_z) or Wilcoxon signed-rank
+(matched-pairs rank-biserial correlation). The choice can be forced per measure (``tests``:
+``"t"`` or ``"wilcoxon"``; ``"auto"``, the default, lets Shapiro-Wilk decide), as the paper did:
+a paired t-test for the USE questionnaire and Wilcoxon for NASA-TLX.
 
-1. Shapiro-Wilk on ``d`` (:func:`scipy.stats.shapiro`);
-2. ``p > 0.05`` (no evidence against normality): paired t-test (:func:`scipy.stats.ttest_rel`),
-   effect size **Cohen's d_z** ``= mean(d) / sd(d)`` (sample SD, ``ddof = 1``);
-3. otherwise: Wilcoxon signed-rank (:func:`scipy.stats.wilcoxon`, zero differences discarded,
-   scipy's default p-value method), effect size the **matched-pairs rank-biserial
-   correlation** ``r = (R+ - R-) / (R+ + R-)`` over the ranks of the non-zero ``|d|``, in
-   [-1, 1].
-
-The choice can be forced per measure (``tests``: ``"t"`` or ``"wilcoxon"``; ``"auto"`` is the
-Shapiro-Wilk choice above, the default), as the paper did: a paired t-test for the USE
-questionnaire and Wilcoxon for NASA-TLX. Shapiro-Wilk is still run and reported.
-
-Both effect sizes are positive when condition ``b`` has the larger values. Outliers are flagged
-per condition with Tukey's fences (outside ``[Q1 - 1.5 IQR, Q3 + 1.5 IQR]``, quartiles by linear
-interpolation); they are reported, not removed. With more than two conditions every pair is
-compared; Holm's correction may be applied within each task x measure. ``docs/study.md``
-explains the choices.
-
-One test is :func:`~canalsa.study.paired_tests.paired_test` (:mod:`.paired_tests`); the summary of
-each condition, with its outliers, is :class:`~canalsa.study.condition_summary.ConditionSummary`
-(:mod:`.condition_summary`). Their names are importable from here too.
+Each condition is summarised with its outliers by Tukey's fences
+(:class:`~canalsa.study.condition_summary.ConditionSummary`); they are reported, not removed.
+With more than two conditions every pair is compared; Holm's correction may be applied within
+each task x measure. ``docs/study.md`` explains the choices. The names of :mod:`.paired_tests`
+and :mod:`.condition_summary` are importable from here too.
 """
 
 from __future__ import annotations
