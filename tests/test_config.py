@@ -1,6 +1,11 @@
 import pytest
 
+from canalsa.control.controller_config import ControllerConfig
+from canalsa.control.workspace import Workspace
 from canalsa.core.canal_config import CanalConfig
+from canalsa.core.mapping import DynamicMappingConfig
+from canalsa.core.placement import Placement
+from canalsa.recording.teleop import TeleopConfig
 from canalsa.typed_config import config_from_mapping, config_from_toml, config_to_dict
 from canalsa.errors import ConfigError
 
@@ -68,3 +73,31 @@ def test_a_missing_or_binary_toml_file_is_a_config_error(tmp_path):
     (tmp_path / "binary.toml").write_bytes(b"\xff\xfe[canal]")
     with pytest.raises(ConfigError, match="not UTF-8 text"):
         config_from_toml(CanalConfig, tmp_path / "binary.toml")
+
+
+def test_number_checks_refuse_bools_huge_integers_and_non_finite_values():
+    import numpy as np
+
+    from canalsa.typed_config import is_integer, is_number, is_real
+
+    assert is_number(1) and is_number(0.5) and is_number(np.float32(2.0)) and is_number(np.int64(3))
+    for value in (True, np.bool_(True), 10**400, float("nan"), float("inf"), "1", None):
+        assert not is_number(value), value
+    assert is_real(float("inf")) and not is_real(True) and not is_real("1")
+    assert is_integer(np.int64(3)) and not is_integer(True) and not is_integer(3.0)
+
+
+@pytest.mark.parametrize(
+    "make, fragment",
+    [
+        (lambda: ControllerConfig(max_speed=10**400), "max_speed = an integer of 401 digits is not finite"),
+        (lambda: ControllerConfig(max_speed=float("nan")), "max_speed = nan is not a number"),
+        (lambda: DynamicMappingConfig(angle_hysteresis=10**400), "angle_hysteresis = an integer of 401 digits"),
+        (lambda: Workspace(reach=10**400), "reach = an integer of 401 digits"),
+        (lambda: Placement(yaw=10**400), "not three finite metres and a finite yaw"),
+        (lambda: TeleopConfig(speed=10**400), "speed = an integer of 401 digits"),
+    ],
+)
+def test_settings_too_large_for_a_float_are_config_errors(make, fragment):
+    with pytest.raises(ConfigError, match=fragment):
+        make()

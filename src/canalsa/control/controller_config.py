@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..typed_config import config_from_mapping, config_from_toml
-from ..errors import ConfigError
+from ..typed_config import config_from_mapping, config_from_toml, is_number, is_real
+from ..errors import ConfigError, brief
 
 __all__ = ["ControllerConfig"]
 
@@ -188,10 +188,10 @@ class ControllerConfig:
 
 def _number(config: ControllerConfig, name: str, allow_inf: bool = False) -> float:
     value = getattr(config, name)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-        raise ConfigError(f"{name} = {value!r} is not a number", _WHERE)
-    if math.isinf(value) and not (allow_inf and value > 0):
-        raise ConfigError(f"{name} = {value!r} is not finite", _WHERE, "Use a finite number")
+    if not is_real(value) or value != value:  # not a number, or NaN
+        raise ConfigError(f"{name} = {brief(value)} is not a number", _WHERE)
+    if not is_number(value) and not (allow_inf and value == math.inf):
+        raise ConfigError(f"{name} = {brief(value)} is not finite", _WHERE, "Use a finite number")
     object.__setattr__(config, name, float(value))
     return float(value)
 

@@ -10,7 +10,8 @@ import math
 from dataclasses import dataclass
 
 from ..core.geometry import Vector3
-from ..errors import ConfigError
+from ..errors import ConfigError, brief
+from ..typed_config import is_number, is_real
 
 __all__ = ["Workspace", "PANDA_WORKSPACE"]
 
@@ -61,8 +62,8 @@ class Workspace:
             object.__setattr__(self, field_name, values)
         if not all(low < high for low, high in zip(self.box_min, self.box_max)):
             raise ConfigError(f"the box {self.box_min} .. {self.box_max} is empty", where, "Give box_min < box_max")
-        if not (isinstance(self.reach, (int, float)) and self.reach > 0.0):
-            raise ConfigError(f"reach = {self.reach!r} is not a positive distance in metres", where)
+        if not (is_real(self.reach) and self.reach > 0.0 and (is_number(self.reach) or self.reach == math.inf)):
+            raise ConfigError(f"reach = {brief(self.reach)} is not a positive distance in metres", where)
         object.__setattr__(self, "reach", float(self.reach))
         if not all(math.isfinite(c) for c in self.reach_center) or not self._in_box(self.reach_center):
             raise ConfigError(f"reach_center {self.reach_center} is not inside the box", where)

@@ -22,6 +22,7 @@ from scipy.spatial.transform import Rotation
 
 from .canal import Canal
 from ..errors import ConfigError
+from ..typed_config import is_number
 
 __all__ = ["Placement", "place_canal"]
 
@@ -43,7 +44,7 @@ class Placement:
 
     def __post_init__(self) -> None:
         values = (*self.translation, self.yaw)
-        if len(self.translation) != 3 or not all(math.isfinite(float(v)) for v in values):
+        if len(self.translation) != 3 or not all(is_number(v) for v in values):
             raise ConfigError(f"placement {values} is not three finite metres and a finite yaw", "placement")
         if max(abs(float(v)) for v in self.translation) > 10.0:
             raise ConfigError(

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control.intent import Intent
-from ..errors import ConfigError
+from ..errors import ConfigError, brief
+from ..typed_config import is_number
 from ..core.mapping import ViewFrame
 
 __all__ = ["TeleopConfig", "Teleop"]
@@ -58,8 +59,8 @@ class TeleopConfig:
         where = "TeleopConfig"
         for name in ("speed", "max_lead", "max_dt"):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ConfigError(f"{name} = {value} is not a positive number", where)
+            if not (is_number(value) and value > 0.0):
+                raise ConfigError(f"{name} = {brief(value)} is not a positive number", where)
         if not all(low < high for low, high in zip(self.workspace_min, self.workspace_max)):
             raise ConfigError(f"workspace {self.workspace_min} .. {self.workspace_max} is empty", where)
 

@@ -8,7 +8,8 @@ from typing import ClassVar, Literal, NamedTuple
 
 from numpy.typing import ArrayLike
 
-from ...errors import ConfigError, type_error
+from ...errors import ConfigError, brief, type_error
+from ...typed_config import is_number
 from ..disk_kinds import FACING_BAND, VERTICAL_BAND
 from ..geometry import Vector3
 from .checks import components, read_disk_axes, sign_of
@@ -120,8 +121,8 @@ class DynamicMappingConfig:
 
     @staticmethod
     def _number(value: object, name: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ConfigError(f"{name} = {value!r} is not a finite number", "DynamicMappingConfig")
+        if not is_number(value):
+            raise ConfigError(f"{name} = {brief(value)} is not a finite number", "DynamicMappingConfig")
         return float(value)
 
     @classmethod

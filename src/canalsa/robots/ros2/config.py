@@ -21,12 +21,11 @@ One TOML file can describe a robot for both transports: the ``[ros2]`` table tak
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...typed_config import config_from_mapping
-from ...errors import ConfigError
+from ...typed_config import config_from_mapping, is_number
+from ...errors import ConfigError, brief
 from ...control.envelope import Workspace
 from ..rosbridge.config import JoyLayout, RosbridgeConfig, read_robot_toml
 
@@ -86,8 +85,8 @@ class Ros2Options:
             raise ConfigError(f"twist_topic = {self.twist_topic!r} is not a topic name", where, "Start it with /")
         for name, high in (("twist_gain", 100.0), ("twist_max_linear", 2.0), ("twist_max_angular", 10.0)):
             value = getattr(self, name)
-            if not (math.isfinite(value) and 0.0 < value <= high):
-                raise ConfigError(f"{name} = {value} is out of range", where, f"Use a value in (0, {high:g}]")
+            if not (is_number(value) and 0.0 < value <= high):
+                raise ConfigError(f"{name} = {brief(value)} is out of range", where, f"Use a value in (0, {high:g}]")
 
 
 @dataclass(frozen=True)

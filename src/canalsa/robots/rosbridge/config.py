@@ -31,12 +31,11 @@ on ``/lio_1c/pose``. A TOML file changes any of them::
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from ...typed_config import TomlDocument
+from ...typed_config import TomlDocument, is_number
 from ...control.envelope import Workspace
 from ...devices.buttons import BUTTONS
 from ...errors import ConfigError
@@ -235,7 +234,7 @@ class RosbridgeConfig:
             if not low <= value <= high:
                 raise ConfigError(f"{name} = {value} is out of range", where, f"Use a value from {low:g} to {high:g}")
         values = (self.gripper_open_value, self.gripper_closed_value)
-        if not all(math.isfinite(v) for v in values) or values[0] == values[1]:
+        if not all(is_number(v) for v in values) or values[0] == values[1]:
             raise ConfigError(
                 f"gripper_open_value = {values[0]} and gripper_closed_value = {values[1]} must be finite and differ",
                 where,
