@@ -17,15 +17,15 @@ import math
 from ..core.canal import Canal, Disk
 from ..typed_config import config_to_dict
 from ..errors import type_error
-from ..core.geometry import dot3, scale3
 from ..core.mapping import InputMapping, MappedAxes, ViewFrame
 from .command import Command, ControllerState
 from .controller_config import ControllerConfig
-from .correction import elastic_step, shrink_back_excess
+from .disk_target import DiskTarget
 from .intent import Intent
 from .progress import ProgressProfile
 from .safety import InputGuard, MotionLimiter, SafetyCounts, clamp_to_disk
 from .session_log import SessionLog
+from .tool_rotation import ToolRotation
 
 __all__ = ["SharedController"]
 
@@ -42,34 +42,11 @@ _MOVING = (RUNNING, CORRECTING, AT_END)
 _NOTHING = Intent()
 
 
-def _plane_matrix(axes: MappedAxes, disk: Disk) -> tuple[float, float, float, float]:
-    """How the stick moves the target in the disk's ``(x_s, y_s)`` coordinates.
-
-    Returns ``(m_ax, m_ay, m_bx, m_by)``: a full push ``(jx, jy)`` moves the target by
-    ``(m_ax jx + m_ay jy, m_bx jx + m_by jy)`` times the correction speed, the mapped world
-    directions projected on the disk.
-    """
-    right = scale3(axes.a_x.tolist(), axes.d_x)
-    forward = scale3(axes.a_y.tolist(), axes.d_y)
-    x, y = disk.x_axis, disk.y_axis
-    return dot3(right, x), dot3(forward, x), dot3(right, y), dot3(forward, y)
-
-
 def _json_number(value: object) -> object:
     """``value``, with an infinite float written as the string ``"inf"`` (strict JSON has no infinity)."""
     if isinstance(value, float) and math.isinf(value):
         return "inf" if value > 0 else "-inf"
     return value
-
-
-class _Correction:
-    """Bookkeeping of the correction in progress (for the session log)."""
-
-    __slots__ = ("start", "s", "rho", "phi", "distance", "case")
-
-    def __init__(self, start: float, s: float, rho: float, phi: float, case: str) -> None:
-        self.start, self.s, self.rho, self.phi, self.case = start, s, rho, phi, case
-        self.distance = 0.0
 
 
 class SharedController:
@@ -134,7 +111,10 @@ class SharedController:
         self._guard = InputGuard(config, self._log)
         self._levels = config.speed_levels
         self._overshoot = config.overshoot
-        self._window = config.shrink_back_disks * canal.spacing
+        self._on_disk = DiskTarget(
+            self._log, config.correction_speed, config.overshoot, config.shrink_back_disks * canal.spacing
+        )
+        self._tool = ToolRotation(self._log, config.rotation_rate)
         self._length = canal.length
         self._nominal_length = self._profile.nominal_length
         self._grippers = None if canal.gripper is None else [1.0 if g >= 0.5 else 0.0 for g in canal.gripper.tolist()]
@@ -143,31 +123,18 @@ class SharedController:
         self._time = 0.0
         self._s = 0.0
         self._u = 0.0
-        self._rho = 0.0
-        self._phi = 0.0
         self._direction = 1
         self._level = config.initial_speed_level
         self._homing = False
         self._gripper = self._grippers[0] if self._grippers is not None else 0.0
-        self._rotation = 0.0
         self._speed = 0.0
-
-        self._correction: _Correction | None = None
         self._latched: MappedAxes | None = None
-        self._matrix_axes: MappedAxes | None = None
-        self._matrix = (1.0, 0.0, 0.0, 1.0)
-        self._shrink_excess = 0.0
-        self._shrink_travel = 0.0
-        self._shrinking = False
-        self._excursion: list[float] | None = None  # [start time, start s, largest excess]
-        self._rotation_start: tuple[float, float] | None = None  # (time, accumulated angle)
-        self._rotation_total = 0.0
         self._distance_clamped = 0
 
         mapping.reset()
         self._disk = canal.disk_at(0.0)
         self._axes: MappedAxes | None = None
-        self._limiter = MotionLimiter(self._target(), config.max_speed, config.max_acceleration)
+        self._limiter = MotionLimiter(self._on_disk.point(self._disk), config.max_speed, config.max_acceleration)
 
     # ------------------------------------------------------------------------- properties
     @property
@@ -239,7 +206,7 @@ class SharedController:
         commanded position starts from where it was held, so nothing jumps; ``start`` then
         runs forward from here and ``home`` drives back to the start.
         """
-        if self._correction is not None:
+        if self._on_disk.correcting:
             self._finish_correction(self._time)
         self._state = IDLE
         self._direction = 1
@@ -307,9 +274,9 @@ class SharedController:
                     self._release(t)
                 if self._state is RUNNING:
                     self._advance(dt, t)
-            self._rotate(turn, dt, t)
-        elif self._rotation_start is not None:
-            self._rotate(0, dt, t)
+            self._tool.turn(turn, dt, t)
+        else:
+            self._tool.turn(0, dt, t)
         return self._command(dt)
 
     # ------------------------------------------------------------------------ actions
@@ -363,10 +330,9 @@ class SharedController:
         self._log.record("pause", t, reason=reason, s=self._s)
 
     def _stop(self, t: float) -> None:
-        if self._correction is not None:
+        if self._on_disk.correcting:
             self._finish_correction(t)
-        if self._rotation_start is not None:
-            self._rotate(0, 0.0, t)
+        self._tool.turn(0, 0.0, t)
         self._state = STOPPED
         self._limiter.hold(self._limiter.position)
         self._log.record("stop", t, s=self._s)
@@ -418,21 +384,9 @@ class SharedController:
         if s != s_before:
             self._disk = self._canal.disk_at(s)
             self._axes = None
-            if self._shrinking:
-                self._shrink(abs(s - s_before), t)
+            self._on_disk.progressed(abs(s - s_before), self._disk, t, s)
         if self._at_end():
             self._arrive(t)
-
-    def _shrink(self, travelled: float, t: float) -> None:
-        """Bring an excursion back towards the boundary after ``travelled`` metres of progress."""
-        self._shrink_travel += travelled
-        excess = shrink_back_excess(self._shrink_excess, self._shrink_travel, self._window)
-        radius = self._disk.radius
-        self._rho = (radius + excess) / radius
-        if excess <= 0.0:
-            self._rho = 1.0
-            self._shrinking = False
-            self._end_excursion(t)
 
     def _current_axes(self) -> MappedAxes:
         """The mapping on the disk at ``s`` for the current view (evaluated once per disk)."""
@@ -446,35 +400,12 @@ class SharedController:
         if self._state is not CORRECTING:
             self._begin_correction(t)
         axes = self._latched if self._latched is not None else self._current_axes()
-        if axes is not self._matrix_axes:
-            self._matrix = _plane_matrix(axes, self._disk)
-            self._matrix_axes = axes
-        m_ax, m_ay, m_bx, m_by = self._matrix
-        step = self._config.correction_speed * dt
-        radius = self._disk.radius
-        r = self._rho * radius
-        a, b = r * math.cos(self._phi), r * math.sin(self._phi)
-        da, db = (m_ax * jx + m_ay * jy) * step, (m_bx * jx + m_by * jy) * step
-        a2, b2, r2 = elastic_step(a, b, da, db, radius, self._overshoot)
-        self._correction.distance += math.hypot(a2 - a, b2 - b)
-        self._rho = r2 / radius
-        if r2 > 0.0:
-            self._phi = math.atan2(b2, a2)
-        excess = r2 - radius
-        if excess > 0.0:
-            if self._excursion is None:
-                self._excursion = [t, self._s, excess]
-                self._log.record("excursion_start", t, s=self._s, phi=self._phi)
-            elif excess > self._excursion[2]:
-                self._excursion[2] = excess
-        elif self._excursion is not None:
-            self._end_excursion(t)
+        self._on_disk.push(jx, jy, dt, t, axes, self._disk, self._s)
 
     def _begin_correction(self, t: float) -> None:
         axes = self._current_axes()
         self._latched = axes if self._config.latch_mapping else None
-        self._shrinking = False
-        self._correction = _Correction(t, self._s, self._rho, self._phi, axes.case)
+        self._on_disk.begin(t, self._s, axes.case)
         self._state = CORRECTING
 
     def _release(self, t: float) -> None:
@@ -488,59 +419,13 @@ class SharedController:
                 self._state = AT_END
 
     def _finish_correction(self, t: float) -> None:
-        c = self._correction
-        self._log.record(
-            "correction",
-            t,
-            start=c.start,
-            end=t,
-            duration=t - c.start,
-            distance=c.distance,
-            s=c.s,
-            rho_start=c.rho,
-            phi_start=c.phi,
-            rho_end=self._rho,
-            phi_end=self._phi,
-            mapping_case=c.case,
-        )
-        self._correction = None
+        self._on_disk.finish(t, self._disk)
         self._latched = None
-        if self._rho > 1.0:
-            self._shrink_excess = (self._rho - 1.0) * self._disk.radius
-            self._shrink_travel = 0.0
-            self._shrinking = True
-
-    def _end_excursion(self, t: float) -> None:
-        start, s_start, largest = self._excursion
-        self._log.record(
-            "excursion_end", t, start=start, duration=t - start, largest_excess=largest, s_start=s_start, s=self._s
-        )
-        self._excursion = None
-
-    def _rotate(self, turn: int, dt: float, t: float) -> None:
-        """Turn the tool about its approach axis while a rotate action is held."""
-        if turn:
-            if self._rotation_start is None:
-                self._rotation_start = (t, self._rotation_total)
-            angle = turn * self._config.rotation_rate * dt
-            self._rotation_total += angle
-            self._rotation = math.remainder(self._rotation + angle, math.tau)
-        elif self._rotation_start is not None:
-            start, total = self._rotation_start
-            self._log.record("rotation", t, start=start, duration=t - start, angle=self._rotation_total - total)
-            self._rotation_start = None
 
     # ------------------------------------------------------------------------ command
-    def _target(self) -> tuple[float, float, float]:
-        disk = self._disk
-        r = self._rho * disk.radius
-        a, b = r * math.cos(self._phi), r * math.sin(self._phi)
-        c, x, y = disk.center, disk.x_axis, disk.y_axis
-        return (c[0] + a * x[0] + b * y[0], c[1] + a * x[1] + b * y[1], c[2] + a * x[2] + b * y[2])
-
     def _command(self, dt: float) -> Command:
         disk = self._disk
-        target = self._target()
+        target = self._on_disk.point(disk)
         limiter = self._limiter
         previous = limiter.position
         position, clamped = clamp_to_disk(
@@ -549,27 +434,24 @@ class SharedController:
         if clamped:
             self._distance_clamped += 1
             limiter.correct(position, dt, previous)
-        qx, qy, qz, qw = disk.orientation
-        half = 0.5 * self._rotation
-        sz, cz = math.sin(half), math.cos(half)
         axes = self._latched if self._latched is not None else self._current_axes()
         return Command(
             position=position,
-            orientation=(qx * cz + qy * sz, qy * cz - qx * sz, qw * sz + qz * cz, qw * cz - qz * sz),
+            orientation=self._tool.orientation(disk.orientation),
             gripper=self._gripper,
             state=self._state,
             s=self._s,
             disk_index=disk.index,
-            rho=self._rho,
-            phi=self._phi,
-            out_of_canal=self._rho > 1.0,
+            rho=self._on_disk.rho,
+            phi=self._on_disk.phi,
+            out_of_canal=self._on_disk.rho > 1.0,
             mapping_case=axes.case,
             mapped_axes=axes,
             speed_level=self._level,
             speed=self._speed,
             direction=self._direction,
             target=target,
-            rotation_offset=self._rotation,
+            rotation_offset=self._tool.angle,
             demonstrated_gripper=None if self._grippers is None else self._grippers[disk.index],
             time=self._time,
         )

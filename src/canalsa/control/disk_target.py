@@ -1,0 +1,173 @@
+"""The target's place on the current disk, and what moves it there: corrections and shrink-back.
+
+The controller keeps the target in canal coordinates ``(s, rho, phi)``: ``s`` is progress along the
+canal (the controller's business); ``(rho, phi)`` is the place on the disk at ``s``, polar in the
+disk's ``(x_s, y_s)`` plane with ``rho`` a fraction of the disk's radius (1 = on the edge, above 1 =
+outside the canal). :class:`DiskTarget` owns ``(rho, phi)``: a correction moves them with the stick
+through the elastic boundary of :mod:`canalsa.control.correction`, and after a release outside the
+canal the excess shrinks back over the following disks. It writes the ``correction``,
+``excursion_start`` and ``excursion_end`` events to the session log.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..core.canal import Disk
+from ..core.geometry import dot3, scale3
+from ..core.mapping import MappedAxes
+from .correction import elastic_step, shrink_back_excess
+from .session_log import SessionLog
+
+__all__ = ["DiskTarget"]
+
+
+def _plane_matrix(axes: MappedAxes, disk: Disk) -> tuple[float, float, float, float]:
+    """How the stick moves the target in the disk's ``(x_s, y_s)`` coordinates.
+
+    Returns ``(m_ax, m_ay, m_bx, m_by)``: a full push ``(jx, jy)`` moves the target by
+    ``(m_ax jx + m_ay jy, m_bx jx + m_by jy)`` times the correction speed, the mapped world
+    directions projected on the disk.
+    """
+    right = scale3(axes.a_x.tolist(), axes.d_x)
+    forward = scale3(axes.a_y.tolist(), axes.d_y)
+    x, y = disk.x_axis, disk.y_axis
+    return dot3(right, x), dot3(forward, x), dot3(right, y), dot3(forward, y)
+
+
+class _Correction:
+    """Bookkeeping of the correction in progress (for the session log)."""
+
+    __slots__ = ("start", "s", "rho", "phi", "distance", "case")
+
+    def __init__(self, start: float, s: float, rho: float, phi: float, case: str) -> None:
+        self.start, self.s, self.rho, self.phi, self.case = start, s, rho, phi, case
+        self.distance = 0.0
+
+
+class _Excursion:
+    """Bookkeeping of a stay outside the canal (for the session log)."""
+
+    __slots__ = ("start", "s", "largest")
+
+    def __init__(self, start: float, s: float, excess: float) -> None:
+        self.start, self.s, self.largest = start, s, excess
+
+
+class DiskTarget:
+    """Where the target is on the current disk, ``(rho, phi)``, and the corrections that move it.
+
+    Parameters
+    ----------
+    log : SessionLog
+        Where the correction and excursion events go.
+    correction_speed : float
+        Speed of a full push, m/s.
+    overshoot : float
+        Largest excess beyond a disk's edge, m (0: a hard wall).
+    shrink_back_window : float
+        Arc length over which an excess shrinks back to the edge after a release, m, > 0.
+    """
+
+    def __init__(self, log: SessionLog, correction_speed: float, overshoot: float, shrink_back_window: float) -> None:
+        self._log = log
+        self._correction_speed = correction_speed
+        self._overshoot = overshoot
+        self._window = shrink_back_window
+        #: Distance from the centre as a fraction of the disk radius (above 1: outside the canal).
+        self.rho = 0.0
+        #: Angle in the disk plane from ``x_s`` towards ``y_s``, rad.
+        self.phi = 0.0
+        self._correction: _Correction | None = None
+        self._excursion: _Excursion | None = None
+        self._matrix_axes: MappedAxes | None = None
+        self._matrix = (1.0, 0.0, 0.0, 1.0)
+        self._shrink_excess = 0.0
+        self._shrink_travel = 0.0
+        self._shrinking = False
+
+    @property
+    def correcting(self) -> bool:
+        """Whether a correction is in progress."""
+        return self._correction is not None
+
+    def point(self, disk: Disk) -> tuple[float, float, float]:
+        """The target on ``disk``, world coordinates, m."""
+        r = self.rho * disk.radius
+        a, b = r * math.cos(self.phi), r * math.sin(self.phi)
+        c, x, y = disk.center, disk.x_axis, disk.y_axis
+        return (c[0] + a * x[0] + b * y[0], c[1] + a * x[1] + b * y[1], c[2] + a * x[2] + b * y[2])
+
+    def begin(self, t: float, s: float, case: str) -> None:
+        """A correction starts at time ``t`` (s) on the disk at arc length ``s`` (m)."""
+        self._shrinking = False
+        self._correction = _Correction(t, s, self.rho, self.phi, case)
+
+    def push(self, jx: float, jy: float, dt: float, t: float, axes: MappedAxes, disk: Disk, s: float) -> None:
+        """Move the target on ``disk`` with the stick ``(jx, jy)`` held for ``dt`` seconds."""
+        if axes is not self._matrix_axes:
+            self._matrix = _plane_matrix(axes, disk)
+            self._matrix_axes = axes
+        m_ax, m_ay, m_bx, m_by = self._matrix
+        step = self._correction_speed * dt
+        radius = disk.radius
+        r = self.rho * radius
+        a, b = r * math.cos(self.phi), r * math.sin(self.phi)
+        da, db = (m_ax * jx + m_ay * jy) * step, (m_bx * jx + m_by * jy) * step
+        a2, b2, r2 = elastic_step(a, b, da, db, radius, self._overshoot)
+        self._correction.distance += math.hypot(a2 - a, b2 - b)
+        self.rho = r2 / radius
+        if r2 > 0.0:
+            self.phi = math.atan2(b2, a2)
+        excess = r2 - radius
+        if excess > 0.0:
+            if self._excursion is None:
+                self._excursion = _Excursion(t, s, excess)
+                self._log.record("excursion_start", t, s=s, phi=self.phi)
+            elif excess > self._excursion.largest:
+                self._excursion.largest = excess
+        elif self._excursion is not None:
+            self._end_excursion(t, s)
+
+    def finish(self, t: float, disk: Disk) -> None:
+        """The correction ends at time ``t`` (s): log it; outside the canal, start the shrink-back."""
+        c = self._correction
+        self._log.record(
+            "correction",
+            t,
+            start=c.start,
+            end=t,
+            duration=t - c.start,
+            distance=c.distance,
+            s=c.s,
+            rho_start=c.rho,
+            phi_start=c.phi,
+            rho_end=self.rho,
+            phi_end=self.phi,
+            mapping_case=c.case,
+        )
+        self._correction = None
+        if self.rho > 1.0:
+            self._shrink_excess = (self.rho - 1.0) * disk.radius
+            self._shrink_travel = 0.0
+            self._shrinking = True
+
+    def progressed(self, travelled: float, disk: Disk, t: float, s: float) -> None:
+        """Progress moved ``travelled`` metres to the disk at ``s``: shrink any excess back."""
+        if not self._shrinking:
+            return
+        self._shrink_travel += travelled
+        excess = shrink_back_excess(self._shrink_excess, self._shrink_travel, self._window)
+        radius = disk.radius
+        self.rho = (radius + excess) / radius
+        if excess <= 0.0:
+            self.rho = 1.0
+            self._shrinking = False
+            self._end_excursion(t, s)
+
+    def _end_excursion(self, t: float, s: float) -> None:
+        e = self._excursion
+        self._log.record(
+            "excursion_end", t, start=e.start, duration=t - e.start, largest_excess=e.largest, s_start=e.s, s=s
+        )
+        self._excursion = None
