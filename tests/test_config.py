@@ -3,7 +3,7 @@ import pytest
 from canalsa.control.controller_config import ControllerConfig
 from canalsa.control.workspace import Workspace
 from canalsa.core.canal_config import CanalConfig
-from canalsa.core.mapping import DynamicMappingConfig
+from canalsa.core.mapping import DynamicMappingConfig, ViewFrame
 from canalsa.core.placement import Placement
 from canalsa.recording.teleop import TeleopConfig
 from canalsa.typed_config import config_from_mapping, config_from_toml, config_to_dict
@@ -96,6 +96,8 @@ def test_number_checks_refuse_bools_huge_integers_and_non_finite_values():
         (lambda: Workspace(reach=10**400), "reach = an integer of 401 digits"),
         (lambda: Placement(yaw=10**400), "not three finite metres and a finite yaw"),
         (lambda: TeleopConfig(speed=10**400), "speed = an integer of 401 digits"),
+        (lambda: ControllerConfig(speed_levels=(0.01, 10**400)), "speed level an integer of 401 digits"),
+        (lambda: ViewFrame.from_name("front", distance=10**400), "distance an integer of 401 digits"),
     ],
 )
 def test_settings_too_large_for_a_float_are_config_errors(make, fragment):

@@ -220,8 +220,8 @@ def _speed_levels(levels: object) -> tuple[float, ...]:
         raise ConfigError(f"speed_levels = {levels!r} is not a list of speeds", _WHERE, "Use e.g. [0.03, 0.06, 0.1]")
     values = []
     for value in levels:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
-            raise ConfigError(f"speed level {value!r} is not a positive speed in m/s", _WHERE)
+        if not is_number(value) or value <= 0.0:
+            raise ConfigError(f"speed level {brief(value)} is not a positive speed in m/s", _WHERE)
         values.append(float(value))
     if any(b <= a for a, b in zip(values, values[1:])):
         raise ConfigError(f"speed_levels = {values} do not increase strictly", _WHERE, "Sort them, slowest first")

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ...errors import ConfigError, type_error
+from ...errors import ConfigError, brief, type_error
+from ...typed_config import is_number
 from ..geometry import WORLD_Z, Vector3, dot3, read_only, scale3
 from .checks import check_orthogonal, components, horizontal_unit
 
@@ -133,9 +133,9 @@ class ViewFrame:
         key = name.strip().lower() if isinstance(name, str) else None
         if key not in _VIEW_SIDES:
             raise ConfigError(f"unknown view {name!r}", "ViewFrame.from_name", f"Use one of {list(VIEW_NAMES)}")
-        if isinstance(distance, bool) or not isinstance(distance, (int, float)) or not 0.0 < distance < math.inf:
+        if not is_number(distance) or distance <= 0.0:
             raise ConfigError(
-                f"distance {distance!r} is not a positive number of metres", "ViewFrame.from_name", "Pass e.g. 1.0"
+                f"distance {brief(distance)} is not a positive number of metres", "ViewFrame.from_name", "Pass e.g. 1.0"
             )
         side = _VIEW_SIDES[key]
         return cls.from_forward(scale3(side, float(distance)), scale3(side, -1.0))
