@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...errors import DemonstrationError
 from ..canal_config import CanalConfig
-from .kernel import band_limits, dtw_kernel
+from .kernel import band_limits, dtw_kernel, overflow_error
 
-__all__ = ["COARSE_SAMPLES", "COARSE_RADIUS", "coarse_to_fine_limits", "overflow_error"]
+__all__ = ["COARSE_SAMPLES", "COARSE_RADIUS", "coarse_to_fine_limits"]
 
 #: Sequences longer than this many samples are aligned coarse to fine: first their block means,
 #: at most this many, then the samples themselves inside a window around the coarse path
@@ -72,10 +71,3 @@ def coarse_to_fine_limits(
     if not np.isfinite(cost):
         raise overflow_error(cost)
     return window_limits(len(a), len(b), blocks, path, COARSE_RADIUS)
-
-
-def overflow_error(cost: float) -> DemonstrationError:
-    return DemonstrationError(
-        f"the DTW cost overflowed to {cost}",
-        fix="Positions must be in metres; check the units of the input",
-    )

@@ -15,8 +15,8 @@ from ...errors import ConfigError, DemonstrationError
 from ...typed_config import is_integer, is_real
 from ..demos import check_finite_rows
 from ..geometry import read_only
-from .coarse import COARSE_SAMPLES, coarse_to_fine_limits, overflow_error
-from .kernel import band_limits, dtw_kernel
+from .coarse import COARSE_SAMPLES, coarse_to_fine_limits
+from .kernel import band_limits, dtw_kernel, overflow_error
 
 __all__ = ["DTWResult", "dtw"]
 
@@ -125,7 +125,7 @@ def dtw(
         Without a band, a sequence longer than this is aligned coarse to fine (as FastDTW
         does, with one level): the means of blocks of ``ceil(T / coarse_samples)`` samples are
         aligned first, and the recursion then visits only the cells within
-        :data:`COARSE_RADIUS` blocks of that coarse path. Memory and time are then about
+        :data:`~canalsa.core.align.coarse.COARSE_RADIUS` blocks of that coarse path. Memory and time are then about
         ``(N + M) * 5 * T / coarse_samples`` cells instead of ``N * M``; the result is the
         exact one whenever the exact path stays inside the window (it does on every
         demonstration set tested, see ``docs/canal.md``). None always visits every cell.

@@ -10,6 +10,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ...errors import DemonstrationError
+
 __all__ = ["dtw_kernel", "band_limits"]
 
 # Step codes of the DTW kernel: which neighbour a cell's cheapest path came from.
@@ -101,3 +103,11 @@ def band_limits(n: int, m: int, band: float | None) -> tuple[np.ndarray, np.ndar
     lo = np.clip(np.ceil(centre - reach), 0, m - 1).astype(np.int64)
     hi = np.clip(np.floor(centre + reach), 0, m - 1).astype(np.int64)
     return lo, hi
+
+
+def overflow_error(cost: float) -> DemonstrationError:
+    """The error for a DTW whose accumulated cost overflowed (the kernel then returns no path)."""
+    return DemonstrationError(
+        f"the DTW cost overflowed to {cost}",
+        fix="Positions must be in metres; check the units of the input",
+    )
