@@ -63,6 +63,26 @@ def coarse_to_fine_limits(
     (its own block size, so recordings at different rates both keep their shape), those are
     aligned exactly, and the fine DTW searches :data:`COARSE_RADIUS` blocks around that path.
     Its cells, hence memory and time, grow linearly with the number of samples.
+
+    Parameters
+    ----------
+    a : ndarray, shape (N, D)
+    b : ndarray, shape (M, D)
+        The two checked sequences.
+    squared : bool
+        Squared Euclidean local cost, as in the fine DTW.
+    coarse_samples : int
+        At most this many blocks per sequence (>= 2).
+
+    Returns
+    -------
+    lo, hi : ndarray of int64, shape (N,)
+        First and last column of each row for :func:`~canalsa.core.align.kernel.dtw_kernel`.
+
+    Raises
+    ------
+    DemonstrationError
+        When the coarse DTW's cost overflows (positions not in metres).
     """
     blocks = (-(-len(a) // coarse_samples), -(-len(b) // coarse_samples))  # ceil
     coarse_a, coarse_b = block_means(a, blocks[0]), block_means(b, blocks[1])

@@ -28,6 +28,25 @@ def dtw_kernel(a, b, lo, hi, squared):
     entry ``lo[i]`` (the column left of the band) is infinite, and so is every entry beyond
     the previous row's band because the band's limits never decrease. The step chosen at
     every cell of the band is stored as one byte: memory is about N * M bytes, less with a band.
+
+    Parameters
+    ----------
+    a : ndarray, shape (N, D)
+        First sequence, C-contiguous floats (checked by :func:`~canalsa.core.align.dtw.dtw`).
+    b : ndarray, shape (M, D)
+        Second sequence.
+    lo, hi : ndarray of int64, shape (N,)
+        First and last column visited in each row, non-decreasing, ``lo[0] = 0``,
+        ``hi[N - 1] = M - 1``, neighbouring rows overlapping (:func:`band_limits`).
+    squared : bool
+        Squared Euclidean local cost instead of Euclidean.
+
+    Returns
+    -------
+    cost : float
+        Accumulated cost at ``(N - 1, M - 1)``; infinite when it overflowed.
+    path : ndarray of int64, shape (L, 2)
+        The warping path from ``(0, 0)`` to ``(N - 1, M - 1)``; empty when the cost overflowed.
     """
     n = a.shape[0]
     m = b.shape[0]
@@ -93,6 +112,18 @@ def band_limits(n: int, m: int, band: float | None) -> tuple[np.ndarray, np.ndar
     samples of the longer sequence, is at most the half-width ``w``. ``w`` is raised to at
     least half the length ratio ``max(N - 1, M - 1) / min(N - 1, M - 1)``, which makes the rows'
     column ranges touch, so a path to the corner always exists.
+
+    Parameters
+    ----------
+    n, m : int
+        Lengths of the two sequences.
+    band : float or None
+        Half-width ``w`` in samples; None allows every cell.
+
+    Returns
+    -------
+    lo, hi : ndarray of int64, shape (n,)
+        First and last allowed column of each row.
     """
     if band is None or n == 1 or m == 1:
         return np.zeros(n, np.int64), np.full(n, m - 1, np.int64)
