@@ -257,7 +257,7 @@ def alignment(
     stem = f"alignment_{name}_{user}"
     _check_outputs([out / f"{stem}.md", out / f"{stem}.png"], force)
     console.print(_alignment_table(report, f"{name}, user {user}"))
-    markdown = write_text(out / f"{stem}.md", agreement_markdown(report, f"Mapping alignment: {name}, user {user}"))
+    markdown = write_text(out / f"{stem}.md", agreement_markdown(report, f"Direction agreement: {name}, user {user}"))
     plot = plot_agreement(report, out / f"{stem}.png", title=f"{name}: user {user}")
     console.print(f"wrote [bold]{markdown}[/bold] and [bold]{plot}[/bold]")
 

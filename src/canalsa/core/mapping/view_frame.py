@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ...errors import ConfigError, type_error
+from ...errors import ConfigError, brief, type_error
+from ...typed_config import is_number
 from ...vocabulary import VIEW_NAMES
 from ..geometry import WORLD_Z, Vector3, dot3, read_only, scale3
 from .checks import check_orthogonal, components, horizontal_unit
@@ -132,9 +132,9 @@ class ViewFrame:
         key = name.strip().lower() if isinstance(name, str) else None
         if key not in _VIEW_SIDES:
             raise ConfigError(f"unknown seat {name!r} for the user", fix=f"Use one of {', '.join(VIEW_NAMES)}")
-        if isinstance(distance, bool) or not isinstance(distance, (int, float)) or not 0.0 < distance < math.inf:
+        if not is_number(distance) or distance <= 0.0:
             raise ConfigError(
-                f"the user's distance {distance!r} is not a positive number of metres", fix="Give e.g. 1.0"
+                f"the user's distance {brief(distance)} is not a positive number of metres", fix="Give e.g. 1.0"
             )
         side = _VIEW_SIDES[key]
         return cls.from_forward(scale3(side, float(distance)), scale3(side, -1.0))
