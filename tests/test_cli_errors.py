@@ -117,3 +117,10 @@ def test_library_errors_name_no_function():
         with pytest.raises(ConfigError) as caught:
             call()
         assert not any(word in str(caught.value) for word in INTERNAL), str(caught.value)
+
+
+def test_eval_names_the_option_of_a_bad_number_or_user_model(capsys):
+    assert main(["eval", "--participants", "0"]) == 2  # a usage error, before anything runs
+    assert "'--participants'" in capsys.readouterr().err
+    assert main(["eval", "--user-model", "psychic"]) == 1
+    assert _error(capsys).startswith("error: --user-model: unknown user model 'psychic'")

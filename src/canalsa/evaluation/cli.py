@@ -57,10 +57,10 @@ def eval_command(
         help=f"Conditions (repeat, or comma-separated): {', '.join(CONDITION_NAMES)}. "
         f"Default: the paper's, {','.join(PAPER_CONDITIONS)}.",
     ),  # fmt: skip
-    participants: int = typer.Option(20, help="Number of simulated participants."),
+    participants: int = typer.Option(20, min=1, help="Number of simulated participants."),
     seed: int = seed_option("Study seed: participants, layouts and noise follow from it."),
     time_limit: float = typer.Option(PAPER_TIME_LIMIT, help="Limit per task, seconds (the paper: 480)."),
-    jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
+    jobs: int = typer.Option(1, min=1, help="Episodes run in parallel processes."),
     out: Path = folder_option(
         Path("out/eval"), "Folder for results.csv, report.md and the plots; if it is not empty, "
         "a new OUTPUT-2, OUTPUT-3, ... unless --force."
@@ -82,6 +82,7 @@ def eval_command(
     from .simulated_study import StudyConfig, run_study, study_design
 
     console = Console()
+    user_model = checked_choice(user_model, USER_MODELS, "--user-model", "user model")
     config = StudyConfig(
         tasks=_checked(names_of(tasks, TASKS), TASKS, "--task", "task"),
         conditions=_checked(names_of(conditions, PAPER_CONDITIONS), CONDITION_NAMES, "--condition", "condition"),
@@ -120,13 +121,13 @@ def eval_command(
 
 
 def calibrate_command(
-    participants: int = typer.Option(2, help="Simulated participants per loss evaluation (keep it small)."),
+    participants: int = typer.Option(2, min=1, help="Simulated participants per loss evaluation (keep it small)."),
     tasks: Optional[list[str]] = task_option(
         None, "Tasks of the fit (repeat, or comma-separated). Default: relocation,laundry (the paper's table)."
     ),
-    evaluations: int = typer.Option(8, help="Budget of loss evaluations (Nelder-Mead)."),
+    evaluations: int = typer.Option(8, min=1, help="Budget of loss evaluations (Nelder-Mead)."),
     seed: int = seed_option("Study seed: participants, layouts and noise follow from it."),
-    jobs: int = typer.Option(1, help="Episodes run in parallel processes."),
+    jobs: int = typer.Option(1, min=1, help="Episodes run in parallel processes."),
     user_model: str = typer.Option("adaptive", help=f"Participants' internal model: {', '.join(USER_MODELS)}."),
     out: Path = folder_option(
         Path("out/calibration"), "Folder for calibration.md and the results CSVs; if it is not empty, "
@@ -145,6 +146,7 @@ def calibrate_command(
     from .simulated_study import StudyConfig
 
     console = Console()
+    user_model = checked_choice(user_model, USER_MODELS, "--user-model", "user model")
     out = check_writable_folder(out) if force else fresh_folder(out)
     console.print(f"output folder: {out}")
     config = StudyConfig(tasks=_checked(names_of(tasks, ("relocation", "laundry")), TASKS, "--task", "task"), participants=participants, seed=seed, user_model=user_model)
