@@ -109,7 +109,8 @@ def test_commands_with_randomness_take_a_seed(name):
 @pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_shared_ideas_are_spelled_and_shown_alike(name):
     options = _options(COMMANDS[name])
-    for long, metavar in (("--user", "SEAT"), ("--task", "TASK"), ("--mapping", "MAPPING"), ("--seed", "N")):
+    for long, metavar in (("--user", "SEAT"), ("--task", "TASK"), ("--mapping", "MAPPING"), ("--seed", "N"),
+                          ("--condition", "CONDITION")):
         if long in options:
             assert options[long].metavar == metavar, long
 

@@ -393,7 +393,7 @@ def demo(
     seed: int = seed_option("Seed of the task's randomised start (object layout)."),
     approach_far: bool = typer.Option(False, "--approach-far", help=_APPROACH_FAR_HELP),
     participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
-    condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
+    condition: Optional[str] = typer.Option(None, metavar="CONDITION", help=_CONDITION_HELP),
     speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
 ) -> None:
     """Run a bundled study task on the simulated robot with the browser viewer."""
@@ -427,7 +427,7 @@ def run(
     ),
     speech: bool = typer.Option(False, "--speech", help=_SPEECH_HELP),
     participant: Optional[str] = typer.Option(None, help=_PARTICIPANT_HELP),
-    condition: Optional[str] = typer.Option(None, help=_CONDITION_HELP),
+    condition: Optional[str] = typer.Option(None, metavar="CONDITION", help=_CONDITION_HELP),
 ) -> None:
     """Run your own canal on the simulated robot or a real one (rosbridge or native ROS 2)."""
     from .core.canal import Canal
