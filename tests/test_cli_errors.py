@@ -124,3 +124,23 @@ def test_eval_names_the_option_of_a_bad_number_or_user_model(capsys):
     assert "'--participants'" in capsys.readouterr().err
     assert main(["eval", "--user-model", "psychic"]) == 1
     assert _error(capsys).startswith("error: --user-model: unknown user model 'psychic'")
+
+
+def test_run_checks_the_robot_before_making_a_run_folder(canal_file, tmp_path, capsys):
+    out = tmp_path / "runs"
+    assert main(["run", str(canal_file), "--robot", "ur5", "--headless", "--duration", "1", "-o", str(out)]) == 1
+    assert _error(capsys) == "error: --robot: unknown robot 'ur5'. Use one of sim, rosbridge, ros2"
+    assert not out.exists()
+
+
+def test_other_choices_are_listed_plainly_and_named_once(canal_file, tmp_path, capsys):
+    assert main(["run", str(canal_file), "--input", "mind", "--headless", "-o", str(tmp_path)]) == 1
+    line = _error(capsys)
+    assert line.startswith("error: --input: unknown input 'mind'. Use one of auto, gamepad") and "[" not in line
+    assert main(["demo", "--profile", "nope", "--headless", "--duration", "1", "-o", str(tmp_path)]) == 1
+    line = _error(capsys)
+    assert "no bundled gamepad profile named 'nope'" in line and "[" not in line
+    assert main(["info", str(canal_file), "--robot", "ur5"]) == 1
+    assert _error(capsys).count("--robot") == 2  # where, and the fix: "--robot: ... Use --robot sim"
+    assert main(["build", str(canal_file), str(canal_file), "-o", str(tmp_path / "c.npz"), "--format", "zzz"]) == 1
+    assert _error(capsys).startswith("error: --format: unknown format 'zzz'. Use one of geosacs-npz")

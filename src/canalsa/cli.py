@@ -228,6 +228,10 @@ def build(
         from .core.placement import Placement
 
         placement = Placement.parse(place)
+    if format is not None:
+        from .formats import FORMATS
+
+        format = checked_choice(format, FORMATS, "--format", "format")
     demonstrations = load_demonstrations(demos, format=format, topic=topic)
     console.print(_read_line(demos, format, demonstrations))
     canal, seconds = _built_canal(demonstrations, CanalConfig(spacing=spacing), smooth)
@@ -256,7 +260,7 @@ def info(
         if robot not in PLACE_ROBOTS:
             from .errors import ConfigError
 
-            raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
+            raise ConfigError(f"no kinematic model for robot {robot!r}", "--robot", "Use --robot sim")
         from .robots.sim.reach import check_reach
 
         console.print(f"reach ({robot}): {check_reach(canal).describe()}")
@@ -354,6 +358,10 @@ def _launch(canal, task: str | None, **choices) -> None:
 
     choices["mapping"] = checked_choice(choices["mapping"], MAPPING_NAMES, "--mapping", "input mapping")
     choices["user"] = checked_choice(choices["user"], VIEW_NAMES, "--user", "seat")
+    if "robot" in choices:  # before the run folder is made
+        from .robots.factory import ROBOT_KINDS
+
+        choices["robot"] = checked_choice(choices["robot"], ROBOT_KINDS, "--robot", "robot")
     options = LaunchOptions(task=task, **choices)
     with current_stop_signals().deferred():  # a signal in the run ends the command after these lines
         result, files = launch(canal, options, print_line=console.print)

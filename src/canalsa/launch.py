@@ -103,7 +103,7 @@ class LaunchOptions:
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
             raise ConfigError(
-                f"unknown input {self.input!r}", "--input", f"Use one of {list(INPUT_KINDS)} or script:FILE"
+                f"unknown input {self.input!r}", "--input", f"Use one of {', '.join(INPUT_KINDS)}, or script:FILE"
             )
         if self.duration is not None and not self.duration > 0:
             raise ConfigError(f"duration {self.duration} is not positive", "--duration", "Give seconds, e.g. 60")

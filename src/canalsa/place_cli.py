@@ -32,7 +32,7 @@ def place_command(
     from .files import check_new_output
 
     if robot not in PLACE_ROBOTS:
-        raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
+        raise ConfigError(f"no kinematic model for robot {robot!r}", "--robot", "Use --robot sim")
     check_new_output(output, force, inputs=[canal_file])
     canal = Canal.load(canal_file)
     from .robots.sim.place import find_placement

@@ -112,9 +112,8 @@ def load_profile(name_or_path: str | Path) -> Profile:
     path = Path(name_or_path)
     if path.suffix != ".toml" and not path.exists():
         raise ConfigError(
-            f"no bundled profile named {text_name!r}",
-            "profile",
-            f"Use one of {list(bundled_profiles())} or the path of your own .toml profile",
+            f"no bundled gamepad profile named {text_name!r}",
+            fix=f"Use one of {', '.join(bundled_profiles())}, or the path of your own .toml profile",
         )
     text = read_user_text(path, "profile", "Give a bundled profile name or the path of a .toml profile")
     return parse_profile(text, str(path))

@@ -63,7 +63,7 @@ def _open_inputs(kind: str, profile: Optional[str], stack: contextlib.ExitStack,
         return JoyInput.subscribed(client, load_profile(profile or "xbox"), config.joy, config.joy_topic)
     if kind not in RECORD_INPUTS and not kind.startswith("script:"):
         raise ConfigError(
-            f"unknown input {kind!r} for recording", "--input", f"Use one of {list(RECORD_INPUTS)} or script:FILE"
+            f"unknown input {kind!r} for recording", "--input", f"Use one of {', '.join(RECORD_INPUTS)}, or script:FILE"
         )
     from ..launch import LaunchOptions, open_inputs
 
