@@ -116,7 +116,7 @@ def test_update_before_start_and_bad_arguments_raise(arch_canal, controller):
         Viewer(arch_canal, port=70000)
     with pytest.raises(ConfigError, match="scene_rate"):
         Viewer(arch_canal, scene_rate=0.0)
-    with pytest.raises(ConfigError, match="no bundled profile"):
+    with pytest.raises(ConfigError, match="no bundled gamepad profile"):
         Viewer(arch_canal, profile="no-such-pad")
 
 
