@@ -151,3 +151,16 @@ def test_version_prints_the_installed_version():
 
     result = run("--version")
     assert result.returncode == 0 and result.stdout.strip() == f"canalsa {__version__}"
+
+
+def test_build_says_which_radii_smoothing_lowered_and_that_the_margin_holds(tlgc_dir, tmp_path, capsys):
+    """Pick and place (TLGC, real demonstrations) is the canal whose margin costs some radius."""
+    import re
+
+    assert main(["build", str(tlgc_dir / "pick_place.mat"), "-o", str(tmp_path / "pp.npz")]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    lowered = re.search(r"radius lowered (\d+) disks, by up to (\d+\.\d) % \(to keep the disks apart\)", out)
+    assert lowered and int(lowered.group(1)) > 0 and 0.0 < float(lowered.group(2)) < 10.0, out
+    assert re.search(r"disks apart margin kept: nearby disks at least 5 % of their distance apart \(closest \d", out)
+    record = Canal.load(tmp_path / "pp.npz").provenance["smoothing"]
+    assert record["radius_reduced_disks"] == int(lowered.group(1)) and record["margin"]["short"] == 0
