@@ -28,7 +28,9 @@ class PoseTarget:
 
 def _as_vector(values, size: int) -> np.ndarray | None:
     """``values`` as a new float array of shape (size,), or None if it is not ``size`` finite numbers."""
-    if isinstance(values, np.ndarray) and values.dtype.kind in "biuf":  # without NumPy's generic conversion
+    if isinstance(values, np.ndarray) and values.dtype.kind in "biufc":  # without NumPy's generic conversion
+        if values.dtype.kind == "c":
+            return None
         array = values.astype(float)
     else:
         try:

@@ -166,7 +166,9 @@ def dls_step(
             for c in range(b):
                 total -= hessian[a, c] * hessian[b, c]
             if a == b:
-                if not total > 0.0:
+                if not math.isfinite(total):
+                    return NOT_FINITE  # a non-finite target, configuration or Jacobian
+                if total <= 0.0:
                     return NOT_POSITIVE_DEFINITE
                 hessian[a, a] = math.sqrt(total)
             else:

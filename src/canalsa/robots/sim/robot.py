@@ -119,7 +119,9 @@ class SimRobot:
             self.data.ctrl[self._gripper_actuator] = self.description.finger_open
         mujoco.mj_forward(self.model, self.data)
         self._ik.reset(home)
-        self._target_position, self._target_orientation = self._measured_pose()
+        wxyz = self._site_wxyz
+        mujoco.mju_mat2Quat(wxyz, self.data.site_xmat[self._site])
+        self._target_position, self._target_orientation = self.data.site_xpos[self._site].copy(), wxyz[_XYZW]
         self._end_time = 0.0
         self._next_ik_time = 0.0
         self._error = ""
@@ -163,18 +165,20 @@ class SimRobot:
 
     def state(self) -> RobotState:
         """The measured state now (no time passes)."""
-        position, orientation = self._measured_pose()
-        target = self._target_orientation
+        data, site = self.data, self._site
+        wxyz = self._site_wxyz
+        mujoco.mju_mat2Quat(wxyz, data.site_xmat[site])
+        position, orientation = data.site_xpos[site].copy(), wxyz[_XYZW]  # fancy indexing: a copy
         # angle of the rotation between two unit quaternions: 2 acos |<q_target, q>|
-        cosine = min(abs(float(np.dot(target, orientation))), 1.0)
+        cosine = min(abs(float(self._target_orientation @ orientation)), 1.0)
         offset = self._target_position - position
         return RobotState(
             position=position,
             orientation=orientation,
             gripper=self._measured_closure(),
-            joint_positions=self.data.qpos[self._arm_qpos],
-            time=self.data.time,
-            position_error=math.sqrt(float(np.dot(offset, offset))),
+            joint_positions=data.qpos[self._arm_qpos],
+            time=data.time,
+            position_error=math.sqrt(float(offset @ offset)),
             orientation_error=2.0 * math.acos(cosine),
             ok=not self._error,
             error=self._error,
@@ -275,12 +279,6 @@ class SimRobot:
         if self.description.finger_joints:
             open_, closed = self.description.finger_open, self.description.finger_closed
             self.data.ctrl[self._gripper_actuator] = open_ + self._gripper_target * (closed - open_)
-
-    def _measured_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The end-effector site's position (3,), m, and scalar-last orientation (4,): fresh arrays."""
-        wxyz = self._site_wxyz
-        mujoco.mju_mat2Quat(wxyz, self.data.site_xmat[self._site])
-        return self.data.site_xpos[self._site].copy(), wxyz[_XYZW]  # fancy indexing: a copy
 
     def _measured_closure(self) -> float:
         if not self.description.finger_joints:
