@@ -36,7 +36,7 @@ _XYZW = np.array([1, 2, 3, 0])
 
 
 class SimRobot:
-    """A simulated robot arm in MuJoCo, tracking end-effector poses with mink IK.
+    """A simulated robot arm in MuJoCo, tracking end-effector poses with differential IK.
 
     Parameters
     ----------
@@ -119,9 +119,7 @@ class SimRobot:
             self.data.ctrl[self._gripper_actuator] = self.description.finger_open
         mujoco.mj_forward(self.model, self.data)
         self._ik.reset(home)
-        wxyz = self._site_wxyz
-        mujoco.mju_mat2Quat(wxyz, self.data.site_xmat[self._site])
-        self._target_position, self._target_orientation = self.data.site_xpos[self._site].copy(), wxyz[_XYZW]
+        self._target_position, self._target_orientation = self._site_pose()
         self._end_time = 0.0
         self._next_ik_time = 0.0
         self._error = ""
@@ -165,10 +163,8 @@ class SimRobot:
 
     def state(self) -> RobotState:
         """The measured state now (no time passes)."""
-        data, site = self.data, self._site
-        wxyz = self._site_wxyz
-        mujoco.mju_mat2Quat(wxyz, data.site_xmat[site])
-        position, orientation = data.site_xpos[site].copy(), wxyz[_XYZW]  # fancy indexing: a copy
+        data = self.data
+        position, orientation = self._site_pose()
         # angle of the rotation between two unit quaternions: 2 acos |<q_target, q>|
         cosine = min(abs(float(self._target_orientation @ orientation)), 1.0)
         offset = self._target_position - position
@@ -279,6 +275,12 @@ class SimRobot:
         if self.description.finger_joints:
             open_, closed = self.description.finger_open, self.description.finger_closed
             self.data.ctrl[self._gripper_actuator] = open_ + self._gripper_target * (closed - open_)
+
+    def _site_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The end-effector site's position (3,), m, and scalar-last orientation (4,): new arrays."""
+        wxyz = self._site_wxyz
+        mujoco.mju_mat2Quat(wxyz, self.data.site_xmat[self._site])
+        return self.data.site_xpos[self._site].copy(), wxyz[_XYZW]  # fancy indexing: a copy
 
     def _measured_closure(self) -> float:
         if not self.description.finger_joints:
