@@ -235,3 +235,19 @@ def test_resting_objects_sleep_and_a_grasp_wakes_and_carries_them():
     assert episode.held is None
     assert episode.body_poses()[0][0][2] == pytest.approx(positions[0][2], abs=0.003)  # fell back down
     episode.robot.close()
+
+
+# --- determinism -------------------------------------------------------------------------------
+
+
+def test_an_episode_run_twice_gives_the_same_measures():
+    """Sleeping islands, batched steps and the compiled IK keep a seeded episode reproducible."""
+    from canalsa.evaluation import StudyConfig, run_episode, study_design
+
+    config = StudyConfig(tasks=("laundry",), participants=1, time_limit=40.0)
+    spec = next(s for s in study_design(config) if s.condition == "ours")
+    first, second = run_episode(spec), run_episode(spec)
+    assert first.simulated_seconds == second.simulated_seconds == pytest.approx(40.0, abs=0.02)
+    assert first.measures == second.measures
+    assert first.reach_outcomes == second.reach_outcomes
+    assert first.measures.task_score > 0.0  # a garment was grasped, carried and dropped in the drum
