@@ -7,7 +7,7 @@
 * :class:`SessionLog` — events with controller time, JSON Lines, and the study's measures.
 """
 
-from .command import Command, ControllerState
+from .command import Command, ControlMode, ControllerState
 from .controller_config import ControllerConfig
 from .controller import SharedController
 from .intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
@@ -17,6 +17,7 @@ from .session_log import SESSION_LOG_SCHEMA_VERSION, SessionLog
 
 __all__ = [
     "Command",
+    "ControlMode",
     "ControllerConfig",
     "ControllerState",
     "HELD_ACTIONS",

@@ -7,7 +7,16 @@ from enum import StrEnum
 
 from ..core.mapping import MappedAxes
 
-__all__ = ["ControllerState", "Command"]
+__all__ = ["ControllerState", "ControlMode", "Command"]
+
+
+class ControlMode(StrEnum):
+    """What the stick does (the ``mode_toggle`` action switches)."""
+
+    POSITION = "position"
+    """The stick moves the robot on the disk (corrections)."""
+    ORIENTATION = "orientation"
+    """The stick tilts the tool about axes of the user's view; the position is held."""
 
 
 class ControllerState(StrEnum):
@@ -22,6 +31,8 @@ class ControllerState(StrEnum):
     """Advancing along the canal by itself."""
     CORRECTING = "correcting"
     """The stick moves the robot on the current disk; no progress."""
+    ORIENTING = "orienting"
+    """Orientation mode: the stick tilts the tool; no progress, the position is held."""
     PAUSED = "paused"
     """Held by ``pause_toggle`` or a disconnected device; the robot holds."""
     AT_END = "at_end"
@@ -42,7 +53,8 @@ class Command:
         ``np.asarray(command.position)`` for an array of shape (3,).
     orientation : tuple of 4 floats
         Commanded tool orientation, unit quaternion, scalar-last ``(x, y, z, w)``: the canal's
-        orientation at ``s`` turned by ``rotation_offset`` about the tool's z (approach) axis.
+        orientation at ``s`` turned by ``rotation_offset`` about the tool's z (approach) axis,
+        then by ``tilt_offset`` in the world frame.
     gripper : float
         Commanded gripper, 0.0 open or 1.0 closed.
     state : ControllerState
@@ -76,6 +88,13 @@ class Command:
         canal has none: the state offered as default, e.g. on a cheat sheet at the ends.
     time : float
         Controller time, seconds: the sum of the integrated ``dt``.
+    mode : ControlMode
+        What the stick does: move the robot (``position``) or tilt the tool (``orientation``).
+    tilt_offset : tuple of 4 floats
+        The world-frame rotation added in orientation mode, unit quaternion ``(x, y, z, w)``.
+    tilt : float
+        Rotation angle of ``tilt_offset``, radians: how far the tool is tilted away from the
+        orientation learned from the demonstrations (at most ``ControllerConfig.max_tilt``).
     """
 
     position: tuple[float, float, float]
@@ -96,3 +115,6 @@ class Command:
     rotation_offset: float
     demonstrated_gripper: float | None
     time: float
+    mode: ControlMode = ControlMode.POSITION
+    tilt_offset: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    tilt: float = 0.0

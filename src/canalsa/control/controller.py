@@ -18,7 +18,7 @@ from ..core.canal import Canal, Disk
 from ..typed_config import config_to_dict
 from ..errors import type_error
 from ..core.mapping import InputMapping, MappedAxes, ViewFrame
-from .command import Command, ControllerState
+from .command import Command, ControlMode, ControllerState
 from .controller_config import ControllerConfig
 from .disk_target import DiskTarget
 from .intent import Intent
@@ -26,18 +26,23 @@ from .progress import ProgressProfile
 from .safety import InputGuard, MotionLimiter, SafetyCounts, clamp_to_disk
 from .session_log import SessionLog
 from .tool_rotation import ToolRotation
+from .tool_tilt import ToolTilt
 
 __all__ = ["SharedController"]
 
 IDLE = ControllerState.IDLE
 RUNNING = ControllerState.RUNNING
 CORRECTING = ControllerState.CORRECTING
+ORIENTING = ControllerState.ORIENTING
 PAUSED = ControllerState.PAUSED
 AT_END = ControllerState.AT_END
 STOPPED = ControllerState.STOPPED
 
-#: States in which the robot moves (progress, corrections, rotation).
-_MOVING = (RUNNING, CORRECTING, AT_END)
+#: States in which the robot moves (progress, corrections, tilt, rotation).
+_MOVING = (RUNNING, CORRECTING, ORIENTING, AT_END)
+
+#: States of a push of the stick (no progress): a correction or a tilt.
+_PUSHING = (CORRECTING, ORIENTING)
 
 _NOTHING = Intent()
 
@@ -76,9 +81,9 @@ class SharedController:
     A tick does, in this order: check ``dt`` (clamped to ``[0, max_dt]``, controller time
     advances by it); ``stop`` (latches; nothing else happens while stopped); the device
     connection (disconnected: pause, ignore the rest); the actions ``pause_toggle``, ``start``,
-    ``reverse``, ``home``, ``speed_up``, ``speed_down``, ``gripper_toggle``; then motion: a
-    correction while the stick is held, else progress; rotation; finally the command through
-    the safety limits.
+    ``reverse``, ``home``, ``speed_up``, ``speed_down``, ``gripper_toggle``, ``mode_toggle``;
+    then motion: while the stick is held a correction (position mode) or a tilt (orientation
+    mode), else progress; rotation; finally the command through the safety limits.
     """
 
     def __init__(
@@ -105,6 +110,7 @@ class SharedController:
         self._canal = canal
         self._mapping = mapping
         self._view = view
+        self._right = tuple(view.right.tolist())
         self._config = config
         self._profile = ProgressProfile(canal, config)
         self._log = SessionLog(self._metadata(canal, mapping, view, config)) if log is None else log
@@ -115,6 +121,8 @@ class SharedController:
             self._log, config.correction_speed, config.overshoot, config.shrink_back_disks * canal.spacing
         )
         self._tool = ToolRotation(self._log, config.rotation_rate)
+        self._tilt = ToolTilt(self._log, config.tilt_rate, config.max_tilt)
+        self._mode = ControlMode.POSITION
         self._length = canal.length
         self._nominal_length = self._profile.nominal_length
         self._grippers = None if canal.gripper is None else [1.0 if g >= 0.5 else 0.0 for g in canal.gripper.tolist()]
@@ -169,6 +177,11 @@ class SharedController:
         return self._state
 
     @property
+    def mode(self) -> ControlMode:
+        """What the stick does: move the robot or tilt the tool (``mode_toggle`` switches)."""
+        return self._mode
+
+    @property
     def time(self) -> float:
         """Controller time, s: the sum of the integrated ``dt``."""
         return self._time
@@ -196,18 +209,18 @@ class SharedController:
         """
         self._check_view(view)
         self._view = view
+        self._right = tuple(view.right.tolist())
         self._axes = None
         self._log.record("view", self._time, **self._view_record(view))
 
     def reset(self) -> None:
         """Leave any state (in particular ``stopped``) for ``idle``, where the robot is.
 
-        The target, the rotation offset, the gripper and the speed level are kept and the
-        commanded position starts from where it was held, so nothing jumps; ``start`` then
-        runs forward from here and ``home`` drives back to the start.
+        The target, the rotation and tilt offsets, the control mode, the gripper and the speed
+        level are kept and the commanded position starts from where it was held, so nothing
+        jumps; ``start`` then runs forward from here and ``home`` drives back to the start.
         """
-        if self._on_disk.correcting:
-            self._finish_correction(self._time)
+        self._end_push(self._time)
         self._state = IDLE
         self._direction = 1
         self._homing = False
@@ -267,13 +280,15 @@ class SharedController:
                 self._pause(t, "disconnected")
         state = self._state
         if state in _MOVING:
-            if jx != 0.0 or jy != 0.0:
-                self._correct(jx, jy, dt, t)
-            else:
-                if state is CORRECTING:
+            if jx == 0.0 and jy == 0.0:
+                if state in _PUSHING:
                     self._release(t)
                 if self._state is RUNNING:
                     self._advance(dt, t)
+            elif self._mode is ControlMode.ORIENTATION:
+                self._orient(jx, jy, dt, t)
+            else:
+                self._correct(jx, jy, dt, t)
             self._tool.turn(turn, dt, t)
         else:
             self._tool.turn(0, dt, t)
@@ -303,6 +318,16 @@ class SharedController:
         if intent.gripper_toggle:
             self._gripper = 1.0 - self._gripper
             self._log.record("gripper", t, value=self._gripper, s=self._s)
+        if intent.mode_toggle:
+            self._toggle_mode(t)
+
+    def _toggle_mode(self, t: float) -> None:
+        """Switch what the stick does; a push in progress ends (the next tick starts the other kind)."""
+        if self._state in _PUSHING:
+            self._release(t)
+        position = self._mode is ControlMode.POSITION
+        self._mode = ControlMode.ORIENTATION if position else ControlMode.POSITION
+        self._log.record("mode", t, mode=str(self._mode), s=self._s)
 
     def _at_end(self) -> bool:
         """Whether the target is at the end of the canal it is heading to."""
@@ -324,14 +349,12 @@ class SharedController:
         self._log.record("resume", t, s=self._s)
 
     def _pause(self, t: float, reason: str) -> None:
-        if self._state is CORRECTING:
-            self._finish_correction(t)
+        self._end_push(t)
         self._state = PAUSED
         self._log.record("pause", t, reason=reason, s=self._s)
 
     def _stop(self, t: float) -> None:
-        if self._on_disk.correcting:
-            self._finish_correction(t)
+        self._end_push(t)
         self._tool.turn(0, 0.0, t)
         self._state = STOPPED
         self._limiter.hold(self._limiter.position)
@@ -408,9 +431,15 @@ class SharedController:
         self._on_disk.begin(t, self._s, axes.case)
         self._state = CORRECTING
 
+    def _orient(self, jx: float, jy: float, dt: float, t: float) -> None:
+        """Tilt the tool with the stick (orientation mode: no progress, the target stays)."""
+        self._state = ORIENTING
+        orientation = self._tilt.orientation(self._tool.orientation(self._disk.orientation))
+        self._tilt.push(jx, jy, dt, t, orientation, self._right)
+
     def _release(self, t: float) -> None:
-        """The stick was let go: log the correction and go back to progress (or the end)."""
-        self._finish_correction(t)
+        """The stick was let go: log the push and go back to progress (or the end)."""
+        self._end_push(t)
         self._state = RUNNING
         if self._at_end():
             if self._homing:
@@ -421,6 +450,12 @@ class SharedController:
     def _finish_correction(self, t: float) -> None:
         self._on_disk.finish(t, self._disk)
         self._latched = None
+
+    def _end_push(self, t: float) -> None:
+        """Log and end a correction or a tilt in progress (the state is the caller's business)."""
+        if self._on_disk.correcting:
+            self._finish_correction(t)
+        self._tilt.finish(t)
 
     # ------------------------------------------------------------------------ command
     def _command(self, dt: float) -> Command:
@@ -437,7 +472,7 @@ class SharedController:
         axes = self._latched if self._latched is not None else self._current_axes()
         return Command(
             position=position,
-            orientation=self._tool.orientation(disk.orientation),
+            orientation=self._tilt.orientation(self._tool.orientation(disk.orientation)),
             gripper=self._gripper,
             state=self._state,
             s=self._s,
@@ -454,6 +489,9 @@ class SharedController:
             rotation_offset=self._tool.angle,
             demonstrated_gripper=None if self._grippers is None else self._grippers[disk.index],
             time=self._time,
+            mode=self._mode,
+            tilt_offset=self._tilt.offset,
+            tilt=self._tilt.angle,
         )
 
     # ------------------------------------------------------------------------ helpers

@@ -43,6 +43,12 @@ class ControllerConfig:
         boundary over this many disk spacings of arc length travelled, >= 1.
     rotation_rate : float
         Speed of ``rotate_cw`` / ``rotate_ccw`` about the tool's approach axis, rad/s.
+    tilt_rate : float
+        Turning speed of the tool in orientation mode at full stick deflection, rad/s (>= 0);
+        ``rotation_rate + tilt_rate`` is at most ``max_angular_speed``.
+    max_tilt : float
+        Largest angle by which orientation mode may turn the tool away from the orientation
+        learned from the demonstrations, rad, in [0, pi].
     end_zone_length : float
         Length at each end of the canal in which progress slows, m.
     end_zone_factor : float
@@ -101,6 +107,8 @@ class ControllerConfig:
     overshoot: float = 0.03
     shrink_back_disks: int = 10
     rotation_rate: float = 0.5
+    tilt_rate: float = 0.5
+    max_tilt: float = math.radians(45.0)
     end_zone_length: float = 0.05
     end_zone_factor: float = 0.5
     wide_quantile: float = 0.8
@@ -139,6 +147,10 @@ class ControllerConfig:
         _positive(self, "correction_speed")
         _at_least_zero(self, "overshoot")
         _at_least_zero(self, "rotation_rate")
+        _at_least_zero(self, "tilt_rate")
+        if not _number(self, "max_tilt") <= math.pi:
+            raise ConfigError(f"max_tilt = {self.max_tilt!r} rad is above pi", _WHERE, "Use e.g. 0.785 (45 degrees)")
+        _at_least_zero(self, "max_tilt")
         _at_least_zero(self, "end_zone_length")
         _at_least_zero(self, "spread_threshold")
         _at_least_zero(self, "zone_ramp")
@@ -165,7 +177,13 @@ class ControllerConfig:
             )
         _at_most(self, "approach_speed", "max_speed")
         _at_most(self, "approach_angular_speed", "max_angular_speed")
-        _at_most(self, "rotation_rate", "max_angular_speed")
+        if self.rotation_rate + self.tilt_rate > self.max_angular_speed:
+            raise ConfigError(
+                f"rotation_rate + tilt_rate = {self.rotation_rate + self.tilt_rate} rad/s is above "
+                f"max_angular_speed = {self.max_angular_speed} rad/s (both turns may act at once)",
+                _WHERE,
+                "Lower rotation_rate or tilt_rate, or raise max_angular_speed",
+            )
         quantile = _number(self, "wide_quantile")
         if not 0.0 <= quantile < 1.0:
             raise ConfigError(f"wide_quantile = {quantile!r} is outside [0, 1)", _WHERE, "Use e.g. 0.8")

@@ -18,7 +18,9 @@ from ..errors import ConfigError, InputError, InputTypeError, brief
 __all__ = ["Intent", "PRESS_ACTIONS", "HELD_ACTIONS", "STICK_TOLERANCE"]
 
 #: Actions that fire once, on the tick they are pressed.
-PRESS_ACTIONS = ("start", "stop", "pause_toggle", "reverse", "gripper_toggle", "speed_up", "speed_down", "home")
+PRESS_ACTIONS = (
+    "start", "stop", "pause_toggle", "reverse", "gripper_toggle", "speed_up", "speed_down", "home", "mode_toggle",
+)
 
 #: Actions that last as long as they are held.
 HELD_ACTIONS = ("rotate_cw", "rotate_ccw")
@@ -53,6 +55,9 @@ class Intent:
         False when the device reports it is disconnected: the controller pauses the robot.
     start, stop, pause_toggle, reverse, gripper_toggle, speed_up, speed_down, home : bool
         Actions pressed on this tick (one tick per press).
+    mode_toggle : bool
+        Pressed on this tick: switch the stick between moving the robot (position mode) and
+        tilting the tool (orientation mode).
     rotate_cw, rotate_ccw : bool
         Held actions: rotate the tool about its approach axis while true.
 
@@ -84,6 +89,7 @@ class Intent:
     speed_up: bool = False
     speed_down: bool = False
     home: bool = False
+    mode_toggle: bool = False
     rotate_cw: bool = False
     rotate_ccw: bool = False
 
