@@ -38,6 +38,7 @@ ACTION_LABELS = {
     "speed_up": "faster",
     "speed_down": "slower",
     "home": "go home",
+    "mode_toggle": "position / orientation mode",
     "rotate_cw": "rotate right",
     "rotate_ccw": "rotate left",
 }
@@ -118,7 +119,7 @@ _LABELS = {
         "a": "Cross", "b": "Circle", "x": "Square", "y": "Triangle", "back": "Create",
         "guide": "PS", "start": "Options", "leftstick": "L3", "rightstick": "R3",
         "leftshoulder": "L1", "rightshoulder": "R1", "lefttrigger": "L2", "righttrigger": "R2",
-        "misc1": "Mute",
+        "misc1": "Mute", "touchpad": "Touchpad",
     },
     "generic": {
         "a": "South", "b": "East", "x": "West", "y": "North", "back": "Back", "guide": "Guide",

@@ -314,6 +314,11 @@ def _draw_footer(figure: Figure, profile: Profile) -> None:
         f"{stick} forward  →  away from you / up",
         "let go  →  the robot carries on along the task",
     ]
+    mode = next((b for b in profile.buttons if b.action == "mode_toggle"), None)
+    if mode is not None:
+        lines.append(
+            f"{button_label(mode.button, profile.layout)}  →  orientation mode: the stick tilts the tool"
+        )
     figure.text(0.05, 0.255, "Stick (orange arrows)", fontsize=13, weight="bold")
     for i, line in enumerate(lines):
         figure.text(0.05, 0.215 - i * 0.035, line, fontsize=11)

@@ -7,7 +7,7 @@ prints it.
 
 A keyboard has no stick and, in a terminal, no key-up events: the terminal repeats a held key
 instead. :class:`KeyboardInput` therefore treats each key event as "held for ``hold_time``" (a
-repeat extends the hold), and ignores repeats of the toggling actions (pause, reverse, gripper)
+repeat extends the hold), and ignores repeats of the toggling actions (pause, reverse, gripper, mode)
 so that holding G does not open and close the gripper over and over. The browser page calls
 :meth:`KeyboardInput.release` on key-up. :class:`TerminalKeyboard` reads a terminal in cbreak mode
 without blocking; Ctrl-C still interrupts.
@@ -63,6 +63,7 @@ ACTION_KEYS = {
     "q": "rotate_ccw",
     "e": "rotate_cw",
     "h": "home",
+    "m": "mode_toggle",
 }
 
 #: How keys are written for people.
@@ -75,7 +76,7 @@ HOLD_TIME = 0.3
 #: longer than a terminal's delay before it starts repeating (typically 0.25–0.6 s).
 REPEAT_WINDOW = 0.6
 
-_TOGGLES = ("pause_toggle", "reverse", "gripper_toggle")
+_TOGGLES = ("pause_toggle", "reverse", "gripper_toggle", "mode_toggle")
 _HELD = ("rotate_cw", "rotate_ccw")
 _ARROWS = {"A": "ArrowUp", "B": "ArrowDown", "C": "ArrowRight", "D": "ArrowLeft"}
 

@@ -14,7 +14,7 @@ import numpy as np
 import viser
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-from ..control.command import Command, ControllerState
+from ..control.command import Command, ControlMode, ControllerState
 from ..devices.cheatsheet import cheat_sheet_figure
 from ..devices.keyboard import keyboard_help
 from ..devices.buttons import ACTION_LABELS, button_label
@@ -36,6 +36,7 @@ _STATE_TEXT = {
     ControllerState.IDLE: "○ waiting for start",
     ControllerState.RUNNING: "● running",
     ControllerState.CORRECTING: "◉ correcting",
+    ControllerState.ORIENTING: "⟲ tilting the tool",
     ControllerState.PAUSED: "❚❚ paused",
     ControllerState.AT_END: "● at the end",
     ControllerState.STOPPED: "■ STOPPED",
@@ -98,13 +99,21 @@ def status_markdown(
         f"**State:** {state} · ⚠ **{alert}**" if alert else f"**State:** {state}, {heading}",
         f"**Progress:** {progress:.0f} % ({command.s:.2f} of {canal_length:.2f} m)",
         f"**Speed level:** {command.speed_level + 1} ({100.0 * command.speed:.1f} cm/s now)",
-        f"**Gripper:** {gripper} · **Tool turned:** {math.degrees(command.rotation_offset):+.0f}°",
-        f"**Mapping:** {command.mapping_case}",
+        f"**Gripper:** {gripper} · **Tool turned:** {math.degrees(command.rotation_offset):+.0f}°, "
+        f"**tilted:** {math.degrees(command.tilt):.0f}°",
+        _stick_line(command),
         f"**Canal:** {canal}",
         f"**Score:** {format_score(score)} · "
         f"**Time:** {'–' if timer is None else format_timer(float(timer))}",
     ]
     return "  \n".join(lines)
+
+
+def _stick_line(command: Command) -> str:
+    """What the stick does now: the mode, and in position mode the mapping's case."""
+    if command.mode == ControlMode.ORIENTATION:
+        return "**Stick:** ⟲ **tilts the tool** (orientation mode; the mode button switches back)"
+    return f"**Stick:** moves the robot · **Mapping:** {command.mapping_case}"
 
 
 def cheat_sheet_markdown(profile: Profile | None) -> str:
@@ -123,7 +132,10 @@ def cheat_sheet_markdown(profile: Profile | None) -> str:
     )
     parts.append(
         "**Arrows in the 3-D view:** orange = where *stick right* moves the robot, purple = "
-        "*stick forward*. Let go and the robot carries on along the task."
+        "*stick forward*. Let go and the robot carries on along the task. In **orientation mode** "
+        "(the mode button, key M) the stick tilts the tool instead: right turns its tip to your right, "
+        "forward turns it away from you (or up, for a tool pointing away); the robot holds its place "
+        "while the stick is pushed."
     )
     return "\n\n".join(parts)
 

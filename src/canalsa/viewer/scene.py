@@ -9,7 +9,7 @@
 ``/canal/disks``           the same disks, translucent
 ``/current/ring``          the current disk's boundary, highlighted (with ``/current/fill``)
 ``/current/axes``          its correction axes ``x_s`` (red) and ``y_s`` (green), radius long
-``/mapping/arrows``        where stick right (orange) and stick forward (purple) move the tool
+``/mapping/arrows``        where stick right (orange) and forward (purple) move the tool; hidden in orientation mode
 ``/mapping/right_label``   and ``/mapping/forward_label``: their names at the arrow tips
 ``/ee/commanded``          the commanded tool pose (frame with an orange dot)
 ``/ee/actual``             the measured tool pose (frame with a blue dot)
@@ -36,7 +36,7 @@ from scipy.spatial.transform import Rotation
 from viser.extras import ViserUrdf
 
 from ..core.canal import Canal
-from ..control.command import Command
+from ..control.command import Command, ControlMode
 from ..errors import ConfigError, FormatError
 from ..core.geometry import quaternions_xyzw_to_wxyz
 from ..tasks.scenes import Box, Opening, Rectangle, Scene
@@ -405,10 +405,11 @@ class SceneDrawing:
         forward = ARROW_LENGTH * np.asarray(command.mapped_axes.displacement(0.0, 1.0), dtype=float)
         arrows = self.handles["/mapping/arrows"]
         arrows.points = np.array([[start, start + right], [start, start + forward]])
-        arrows.visible = True
+        moving = command.mode == ControlMode.POSITION  # in orientation mode the stick tilts the tool
+        arrows.visible = moving
         for name, arrow in (("/mapping/right_label", right), ("/mapping/forward_label", forward)):
             self.handles[name].position = start + LABEL_DISTANCE * arrow
-            self.handles[name].visible = True
+            self.handles[name].visible = moving
 
     def _show_robot(self, state) -> None:
         actual = self.handles["/ee/actual"]

@@ -329,6 +329,7 @@ class Viewer:
         if self._due("panel", now):
             alert = None if robot_state is None or robot_state.ok else robot_state.error
             self.panel.show_status(command, score, timer, alert)
+            self.controls.show_mode(command.mode)
         if camera_image is not None and self._due("camera", now):
             self.panel.show_camera(camera_image() if callable(camera_image) else camera_image)
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import viser
 
+from ..control.command import ControlMode
 from ..control.intent import HELD_ACTIONS, PRESS_ACTIONS, Intent
 from ..devices.keyboard import ACTION_KEYS, STICK_KEYS
 from ..devices.buttons import ACTION_LABELS
@@ -47,6 +48,7 @@ __all__ = [
     "PAD_DIRECTIONS",
     "PAD_LABELS",
     "ACTION_BUTTON_LABELS",
+    "MODE_TEXT",
     "WebInput",
     "WebControls",
     "add_web_controls",
@@ -99,6 +101,13 @@ ACTION_BUTTON_LABELS = {
     "speed_up": "+ Faster",
     "rotate_ccw": "⟲ Rotate left",
     "rotate_cw": "⟳ Rotate right",
+    "mode_toggle": "⇆ Position / orientation",
+}
+
+#: The line under the joystick saying what the stick does, per control mode (Markdown).
+MODE_TEXT = {
+    ControlMode.POSITION: "**Mode: position** · the stick moves the robot",
+    ControlMode.ORIENTATION: "**Mode: ⟲ orientation** · the stick tilts the tool; the robot holds its place",
 }
 
 _PAD_LAYOUT = (
@@ -272,11 +281,20 @@ class WebControls:
         One button per key of :data:`ACTION_BUTTON_LABELS`.
     strength : viser.GuiSliderHandle
         The stick strength slider (``WebInput.strength``).
+    mode : viser.GuiMarkdownHandle
+        The line under the joystick saying what the stick does (:data:`MODE_TEXT`).
     """
 
     pad: dict
     buttons: dict
     strength: object
+    mode: object
+
+    def show_mode(self, mode: ControlMode) -> None:
+        """Say under the joystick what the stick does in ``mode`` (sent only when it changes)."""
+        text = MODE_TEXT[ControlMode(mode)]
+        if self.mode.content != text:
+            self.mode.content = text
 
 
 def add_web_controls(server: viser.ViserServer, web_input: WebInput, guard: ChannelGuard | None = None) -> WebControls:
@@ -313,6 +331,7 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput, guard: Chan
         strength = gui.add_slider("Stick strength", min=MIN_STRENGTH, max=1.0, step=0.05, initial_value=web_input.strength)
         strength.on_update(_strength_setter(web_input, strength))
         _allow(guard, strength, WidgetRule("number", controller_only=True, low=MIN_STRENGTH, high=1.0))
+        mode = gui.add_markdown(MODE_TEXT[ControlMode.POSITION])
     buttons = {}
     with gui.add_folder("Buttons"):
         for action, label in ACTION_BUTTON_LABELS.items():
@@ -325,7 +344,7 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput, guard: Chan
                 fast = web_input.stop if action == "stop" else None
                 _allow(guard, button, WidgetRule("click", controller_only=fast is None, fast=fast))
             buttons[action] = button
-    return WebControls(pad=pad, buttons=buttons, strength=strength)
+    return WebControls(pad=pad, buttons=buttons, strength=strength, mode=mode)
 
 
 def _allow(guard: ChannelGuard | None, handle, rule: WidgetRule) -> None:
