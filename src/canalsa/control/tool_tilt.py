@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 
-from ..core.geometry import Vector3, cross3, dot3, slerp_quaternion
+from ..core.geometry import Vector3, cross3, dot3
 from .session_log import SessionLog
 
 __all__ = ["ToolTilt", "tilt_axis", "quaternion_multiply", "quaternion_angle", "approach_axis"]
@@ -142,11 +142,6 @@ class ToolTilt:
         """How far the offset turns the tool from the learned orientation, rad."""
         return quaternion_angle(self.offset)
 
-    @property
-    def pushing(self) -> bool:
-        """Whether a push is in progress."""
-        return self._push is not None
-
     def push(self, jx: float, jy: float, dt: float, t: float, orientation: Quaternion, right: Vector3) -> None:
         """Tilt for ``dt`` s with the stick ``(jx, jy)``, the tool at ``orientation``, up to time ``t``.
 
@@ -156,23 +151,13 @@ class ToolTilt:
             self._push = (t, self.offset)
         omega = tilt_axis(jx, jy, approach_axis(orientation), right)
         step = self._rate * dt
-        previous = self.offset
-        candidate = _canonical(quaternion_multiply(_rotation((omega[0] * step, omega[1] * step, omega[2] * step)), previous))
+        turn = _rotation((omega[0] * step, omega[1] * step, omega[2] * step))
+        candidate = _canonical(quaternion_multiply(turn, self.offset))
         if quaternion_angle(candidate) > self._max:
-            candidate = self._along_the_bound(previous, candidate, step * math.sqrt(dot3(omega, omega)))
+            # Pulled back onto the bound about its own axis: the tilt slides along the bound. The
+            # pull-back never lengthens the step (the bound is a geodesic ball of rotations).
+            candidate = _limited_to(candidate, self._max)
         self.offset = candidate
-
-    def _along_the_bound(self, previous: Quaternion, candidate: Quaternion, step: float) -> Quaternion:
-        """The candidate pulled back onto the bound, no farther than ``step`` rad from ``previous``."""
-        bounded = _limited_to(candidate, self._max)
-        moved = quaternion_angle(_canonical(quaternion_multiply(bounded, _inverse(previous))))
-        if moved > step:
-            if _dot4(previous, bounded) < 0.0:
-                bounded = (-bounded[0], -bounded[1], -bounded[2], -bounded[3])
-            bounded = _canonical(slerp_quaternion(previous, bounded, step / moved))
-        if quaternion_angle(bounded) > self._max:  # rounding
-            bounded = _limited_to(bounded, self._max)
-        return bounded
 
     def finish(self, t: float) -> None:
         """End the push in progress (if any) at time ``t`` and log it."""
@@ -194,7 +179,3 @@ class ToolTilt:
 
 def _inverse(q: Quaternion) -> Quaternion:
     return (-q[0], -q[1], -q[2], q[3])
-
-
-def _dot4(a: Quaternion, b: Quaternion) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
