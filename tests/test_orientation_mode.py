@@ -257,3 +257,38 @@ def test_a_disconnected_device_ends_the_tilt_and_pauses():
 def test_bad_tilt_settings_are_refused_with_the_fix(settings_, message):
     with pytest.raises(ConfigError, match=message):
         ControllerConfig(**settings_)
+
+
+# ------------------------------------------------------------------------ the simulated arm
+def test_the_simulated_panda_follows_a_tilt_within_the_watchdogs_tolerance():
+    pytest.importorskip("mujoco")
+    from canalsa.robots import GuardedRobot
+    from canalsa.robots.sim import SimRobot
+
+    config = ControllerConfig()
+    robot = GuardedRobot(SimRobot(), config)
+    try:
+        home = robot.reset()
+        start = np.asarray(home.position)
+        line = start + np.c_[np.zeros(60), np.linspace(0.0, 0.15, 60), np.zeros(60)]  # to the arm's left
+        canal = canal_from_directrix(line, 0.03, np.tile(home.orientation, (60, 1)))
+        controller = SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front(), config)
+        sequence = [Intent(start=True)] + [Intent()] * 30 + [TOGGLE]
+        sequence += [RIGHT] * 170 + [FORWARD] * 60 + [Intent(stick=(-0.7, -0.7))] * 60 + [Intent()] * 50
+        worst, farthest, tilted = 0.0, 0.0, None
+        for intent in sequence:
+            command = controller.tick(DT, intent)
+            state = robot.command(np.asarray(command.position), np.asarray(command.orientation), command.gripper, DT)
+            assert state.ok, state.error
+            worst = max(worst, state.orientation_error)
+            farthest = max(farthest, state.position_error)
+            if command.state is ControllerState.ORIENTING:
+                tilted = max(tilted or 0.0, command.tilt)
+        assert robot.tracking_losses == 0
+        assert tilted == pytest.approx(config.max_tilt, abs=1e-9)  # it went all the way to the bound
+        assert worst < 0.5 * config.tracking_orientation_limit  # measured: 1.0 degree (limit 20)
+        assert farthest < 0.5 * config.tracking_position_limit
+        measured_tip = Rotation.from_quat(state.orientation).apply([0.0, 0.0, 1.0])
+        np.testing.assert_allclose(measured_tip, tip(command), atol=0.02)  # settled on the tilted command
+    finally:
+        robot.close()
