@@ -292,3 +292,56 @@ def test_the_simulated_panda_follows_a_tilt_within_the_watchdogs_tolerance():
         np.testing.assert_allclose(measured_tip, tip(command), atol=0.02)  # settled on the tilted command
     finally:
         robot.close()
+
+
+# ----------------------------------------------------------------- devices and the viewer
+@pytest.mark.parametrize("name", ["xbox", "dualsense", "ps5_access", "generic"])
+def test_every_bundled_profile_binds_the_mode_button_to_a_button_of_its_own(name):
+    from canalsa.devices import load_profile
+
+    profile = load_profile(name)
+    bound = [b for b in profile.buttons if b.action == "mode_toggle"]
+    assert len(bound) == 1 and bound[0].mode == "press"
+    assert sum(b.button == bound[0].button for b in profile.buttons) == 1
+
+
+def test_the_m_key_toggles_the_mode_once_however_long_it_is_held():
+    from canalsa.devices.keyboard import KeyboardInput, keyboard_help
+
+    keyboard = KeyboardInput()
+    keyboard.press("m", 0.0)
+    keyboard.press("m", 0.3)  # the terminal's repeat of a held key
+    assert keyboard.poll(0.35).mode_toggle and not keyboard.poll(0.4).mode_toggle
+    keyboard.press("m", 1.5)
+    assert keyboard.poll(1.5).mode_toggle
+    assert ("M", "position / orientation mode") in keyboard_help()
+
+
+def test_the_viewer_shows_the_mode_in_the_status_under_the_joystick_and_hides_the_stick_arrows():
+    pytest.importorskip("viser")
+    import socket
+
+    from canalsa.viewer import Viewer
+    from canalsa.viewer.panel import STATUS_LINES, status_markdown
+    from canalsa.viewer.web_input import MODE_TEXT
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    controller, toggled = started_in_orientation_mode()
+    tilting = ticks(controller, 0.4, RIGHT)[-1]
+    text = status_markdown(tilting, ARCH_DOWN.length)
+    assert "tilting the tool" in text and "**tilts the tool**" in text and "**tilted:** 11°" in text
+    assert len(text.split("  \n")) == STATUS_LINES
+    assert "moves the robot" in status_markdown(make().current_command(), ARCH_DOWN.length)
+    viewer = Viewer(ARCH_DOWN, port=port, show_robot=False, profile="xbox", clock=lambda: 100.0)
+    viewer.start()
+    try:
+        assert viewer.controls.mode.content == MODE_TEXT[ControlMode.POSITION]
+        viewer.update(tilting)
+        assert viewer.controls.mode.content == MODE_TEXT[ControlMode.ORIENTATION]
+        assert not viewer.drawing.handles["/mapping/arrows"].visible
+        viewer.controls.buttons["mode_toggle"].value = True  # a click on the on-screen button
+        assert viewer.web_intent(100.0).mode_toggle
+    finally:
+        viewer.stop()
