@@ -135,12 +135,9 @@ class ToolTilt:
         self._max = max_tilt
         #: The offset, scalar-last, ``w >= 0``.
         self.offset: Quaternion = IDENTITY
+        #: Its rotation angle: how far the offset turns the tool from the learned orientation, rad.
+        self.angle = 0.0
         self._push: tuple[float, Quaternion] | None = None  # (start time, offset at the start)
-
-    @property
-    def angle(self) -> float:
-        """How far the offset turns the tool from the learned orientation, rad."""
-        return quaternion_angle(self.offset)
 
     def push(self, jx: float, jy: float, dt: float, t: float, orientation: Quaternion, right: Vector3) -> None:
         """Tilt for ``dt`` s with the stick ``(jx, jy)``, the tool at ``orientation``, up to time ``t``.
@@ -158,6 +155,7 @@ class ToolTilt:
             # pull-back never lengthens the step (the bound is a geodesic ball of rotations).
             candidate = _limited_to(candidate, self._max)
         self.offset = candidate
+        self.angle = quaternion_angle(candidate)
 
     def finish(self, t: float) -> None:
         """End the push in progress (if any) at time ``t`` and log it."""
