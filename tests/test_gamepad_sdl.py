@@ -26,6 +26,7 @@ from canalsa.devices.gamepad import (  # noqa: E402
     suggest_profile,
 )
 from canalsa.devices.buttons import BUTTONS, TRIGGER_BUTTONS  # noqa: E402
+from canalsa.control.intent import HELD_ACTIONS, PRESS_ACTIONS  # noqa: E402
 from canalsa.devices.profile import load_profile, parse_profile  # noqa: E402
 
 XBOX = (0x045E, 0x0B12, b"Test Xbox Series Controller")
@@ -99,9 +100,7 @@ def pads():
 
 
 def _active(intent) -> set[str]:
-    names = ("start", "stop", "pause_toggle", "reverse", "gripper_toggle", "speed_up", "speed_down", "home",
-             "rotate_cw", "rotate_ccw")
-    return {n for n in names if getattr(intent, n)}
+    return {n for n in PRESS_ACTIONS + HELD_ACTIONS if getattr(intent, n)}
 
 
 def test_sdl_is_recent_enough_for_the_access_controller():
