@@ -110,10 +110,10 @@ def status_markdown(
 
 
 def _stick_line(command: Command) -> str:
-    """What the stick does now: the mode, and in position mode the mapping's case."""
+    """What the stick does now: the mode, and in position mode the mapping's case (one short line)."""
     if command.mode == ControlMode.ORIENTATION:
-        return "**Stick:** ⟲ **tilts the tool** (orientation mode; the mode button switches back)"
-    return f"**Stick:** moves the robot · **Mapping:** {command.mapping_case}"
+        return "**Stick:** ⟲ **tilts the tool** (orientation mode)"
+    return f"**Stick:** moves the robot ({command.mapping_case})"
 
 
 def cheat_sheet_markdown(profile: Profile | None) -> str:

@@ -106,8 +106,8 @@ ACTION_BUTTON_LABELS = {
 
 #: The line under the joystick saying what the stick does, per control mode (Markdown).
 MODE_TEXT = {
-    ControlMode.POSITION: "**Mode: position** · the stick moves the robot",
-    ControlMode.ORIENTATION: "**Mode: ⟲ orientation** · the stick tilts the tool; the robot holds its place",
+    ControlMode.POSITION: "**Mode: position** · stick moves the robot",
+    ControlMode.ORIENTATION: "**Mode: ⟲ orientation** · stick tilts the tool",
 }
 
 _PAD_LAYOUT = (
