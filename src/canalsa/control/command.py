@@ -76,6 +76,9 @@ class Command:
         canal has none: the state offered as default, e.g. on a cheat sheet at the ends.
     time : float
         Controller time, seconds: the sum of the integrated ``dt``.
+    reaching : bool
+        Whether reach is held: the stick may push the target up to ``radius + reach`` beyond
+        the edge, at the reduced reach speed.
     """
 
     position: tuple[float, float, float]
@@ -96,3 +99,4 @@ class Command:
     rotation_offset: float
     demonstrated_gripper: float | None
     time: float
+    reaching: bool = False

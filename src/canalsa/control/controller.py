@@ -110,9 +110,13 @@ class SharedController:
         self._log = SessionLog(self._metadata(canal, mapping, view, config)) if log is None else log
         self._guard = InputGuard(config, self._log)
         self._levels = config.speed_levels
-        self._overshoot = config.overshoot
         self._on_disk = DiskTarget(
-            self._log, config.correction_speed, config.overshoot, config.shrink_back_disks * canal.spacing
+            self._log,
+            config.correction_speed,
+            config.overshoot,
+            config.shrink_back_disks * canal.spacing,
+            config.reach,
+            config.reach_speed_factor,
         )
         self._tool = ToolRotation(self._log, config.rotation_rate)
         self._length = canal.length
@@ -244,7 +248,8 @@ class SharedController:
         Returns
         -------
         Command
-            Always finite, within ``radius + overshoot`` of the disk centre at ``s``.
+            Always finite, within ``radius + overshoot`` of the disk centre at ``s`` (within
+            ``radius + reach`` while reaching and until what a reach left behind shrank back).
         """
         guard = self._guard
         dt = guard.check_dt(dt, self._time)
@@ -260,14 +265,17 @@ class SharedController:
             jx, jy = guard.check_stick(intent.stick, intent.stick_age, t)
             self._act(intent, t)
             turn = intent.rotate_cw - intent.rotate_ccw
+            reach = intent.reach
         else:
             jx = jy = 0.0
             turn = 0
+            reach = False
             if self._state in _MOVING:
                 self._pause(t, "disconnected")
         state = self._state
         if state in _MOVING:
-            if jx != 0.0 or jy != 0.0:
+            self._set_reach(reach, t)
+            if jx != 0.0 or jy != 0.0 or reach:
                 self._correct(jx, jy, dt, t)
             else:
                 if state is CORRECTING:
@@ -402,6 +410,14 @@ class SharedController:
         axes = self._latched if self._latched is not None else self._current_axes()
         self._on_disk.push(jx, jy, dt, t, axes, self._disk, self._s)
 
+    def _set_reach(self, held: bool, t: float) -> None:
+        """Reach pressed or let go (in a moving state); holding it keeps a correction going."""
+        on_disk = self._on_disk
+        if held:
+            on_disk.start_reach(t, self._s)
+        elif on_disk.reaching:
+            on_disk.end_reach(t, self._disk, self._s)
+
     def _begin_correction(self, t: float) -> None:
         axes = self._current_axes()
         self._latched = axes if self._config.latch_mapping else None
@@ -419,6 +435,7 @@ class SharedController:
                 self._state = AT_END
 
     def _finish_correction(self, t: float) -> None:
+        self._on_disk.end_reach(t, self._disk, self._s)
         self._on_disk.finish(t, self._disk)
         self._latched = None
 
@@ -429,7 +446,7 @@ class SharedController:
         limiter = self._limiter
         previous = limiter.position
         position, clamped = clamp_to_disk(
-            limiter.step(target, dt), disk.center, disk.tangent, disk.radius + self._overshoot
+            limiter.step(target, dt), disk.center, disk.tangent, disk.radius + self._on_disk.excess_limit
         )
         if clamped:
             self._distance_clamped += 1
@@ -454,6 +471,7 @@ class SharedController:
             rotation_offset=self._tool.angle,
             demonstrated_gripper=None if self._grippers is None else self._grippers[disk.index],
             time=self._time,
+            reaching=self._on_disk.reaching,
         )
 
     # ------------------------------------------------------------------------ helpers

@@ -41,6 +41,12 @@ class ControllerConfig:
     shrink_back_disks : int
         After a correction that left the canal, the allowed radius shrinks back to the
         boundary over this many disk spacings of arc length travelled, >= 1.
+    reach : float
+        How far beyond the disk boundary the stick may push the target while *reach* is held,
+        m, at least ``overshoot`` (equal: reach adds nothing but the slower speed).
+    reach_speed_factor : float
+        Speed of the stick while reach is held, as a fraction of ``correction_speed``, in
+        [0.01, 1].
     rotation_rate : float
         Speed of ``rotate_cw`` / ``rotate_ccw`` about the tool's approach axis, rad/s.
     end_zone_length : float
@@ -100,6 +106,8 @@ class ControllerConfig:
     latch_mapping: bool = True
     overshoot: float = 0.03
     shrink_back_disks: int = 10
+    reach: float = 0.15
+    reach_speed_factor: float = 0.5
     rotation_rate: float = 0.5
     end_zone_length: float = 0.05
     end_zone_factor: float = 0.5
@@ -138,6 +146,13 @@ class ControllerConfig:
             raise ConfigError(f"shrink_back_disks = {disks!r} is not an integer >= 1", _WHERE, "Use e.g. 10")
         _positive(self, "correction_speed")
         _at_least_zero(self, "overshoot")
+        _at_least_zero(self, "reach")
+        if self.reach < self.overshoot:
+            raise ConfigError(
+                f"reach = {self.reach} m is below overshoot = {self.overshoot} m",
+                _WHERE,
+                "Make reach at least the overshoot (reach is how far past the edge the reach button goes)",
+            )
         _at_least_zero(self, "rotation_rate")
         _at_least_zero(self, "end_zone_length")
         _at_least_zero(self, "spread_threshold")
@@ -151,7 +166,7 @@ class ControllerConfig:
             _positive(self, name, allow_inf=True)
         for name in ("tracking_grace", "approach_speed", "approach_angular_speed", "approach_max_distance"):
             _positive(self, name)
-        for name in ("end_zone_factor", "wide_zone_factor", "spread_zone_factor"):
+        for name in ("end_zone_factor", "wide_zone_factor", "spread_zone_factor", "reach_speed_factor"):
             value = _number(self, name)
             if not 0.01 <= value <= 1.0:
                 raise ConfigError(f"{name} = {value!r} is outside [0.01, 1]", _WHERE, "Use a speed factor like 0.5")

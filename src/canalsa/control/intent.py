@@ -21,7 +21,7 @@ __all__ = ["Intent", "PRESS_ACTIONS", "HELD_ACTIONS", "STICK_TOLERANCE"]
 PRESS_ACTIONS = ("start", "stop", "pause_toggle", "reverse", "gripper_toggle", "speed_up", "speed_down", "home")
 
 #: Actions that last as long as they are held.
-HELD_ACTIONS = ("rotate_cw", "rotate_ccw")
+HELD_ACTIONS = ("rotate_cw", "rotate_ccw", "reach")
 
 #: How far beyond ±1 a stick value may be (rounding in a device's shaping); it is clipped to ±1.
 STICK_TOLERANCE = 1e-6
@@ -55,6 +55,9 @@ class Intent:
         Actions pressed on this tick (one tick per press).
     rotate_cw, rotate_ccw : bool
         Held actions: rotate the tool about its approach axis while true.
+    reach : bool
+        Held action: while true the stick may push the target past the canal's edge, up to
+        ``ControllerConfig.reach``, at the reduced reach speed; the robot does not advance.
 
     Raises
     ------
@@ -86,6 +89,7 @@ class Intent:
     home: bool = False
     rotate_cw: bool = False
     rotate_ccw: bool = False
+    reach: bool = False
 
     def __post_init__(self) -> None:
         if _BOOL_SET != set(map(type, _flags(self))):  # fast path: all of them bools
