@@ -50,6 +50,10 @@ class SessionSummary:
         Number of safety episodes (rejected, clamped or stale input).
     tracking_losses : int
         Times the tracking watchdog tripped (the arm did not follow; the run was paused).
+    reaches : int
+        Times the user held *reach* (``reach_start`` events).
+    largest_reach : float
+        Largest excess beyond the canal's edge during a reach, m (0 without reaches).
     incomplete_reason : str or None
         Why the session is not ``completed`` (None when it is).
     """
@@ -70,6 +74,8 @@ class SessionSummary:
     safety_events: int
     tracking_losses: int = 0
     incomplete_reason: str | None = None
+    reaches: int = 0
+    largest_reach: float = 0.0
 
 
 def summarize_session(log: SessionLog, time_limit: float | None = None) -> SessionSummary:
@@ -123,4 +129,6 @@ def summarize_session(log: SessionLog, time_limit: float | None = None) -> Sessi
         safety_events=len(log.of_kind("safety")),
         tracking_losses=len(losses),
         incomplete_reason=reason,
+        reaches=len(log.of_kind("reach_start")),
+        largest_reach=max((e["largest_excess"] for e in log.of_kind("reach_end")), default=0.0),
     )
