@@ -262,3 +262,48 @@ def test_random_sticks_and_reaches_stay_finite_within_radius_plus_reach(steps, h
             previous = command
     if overshoot > 0.0:  # (a hard wall, overshoot 0, may clamp the lag of a push along it, reach or not)
         assert controller.safety_counts().distance_clamped == 0
+
+
+# ------------------------------------------------------------------------ devices and pages
+def test_the_bundled_profiles_bind_reach_to_a_button_of_its_own():
+    from canalsa.devices import load_profile
+
+    expected = {"xbox": ("righttrigger", "hold"), "dualsense": ("righttrigger", "hold"),
+                "generic": ("righttrigger", "hold"), "ps5_access": ("dpright", "toggle")}  # fmt: skip
+    for name, (button, mode) in expected.items():
+        profile = load_profile(name)
+        assert profile.buttons_for("reach") == (button,), name
+        assert profile.binding(button).mode == mode
+        assert [b.action for b in profile.buttons].count("reach") == 1
+
+
+def test_the_reach_key_and_the_reach_button_hold_reach():
+    from canalsa.devices.keyboard import KeyboardInput, keyboard_help
+    from canalsa.viewer.web_input import ACTION_BUTTON_LABELS, WebInput
+
+    keys = KeyboardInput()
+    keys.press("f", 0.0)
+    assert keys.poll(0.1).reach and not keys.poll(0.5).reach  # a terminal key holds for hold_time
+    keys.press("f", 1.0)
+    keys.release("f")
+    assert not keys.poll(1.1).reach
+    assert ("F", "reach past the edge") in keyboard_help()
+    web = WebInput(clock=lambda: 0.0)
+    web.page_opened(1)
+    web.hold_action("reach", now=10.0, client_id=1)
+    assert web.intent(10.1).reach and not web.intent(10.5).reach
+    assert ACTION_BUTTON_LABELS["reach"] == "⤢ Reach past the edge"
+
+
+def test_the_cheat_sheet_and_the_status_show_reach():
+    from canalsa.devices import load_profile
+    from canalsa.viewer.panel import STATUS_LINES, cheat_sheet_markdown, status_markdown
+
+    sheet = cheat_sheet_markdown(load_profile("xbox"))
+    assert "| RT | reach past the edge (hold) |" in sheet and "| F | reach past the edge |" in sheet
+    assert "| D-pad right | reach past the edge (press on / off) |" in cheat_sheet_markdown(load_profile("ps5_access"))
+    controller = started()
+    status = status_markdown(ticks(controller, 8.0, REACH_RIGHT)[-1], ARCH.length)
+    assert "REACHING" in status and len(status.split("  \n")) == STATUS_LINES
+    status = status_markdown(ticks(controller, 0.1)[-1], ARCH.length)
+    assert "REACHING" not in status and "OUTSIDE" in status

@@ -40,6 +40,7 @@ ACTION_LABELS = {
     "home": "go home",
     "rotate_cw": "rotate right",
     "rotate_ccw": "rotate left",
+    "reach": "reach past the edge",
 }
 
 #: SDL GameController button names (``SDL_GameControllerGetStringForButton``), positional.

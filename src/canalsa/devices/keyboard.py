@@ -24,7 +24,7 @@ import tty
 
 from ..errors import ConfigError
 from .buttons import ACTION_LABELS
-from ..control.intent import Intent
+from ..control.intent import HELD_ACTIONS, Intent
 
 __all__ = [
     "STICK_KEYS",
@@ -63,6 +63,7 @@ ACTION_KEYS = {
     "q": "rotate_ccw",
     "e": "rotate_cw",
     "h": "home",
+    "f": "reach",
 }
 
 #: How keys are written for people.
@@ -76,7 +77,7 @@ HOLD_TIME = 0.3
 REPEAT_WINDOW = 0.6
 
 _TOGGLES = ("pause_toggle", "reverse", "gripper_toggle")
-_HELD = ("rotate_cw", "rotate_ccw")
+_HELD = HELD_ACTIONS
 _ARROWS = {"A": "ArrowUp", "B": "ArrowDown", "C": "ArrowRight", "D": "ArrowLeft"}
 
 

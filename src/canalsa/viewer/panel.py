@@ -92,7 +92,10 @@ def status_markdown(
     progress = 100.0 * command.s / canal_length if canal_length > 0 else 0.0
     heading = "towards the end" if command.direction > 0 else "back to the start"
     gripper = "closed" if command.gripper >= 0.5 else "open"
-    canal = "⚠ **OUTSIDE**: glides back on release" if command.out_of_canal else "inside"
+    if command.reaching:
+        canal = "⤢ **REACHING** past the edge (slowly); glides back on release"
+    else:
+        canal = "⚠ **OUTSIDE**: glides back on release" if command.out_of_canal else "inside"
     state = _STATE_TEXT.get(command.state, str(command.state))
     lines = [
         f"**State:** {state} · ⚠ **{alert}**" if alert else f"**State:** {state}, {heading}",

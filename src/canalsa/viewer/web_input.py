@@ -99,6 +99,7 @@ ACTION_BUTTON_LABELS = {
     "speed_up": "+ Faster",
     "rotate_ccw": "⟲ Rotate left",
     "rotate_cw": "⟳ Rotate right",
+    "reach": "⤢ Reach past the edge",
 }
 
 _PAD_LAYOUT = (
@@ -205,7 +206,7 @@ class WebInput:
             self._direction_times[direction] = self._clock() if now is None else now
 
     def hold_action(self, action: str, now: float | None = None, client_id: int | None = None) -> None:
-        """A hold message of a held action's button (``rotate_cw`` or ``rotate_ccw``) from page
+        """A hold message of a held action's button (``rotate_cw``, ``rotate_ccw``, ``reach``) from page
         ``client_id``."""
         if action not in HELD_ACTIONS:
             raise ConfigError(f"{action!r} is not a held action", "WebInput", f"Use one of {list(HELD_ACTIONS)}")
