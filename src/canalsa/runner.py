@@ -233,6 +233,8 @@ class Runner:
         Wall clock, seconds (``time.monotonic``).
     speaker : optional
         A :class:`canalsa.feedback.Speaker`: the run's events are spoken (it never blocks).
+        With a viewer, the events are also shown on its pages with a sound each
+        (:meth:`canalsa.viewer.Viewer.show_event`).
     signals : StopSignals, optional
         SIGINT and SIGTERM handling (:mod:`canalsa.stop_signals`); by default the command
         line's, or the runner's own, installed only while it commands the robot.
@@ -268,7 +270,8 @@ class Runner:
         self.command: Command | None = None
         self.speaker = speaker
         self._events = None
-        if speaker is not None:
+        self._show_event = getattr(viewer, "show_event", None)
+        if speaker is not None or self._show_event is not None:
             from .feedback import FeedbackEvents
 
             self._events = FeedbackEvents()
@@ -305,7 +308,10 @@ class Runner:
         if self._events is not None:
             lost = self.robot.tracking_loss is not None
             for event in self._events.observe(command, connected=device_connected, tracking_lost=lost):
-                self.speaker.say(event)
+                if self.speaker is not None:
+                    self.speaker.say(event)
+                if self._show_event is not None:
+                    self._show_event(event)
         observe = getattr(self.inputs, "observe", None)
         if observe is not None:
             observe(command)

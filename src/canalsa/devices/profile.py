@@ -158,7 +158,7 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
 def _parse_speech(reader: TomlDocument, table: Mapping[str, Any]) -> SpeechSettings:
     from ..feedback.events import EVENTS
 
-    reader.check_keys("speech", table, {"enabled", "voice", "rate", "events", "phrases"})
+    reader.check_keys("speech", table, {"enabled", "voice", "rate", "events", "phrases", "sounds"})
     events = table.get("events", list(EVENTS))
     if not isinstance(events, list) or not all(isinstance(e, str) and e in EVENTS for e in events):
         raise reader.error("speech", "events", f"{events!r} is not a list of events", f"Use some of {list(EVENTS)}")
@@ -168,8 +168,11 @@ def _parse_speech(reader: TomlDocument, table: Mapping[str, Any]) -> SpeechSetti
     voice = reader.string("speech", table, "voice", "en")
     enabled = reader.boolean("speech", table, "enabled", False)
     rate = int(reader.number("speech", table, "rate", 170, 80, 450))
+    sounds = reader.boolean("speech", table, "sounds", True)
     try:
-        return SpeechSettings(enabled=enabled, voice=voice, rate=rate, events=tuple(events), phrases=dict(phrases))
+        return SpeechSettings(
+            enabled=enabled, voice=voice, rate=rate, events=tuple(events), phrases=dict(phrases), sounds=sounds
+        )
     except ConfigError as exc:  # the voice name is the only check left to the settings
         raise reader.error("speech", "voice", exc.what, exc.fix) from None
 

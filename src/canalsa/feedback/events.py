@@ -24,6 +24,8 @@ EVENTS = (
     "tracking_lost",
     "pad_disconnected",
     "pad_connected",
+    "reach_on",
+    "reach_off",
 )
 
 #: What is said for each event (short: a sentence the user hears while the robot moves).
@@ -38,6 +40,8 @@ DEFAULT_PHRASES = {
     "tracking_lost": "The arm is not following. Paused.",
     "pad_disconnected": "Controller disconnected. Paused.",
     "pad_connected": "Controller connected. Press start to go on.",
+    "reach_on": "Reaching past the edge.",
+    "reach_off": "Reach off.",
 }
 
 _STATE_EVENTS = {
@@ -70,6 +74,7 @@ class FeedbackEvents:
         self._outside = False
         self._connected = True
         self._tracking_lost = False
+        self._reaching = False
 
     def observe(self, command: Command, connected: bool = True, tracking_lost: bool = False) -> list[str]:
         """The events of this tick (usually none).
@@ -91,6 +96,9 @@ class FeedbackEvents:
             events.append("tracking_lost")
         self._tracking_lost = tracking_lost
         events.extend(self._state_events(command, quiet=bool(events)))
+        if command.reaching != self._reaching:
+            self._reaching = command.reaching
+            events.append("reach_on" if self._reaching else "reach_off")
         if command.out_of_canal != self._outside:
             self._outside = command.out_of_canal
             events.append("outside" if self._outside else "inside")

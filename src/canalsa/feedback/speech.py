@@ -41,7 +41,10 @@ class SpeechSettings:
         Which of :data:`~canalsa.feedback.events.EVENTS` are spoken.
     phrases : dict of str to str
         Replacements of :data:`~canalsa.feedback.events.DEFAULT_PHRASES` (e.g. in another
-        language).
+        language); the viewer shows the same words.
+    sounds : bool
+        Whether the browser viewer plays its short sound for each event (the page's own mute
+        toggle still silences them); independent of ``enabled``.
     """
 
     enabled: bool = False
@@ -49,6 +52,7 @@ class SpeechSettings:
     rate: int = 170
     events: tuple[str, ...] = EVENTS
     phrases: dict[str, str] = field(default_factory=dict)
+    sounds: bool = True
 
     def __post_init__(self) -> None:
         if isinstance(self.rate, bool) or not isinstance(self.rate, int) or not 80 <= self.rate <= 450:
@@ -59,6 +63,8 @@ class SpeechSettings:
         if not self.voice or not all(c.isalnum() or c in "-_+" for c in self.voice):
             raise ConfigError(f"speech voice {self.voice!r} is not a voice name", "[speech] voice", "e.g. en-us")
         object.__setattr__(self, "events", tuple(self.events))
+        if not isinstance(self.sounds, bool):
+            raise ConfigError(f"speech sounds {self.sounds!r} is not true or false", "[speech] sounds")
 
     def phrase(self, event: str) -> str:
         """What is said for ``event``."""

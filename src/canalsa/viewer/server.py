@@ -36,6 +36,7 @@ from ..core.mapping import ViewFrame
 from ..tasks.scenes import Scene
 from .access import LOCAL_HOSTS, ControlAccess, add_access_prompt, needs_token
 from .channel import ChannelGuard, WidgetRule
+from .event_feed import EventFeed, sound_script_html
 from .handover import ControlSeat, HandoverWidgets, add_handover_widgets
 from .panel import StatusPanel
 from .scene import SceneDrawing, default_urdf_path, load_urdf
@@ -150,6 +151,9 @@ class Viewer:
         self.guard = ChannelGuard(host, self.seat.allows, allowed_hosts, clock=clock)
         """ChannelGuard: who may open the WebSocket and what a page may send."""
         self._handover: dict[int, HandoverWidgets] = {}
+        self.events = EventFeed(None if self.profile is None else self.profile.speech.phrases)
+        """EventFeed: the run's events shown on the pages, with a sound each (:meth:`show_event`)."""
+        self._event_order = 0.0
         self.seat.on_change(self._control_changed)
         self._server: viser.ViserServer | None = None
         self.drawing: SceneDrawing | None = None
@@ -216,6 +220,9 @@ class Viewer:
         self._place_camera(server)
         self.drawing = SceneDrawing(server, self.canal, self.task_scene, self._urdf, self.disk_every)
         self.panel = StatusPanel(server, self.canal.length, self.profile)
+        self._event_order = self.panel.status.order + 0.25  # each page's event line, below the status
+        muted = self.profile is not None and not self.profile.speech.sounds
+        server.gui.add_html(sound_script_html(muted), order=self.panel.status.order + 0.5)
         self.controls = add_web_controls(server, self.web_input, self.guard)
         server.on_client_connect(self._page_opened)
         server.on_client_disconnect(self._page_closed)
@@ -227,10 +234,12 @@ class Viewer:
         self._handover[client.client_id] = widgets
         if self.access.required:
             add_access_prompt(client, self.access, self.guard, on_granted=self.seat.offer)
+        self.events.page_opened(client, self._event_order)
         self.web_input.page_opened(client.client_id)
 
     def _page_closed(self, client: viser.ClientHandle) -> None:
         self._handover.pop(client.client_id, None)
+        self.events.page_closed(client.client_id)
         self.web_input.page_closed(client.client_id)
         self.access.forget(client.client_id)
         self.guard.forget_page(client.client_id)
@@ -331,6 +340,17 @@ class Viewer:
             self.panel.show_status(command, score, timer, alert)
         if camera_image is not None and self._due("camera", now):
             self.panel.show_camera(camera_image() if callable(camera_image) else camera_image)
+
+    def show_event(self, kind: str) -> None:
+        """Show the run's event ``kind`` (one of :data:`canalsa.feedback.events.EVENTS`) on every
+        page, with its sound; :attr:`events` keeps the latest ones.
+
+        Raises
+        ------
+        ValueError
+            For an unknown kind.
+        """
+        self.events.show(kind, self._clock())
 
     def _task_time(self, command: Command, timer: float | None) -> float | None:
         """``timer`` counted from the first command after Start (0 before it; a controller
