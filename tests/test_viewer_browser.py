@@ -517,3 +517,52 @@ def test_take_control_hands_the_robot_over_between_pages(browser, canal):
             if page is not None:
                 page.close()
         viewer.stop()
+
+
+def test_events_are_shown_with_a_sound_each(browser, canal):
+    from canalsa.feedback import DEFAULT_PHRASES, EVENTS
+
+    viewer = Viewer(canal, port=free_port(), show_robot=False)
+    viewer.start()
+    pages = []
+    try:
+        viewer.update(SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front()).tick(0.01))
+        viewer.show_event("started")  # before the page opens: shown there, but not played
+        page = Page(browser, viewer, width=1100, height=720)
+        pages.append(page)
+        page.page.locator(".canalsa-event[data-kind='started']").wait_for(timeout=PAGE_TIMEOUT_MS)
+        page.page.wait_for_function("typeof window.canalsaSound === 'function'", timeout=PAGE_TIMEOUT_MS)
+        page.page.evaluate(
+            "() => { window.heard = []; window.canalsaOnSound = (kind, muted) => { window.heard.push([kind, muted]); }; }"
+        )
+        assert page.page.evaluate("window.canalsaSoundLog") == []
+        for number, kind in enumerate(EVENTS, start=1):
+            viewer.show_event(kind)
+            page.page.wait_for_function(f"window.heard.length >= {number}", timeout=PAGE_TIMEOUT_MS)
+            line = page.page.locator(".canalsa-event").first
+            assert line.get_attribute("data-kind") == kind, page.page.evaluate("window.heard")
+            assert DEFAULT_PHRASES[kind] in line.inner_text()
+        assert page.page.evaluate("window.heard") == [[kind, False] for kind in EVENTS]
+        # The page's own mute box: the sound function is still called, and says it is muted.
+        page.page.locator("#canalsa-mute").check()
+        viewer.show_event("outside")
+        page.page.wait_for_function(f"window.heard.length >= {len(EVENTS) + 1}", timeout=PAGE_TIMEOUT_MS)
+        assert page.page.evaluate("window.heard[window.heard.length - 1]") == ["outside", True]
+        assert page.page.evaluate("localStorage.getItem('canalsa-muted')") == "1"
+        assert page.page.evaluate("() => window.canalsaSound('at_end')") is False  # muted: no tones
+        page.page.locator("#canalsa-mute").uncheck()
+        assert page.page.evaluate("() => window.canalsaSound('at_end')") is True  # the tones were scheduled
+        # A page opened later shows the latest event without playing it.
+        later = Page(browser, viewer, width=1100, height=720)
+        pages.append(later)
+        later.page.locator(".canalsa-event[data-kind='outside']").wait_for(timeout=PAGE_TIMEOUT_MS)
+        later.page.wait_for_function("typeof window.canalsaSound === 'function'", timeout=PAGE_TIMEOUT_MS)
+        assert later.page.evaluate("window.canalsaSoundLog") == []
+        viewer.show_event("stopped")
+        later.page.wait_for_function("window.canalsaSoundLog.length === 1", timeout=PAGE_TIMEOUT_MS)
+        assert later.page.evaluate("window.canalsaSoundLog") == ["stopped"]
+        assert page.foreign_requests(viewer) == [] and later.foreign_requests(viewer) == []
+    finally:
+        for page in pages:
+            page.close()
+        viewer.stop()
