@@ -269,7 +269,7 @@ def test_the_bundled_profiles_bind_reach_to_a_button_of_its_own():
     from canalsa.devices import load_profile
 
     expected = {"xbox": ("righttrigger", "hold"), "dualsense": ("righttrigger", "hold"),
-                "generic": ("righttrigger", "hold"), "ps5_access": ("dpright", "toggle")}  # fmt: skip
+                "generic": ("righttrigger", "hold"), "ps5_access": ("righttrigger", "toggle")}  # fmt: skip
     for name, (button, mode) in expected.items():
         profile = load_profile(name)
         assert profile.buttons_for("reach") == (button,), name
@@ -301,7 +301,7 @@ def test_the_cheat_sheet_and_the_status_show_reach():
 
     sheet = cheat_sheet_markdown(load_profile("xbox"))
     assert "| RT | reach past the edge (hold) |" in sheet and "| F | reach past the edge |" in sheet
-    assert "| D-pad right | reach past the edge (press on / off) |" in cheat_sheet_markdown(load_profile("ps5_access"))
+    assert "| R2 | reach past the edge (press on / off) |" in cheat_sheet_markdown(load_profile("ps5_access"))
     controller = started()
     status = status_markdown(ticks(controller, 8.0, REACH_RIGHT)[-1], ARCH.length)
     assert "REACHING" in status and len(status.split("  \n")) == STATUS_LINES
