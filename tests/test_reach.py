@@ -227,7 +227,7 @@ moves = st.tuples(
     st.floats(-1.0, 1.0),
     st.floats(-1.0, 1.0),
     st.booleans(),  # reach
-    st.integers(0, 12).map(lambda k: {0: "stop", 1: "pause_toggle", 2: "start", 3: "reverse"}.get(k)),
+    st.integers(0, 14).map(lambda k: {0: "stop", 1: "pause_toggle", 2: "start", 3: "reverse", 4: "mode_toggle"}.get(k)),
     st.integers(1, 200),  # ticks
 )
 
@@ -307,3 +307,22 @@ def test_the_cheat_sheet_and_the_status_show_reach():
     assert "REACHING" in status and len(status.split("  \n")) == STATUS_LINES
     status = status_markdown(ticks(controller, 0.1)[-1], ARCH.length)
     assert "REACHING" not in status and "OUTSIDE" in status
+
+
+def test_reach_moves_the_robot_in_orientation_mode_too_and_letting_go_tilts_again():
+    controller = started()
+    controller.tick(DT, Intent(mode_toggle=True))
+    tilting = ticks(controller, 0.5, RIGHT)
+    assert tilting[-1].state == "orienting" and tilting[-1].tilt > 0.0
+    reached = ticks(controller, 10.0, REACH_RIGHT)
+    assert reached[-1].state == "correcting" and reached[-1].reaching
+    assert excess(ARCH, reached[-1]) > 0.1 and reached[-1].tilt == tilting[-1].tilt
+    again = ticks(controller, 0.5, RIGHT)  # reach let go, stick held: it tilts, the target stays
+    assert again[-1].state == "orienting" and not again[-1].reaching
+    assert again[-1].target == reached[-1].target and again[-1].tilt > reached[-1].tilt
+    kinds = [e["event"] for e in controller.log.events if e["event"] in ("correction", "tilt", "reach_end")]
+    assert kinds == ["tilt", "reach_end", "correction"]
+    commands = tilting + reached + again + ticks(controller, 10.0)
+    targets = np.array([c.target for c in commands])
+    assert np.linalg.norm(np.diff(targets, axis=0), axis=1).max() < controller.config.max_speed * DT
+    assert controller.safety_counts().distance_clamped == 0
