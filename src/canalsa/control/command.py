@@ -95,6 +95,9 @@ class Command:
     tilt : float
         Rotation angle of ``tilt_offset``, radians: how far the tool is tilted away from the
         orientation learned from the demonstrations (at most ``ControllerConfig.max_tilt``).
+    reaching : bool
+        Whether reach is held: the stick may push the target up to ``radius + reach`` beyond
+        the edge, at the reduced reach speed.
     """
 
     position: tuple[float, float, float]
@@ -118,3 +121,4 @@ class Command:
     mode: ControlMode = ControlMode.POSITION
     tilt_offset: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
     tilt: float = 0.0
+    reaching: bool = False

@@ -23,7 +23,7 @@ PRESS_ACTIONS = (
 )
 
 #: Actions that last as long as they are held.
-HELD_ACTIONS = ("rotate_cw", "rotate_ccw")
+HELD_ACTIONS = ("rotate_cw", "rotate_ccw", "reach")
 
 #: How far beyond ±1 a stick value may be (rounding in a device's shaping); it is clipped to ±1.
 STICK_TOLERANCE = 1e-6
@@ -60,6 +60,9 @@ class Intent:
         tilting the tool (orientation mode).
     rotate_cw, rotate_ccw : bool
         Held actions: rotate the tool about its approach axis while true.
+    reach : bool
+        Held action: while true the stick may push the target past the canal's edge, up to
+        ``ControllerConfig.reach``, at the reduced reach speed; the robot does not advance.
 
     Raises
     ------
@@ -92,6 +95,7 @@ class Intent:
     mode_toggle: bool = False
     rotate_cw: bool = False
     rotate_ccw: bool = False
+    reach: bool = False
 
     def __post_init__(self) -> None:
         if _BOOL_SET != set(map(type, _flags(self))):  # fast path: all of them bools

@@ -41,6 +41,7 @@ ACTION_LABELS = {
     "mode_toggle": "position / orientation mode",
     "rotate_cw": "rotate right",
     "rotate_ccw": "rotate left",
+    "reach": "reach past the edge",
 }
 
 #: SDL GameController button names (``SDL_GameControllerGetStringForButton``), positional.
