@@ -345,3 +345,17 @@ def test_the_viewer_shows_the_mode_in_the_status_under_the_joystick_and_hides_th
         assert viewer.web_intent(100.0).mode_toggle
     finally:
         viewer.stop()
+
+
+def test_switching_the_mode_is_an_event_to_say_and_show_once_per_press():
+    from canalsa.feedback import DEFAULT_PHRASES, FeedbackEvents
+
+    controller = make()
+    feedback = FeedbackEvents()
+    seen = [feedback.observe(controller.tick(DT, Intent(start=True)))]
+    for intent in [Intent()] * 10 + [TOGGLE] + [RIGHT] * 60 + [Intent()] * 10 + [TOGGLE] + [Intent()] * 10:
+        seen.append(feedback.observe(controller.tick(DT, intent)))
+    modes = [e for events in seen for e in events if e.endswith("_mode")]
+    assert modes == ["orientation_mode", "position_mode"]
+    assert "correcting" not in [e for events in seen for e in events]  # a tilt is not a correction
+    assert DEFAULT_PHRASES["orientation_mode"] == "Orientation mode: the stick tilts the tool."

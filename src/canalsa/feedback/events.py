@@ -8,7 +8,7 @@ speech and sounds.
 
 from __future__ import annotations
 
-from ..control.command import Command, ControllerState
+from ..control.command import Command, ControlMode, ControllerState
 
 __all__ = ["EVENTS", "DEFAULT_PHRASES", "FeedbackEvents"]
 
@@ -26,6 +26,8 @@ EVENTS = (
     "pad_connected",
     "reach_on",
     "reach_off",
+    "orientation_mode",
+    "position_mode",
 )
 
 #: What is said for each event (short: a sentence the user hears while the robot moves).
@@ -42,6 +44,8 @@ DEFAULT_PHRASES = {
     "pad_connected": "Controller connected. Press start to go on.",
     "reach_on": "Reaching past the edge.",
     "reach_off": "Reach off.",
+    "orientation_mode": "Orientation mode: the stick tilts the tool.",
+    "position_mode": "Position mode: the stick moves the robot.",
 }
 
 _STATE_EVENTS = {
@@ -75,6 +79,7 @@ class FeedbackEvents:
         self._connected = True
         self._tracking_lost = False
         self._reaching = False
+        self._mode = ControlMode.POSITION
 
     def observe(self, command: Command, connected: bool = True, tracking_lost: bool = False) -> list[str]:
         """The events of this tick (usually none).
@@ -96,6 +101,9 @@ class FeedbackEvents:
             events.append("tracking_lost")
         self._tracking_lost = tracking_lost
         events.extend(self._state_events(command, quiet=bool(events)))
+        if command.mode != self._mode:
+            self._mode = command.mode
+            events.append("orientation_mode" if self._mode == ControlMode.ORIENTATION else "position_mode")
         if command.reaching != self._reaching:
             self._reaching = command.reaching
             events.append("reach_on" if self._reaching else "reach_off")

@@ -44,6 +44,8 @@ SOUNDS: dict[str, tuple[str, tuple[tuple[float, float], ...]]] = {
     "pad_connected": ("sine", ((329.63, 0.08), (659.25, 0.14))),
     "reach_on": ("sawtooth", ((392.0, 0.06), (493.88, 0.06), (587.33, 0.1))),
     "reach_off": ("sawtooth", ((587.33, 0.06), (493.88, 0.06), (392.0, 0.1))),
+    "orientation_mode": ("triangle", ((523.25, 0.07), (587.33, 0.07), (523.25, 0.12))),
+    "position_mode": ("triangle", ((523.25, 0.07), (440.0, 0.07), (523.25, 0.12))),
 }
 
 #: A symbol before each event's text on the page.
@@ -60,6 +62,8 @@ EVENT_ICONS = {
     "pad_connected": "🎮",
     "reach_on": "⤢",
     "reach_off": "⤡",
+    "orientation_mode": "⟲",
+    "position_mode": "✥",
 }
 
 _LINE_STYLE = "min-height:1.7em;line-height:1.7em;padding:0 0.4em;border-radius:4px;background:#f1f3f5"
