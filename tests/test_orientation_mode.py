@@ -359,3 +359,21 @@ def test_switching_the_mode_is_an_event_to_say_and_show_once_per_press():
     assert modes == ["orientation_mode", "position_mode"]
     assert "correcting" not in [e for events in seen for e in events]  # a tilt is not a correction
     assert DEFAULT_PHRASES["orientation_mode"] == "Orientation mode: the stick tilts the tool."
+
+
+def test_the_motion_envelope_passes_a_tilt_unchanged_and_its_turn_limit_still_holds_downstream():
+    from canalsa.control.envelope import PANDA_WORKSPACE, MotionEnvelope
+
+    controller, start = started_in_orientation_mode()
+    commands = ticks(controller, 1.0, Intent(stick=(1.0, 1.0), rotate_cw=True))  # tilt and rotation at once
+    same = MotionEnvelope(controller.config, PANDA_WORKSPACE, start.position, start.orientation)
+    slower_arm = ControllerConfig(tilt_rate=0.0, rotation_rate=0.2, max_angular_speed=0.3, approach_angular_speed=0.3)
+    slow = MotionEnvelope(slower_arm, PANDA_WORKSPACE, start.position, start.orientation)
+    previous = start.orientation
+    for command in commands:
+        _, passed = same.limit(command.position, command.orientation, DT)
+        assert _angle(passed, command.orientation) < 1e-9
+        _, limited = slow.limit(command.position, command.orientation, DT)
+        assert _angle(previous, limited) <= 0.3 * DT * (1 + 1e-6) + 1e-12
+        previous = limited
+    assert same.counts().turn_limited == 0 and slow.counts().turn_limited > 50
