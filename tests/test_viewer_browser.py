@@ -334,6 +334,28 @@ def test_browser_keyboard_presses_the_on_screen_buttons(input_page, canal):
     assert all(intent.stick[0] == 0.0 for intent, _ in held + after)  # w is forward only
 
 
+def test_the_mode_key_turns_the_stick_into_a_tilt_and_the_page_says_so(input_page, canal):
+    viewer, page = input_page
+    controller = fresh_controller(viewer, canal)
+    page.page.mouse.click(550, 600)  # focus the page (the 3-D view)
+    page.page.keyboard.press("Enter")
+    page.page.keyboard.press("m")
+    drive_until(viewer, controller, lambda trace: trace[-1][1].mode == "orientation", "the press of m")
+    page.page.keyboard.down("d")
+    tilting = drive_until(
+        viewer, controller,
+        lambda trace: trace[-1][1].state == ControllerState.ORIENTING and trace[-1][1].tilt > 0.05,
+        "a tilt from m, then d",
+    )  # fmt: skip
+    page.page.keyboard.up("d")
+    pushed = [command for intent, command in tilting if intent.stick != (0.0, 0.0)]
+    assert pushed and all(command.target == pushed[0].target for command in pushed)  # the robot holds its place
+    page.page.get_by_text("orientation · stick tilts the tool").wait_for(timeout=PAGE_TIMEOUT_MS)
+    page.page.keyboard.press("m")
+    drive_until(viewer, controller, lambda trace: trace[-1][1].mode == "position", "the second press of m")
+    page.page.get_by_text("position · stick moves the robot").wait_for(timeout=PAGE_TIMEOUT_MS)
+
+
 def run_simulated(viewer: Viewer, controller: SharedController, robot, done, what: str) -> list:
     """The demo's loop (page input, controller, simulated robot, viewer) until ``done(trace)``;
     returns the trace, (command, robot state) pairs. Fails after :data:`GIVE_UP_S` of wall time."""
