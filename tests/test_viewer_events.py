@@ -153,3 +153,25 @@ def test_the_profile_can_start_the_page_muted():
     with pytest.raises(ConfigError, match="sounds") as error:
         parse_profile(PROFILE.replace("[speech]\n", "[speech]\nsounds = 3\n"), "mine.toml")
     assert "mine.toml:6" in str(error.value)
+
+
+def test_the_3d_view_rings_the_reach_bound_while_reaching():
+    viewer = Viewer(ARCH, port=free_port(), show_robot=False, reach=0.12, scene_rate=1e9)
+    viewer.start()
+    try:
+        controller = make(reach=0.12, **PLAIN)
+        controller.tick(0.01, Intent(start=True))
+        for _ in range(100):
+            viewer.update(controller.tick(0.01))
+        ring = viewer.drawing.handles["/current/reach"]
+        assert not ring.visible
+        for _ in range(50):
+            command = controller.tick(0.01, Intent(stick=(1.0, 0.0), reach=True))
+            viewer.update(command)
+        assert ring.visible and ring.scale == pytest.approx(ARCH.radii[command.disk_index] + 0.12)
+        viewer.update(controller.tick(0.01))
+        assert not ring.visible
+    finally:
+        viewer.stop()
+    with pytest.raises(ConfigError, match="reach = -1"):
+        Viewer(ARCH, reach=-1)

@@ -396,6 +396,7 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
                 scene=_viewer_scene(options.task, episode),
                 view=view,
                 show_robot=options.robot == "sim",
+                reach=controller.config.reach,
                 camera_rate=1.0,  # software rendering of the camera costs ~0.1 s a frame
             ).start()
             stack.callback(viewer.stop)

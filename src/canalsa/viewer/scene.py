@@ -9,6 +9,7 @@
 ``/canal/disks``           the same disks, translucent
 ``/current/ring``          the current disk's boundary, highlighted (with ``/current/fill``)
 ``/current/axes``          its correction axes ``x_s`` (red) and ``y_s`` (green), radius long
+``/current/reach``         how far a reach may go on it (``radius + reach``), shown while reaching
 ``/mapping/arrows``        where stick right (orange) and forward (purple) move the tool; hidden in orientation mode
 ``/mapping/right_label``   and ``/mapping/forward_label``: their names at the arrow tips
 ``/ee/commanded``          the commanded tool pose (frame with an orange dot)
@@ -64,6 +65,7 @@ LABEL_DISTANCE = 1.35
 _CIRCLE_POINTS = 48
 _CANAL_BLUE = (40, 110, 200)
 _CURRENT = (255, 170, 0)
+_REACH = (214, 39, 40)
 _RIGHT = (255, 127, 14)
 _FORWARD = (148, 103, 189)
 _X_AXIS = (214, 39, 40)
@@ -198,6 +200,9 @@ class SceneDrawing:
         The robot model; without one only the end-effector markers show the robot.
     disk_every : int, optional
         Draw every k-th disk; by default about :data:`DISKS_SHOWN` of them.
+    reach : float
+        How far past the edge a reach may go, m (``ControllerConfig.reach``): the radius of the
+        ring shown around the current disk while the user reaches.
 
     Attributes
     ----------
@@ -212,7 +217,9 @@ class SceneDrawing:
         scene: Scene | None = None,
         urdf: yourdfpy.URDF | None = None,
         disk_every: int | None = None,
+        reach: float = 0.15,
     ):
+        self._reach = float(reach)
         if disk_every is not None and (isinstance(disk_every, bool) or not isinstance(disk_every, int) or disk_every < 1):
             raise ConfigError(f"disk_every = {disk_every!r} is not a positive integer", "viewer", "Use e.g. 5")
         self._server = server
@@ -274,6 +281,8 @@ class SceneDrawing:
         circle = np.stack([unit[:-1], unit[1:]], axis=1)
         self._add("/current", scene.add_frame("/current", show_axes=False))
         self._add("/current/ring", scene.add_line_segments("/current/ring", circle, _CURRENT, thickness=0.004))
+        self._add("/current/reach", scene.add_line_segments("/current/reach", circle, _REACH, thickness=0.002))
+        self.handles["/current/reach"].visible = False
         vertices, faces = _disk_fans(np.zeros((1, 3)), np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]), np.ones(1))
         self._add(
             "/current/fill",
@@ -374,6 +383,7 @@ class SceneDrawing:
             object comes without a size.
         """
         self._show_current_disk(command)
+        self.handles["/current/reach"].visible = command.reaching
         self._show_mapping(command)
         commanded = self.handles["/ee/commanded"]
         commanded.position = command.position
@@ -396,6 +406,7 @@ class SceneDrawing:
         frame.visible = True
         self.handles["/current/ring"].scale = radius
         self.handles["/current/fill"].scale = radius
+        self.handles["/current/reach"].scale = radius + self._reach
         origin = [0.0, 0.0, 0.0]
         self.handles["/current/axes"].points = np.array([[origin, [radius, 0.0, 0.0]], [origin, [0.0, radius, 0.0]]])
 

@@ -73,6 +73,9 @@ class Viewer:
         Where the user sits; the page's camera starts there (default: in front of the robot).
     disk_every : int, optional
         Draw every k-th disk (default: about 40 disks).
+    reach : float
+        How far past the edge a reach may go, m (the controller's ``reach``): drawn as a ring
+        around the current disk while the user reaches.
     shadows : bool
         Cast shadows (they show how high the tool is above a table). Software-rendered browsers
         (no GPU) draw the robot several times faster without them.
@@ -113,6 +116,7 @@ class Viewer:
         scene: Scene | None = None,
         view: ViewFrame | None = None,
         disk_every: int | None = None,
+        reach: float = 0.15,
         shadows: bool = True,
         scene_rate: float = 30.0,
         panel_rate: float = 5.0,
@@ -138,6 +142,9 @@ class Viewer:
         self.task_scene = scene
         self.view = view or ViewFrame.front()
         self.disk_every = disk_every
+        if isinstance(reach, bool) or not isinstance(reach, (int, float)) or not 0.0 <= reach < float("inf"):
+            raise ConfigError(f"reach = {reach!r} is not a distance", "Viewer", "Pass the controller's reach in m, e.g. 0.15")
+        self.reach = float(reach)
         self.shadows = bool(shadows)
         self.urdf_path = None if not show_robot else Path(urdf) if urdf is not None else default_urdf_path()
         self._urdf = load_urdf(self.urdf_path) if self.urdf_path is not None else None
@@ -218,7 +225,7 @@ class Viewer:
         server.scene.configure_default_lights(cast_shadow=self.shadows)
         server.scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, position=(0.4, 0.0, 0.0))
         self._place_camera(server)
-        self.drawing = SceneDrawing(server, self.canal, self.task_scene, self._urdf, self.disk_every)
+        self.drawing = SceneDrawing(server, self.canal, self.task_scene, self._urdf, self.disk_every, self.reach)
         self.panel = StatusPanel(server, self.canal.length, self.profile)
         self._event_order = self.panel.status.order + 0.25  # each page's event line, below the status
         muted = self.profile is not None and not self.profile.speech.sounds
