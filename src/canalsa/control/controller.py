@@ -287,7 +287,8 @@ class SharedController:
                 self._pause(t, "disconnected")
         state = self._state
         if state in _MOVING:
-            self._set_reach(reach, t)
+            if reach or self._on_disk.reaching:
+                self._set_reach(reach, t)
             if reach or ((jx != 0.0 or jy != 0.0) and self._mode is ControlMode.POSITION):
                 if state is ORIENTING:
                     self._end_push(t)  # reach held in orientation mode: the stick moves the robot

@@ -114,6 +114,11 @@ class DiskTarget:
         self._reach: _Reach | None = None
         #: Excess beyond the elastic region a reach left behind, m (0: the elastic law applies).
         self._carried = 0.0
+        #: Whether reach is held (the stick may push up to ``radius + reach``).
+        self.reaching = False
+        #: How far beyond the edge the target may be now, m: ``reach`` while reaching or while
+        #: an excess a reach left behind is carried, else ``overshoot``.
+        self.excess_limit = overshoot
         #: Distance from the centre as a fraction of the disk radius (above 1: outside the canal).
         self.rho = 0.0
         #: Angle in the disk plane from ``x_s`` towards ``y_s``, rad.
@@ -131,17 +136,6 @@ class DiskTarget:
         """Whether a correction is in progress."""
         return self._correction is not None
 
-    @property
-    def reaching(self) -> bool:
-        """Whether reach is held (the stick may push up to ``radius + reach``)."""
-        return self._reach is not None
-
-    @property
-    def excess_limit(self) -> float:
-        """How far beyond the edge the target may be now, m: ``reach`` while reaching or while
-        an excess a reach left behind is carried, else ``overshoot``."""
-        return self._reach_bound if self._reach is not None or self._carried > 0.0 else self._overshoot
-
     def shrink_back_window(self, excess: float) -> float:
         """Arc length over which ``excess`` (m beyond the edge) shrinks back after a release, m."""
         if self._glide <= 0.0 or excess <= self._glide:
@@ -152,6 +146,9 @@ class DiskTarget:
         """Reach is pressed at time ``t`` (s) on the disk at arc length ``s`` (m)."""
         if self._reach is None:
             self._reach = _Reach(t, s, 0.0)
+            self._carried = 0.0  # the reach's bound takes over
+            self.reaching = True
+            self.excess_limit = self._reach_bound
             self._log.record("reach_start", t, s=s, rho=self.rho, phi=self.phi)
 
     def end_reach(self, t: float, disk: Disk, s: float) -> None:
@@ -160,6 +157,7 @@ class DiskTarget:
         if reach is None:
             return
         self._reach = None
+        self.reaching = False
         excess = max(self.rho - 1.0, 0.0) * disk.radius
         self._carried = excess
         self._settle_carried(excess)
@@ -170,10 +168,11 @@ class DiskTarget:
 
     def _settle_carried(self, excess: float) -> None:
         """The carried excess follows the target inwards and ends at the hand-over."""
-        if self._carried > 0.0:
-            self._carried = min(self._carried, excess)
-            if self._carried <= HANDOVER * self._overshoot:
-                self._carried = 0.0
+        self._carried = min(self._carried, excess)
+        if self._carried <= HANDOVER * self._overshoot:
+            self._carried = 0.0
+            if self._reach is None:
+                self.excess_limit = self._overshoot
 
     def point(self, disk: Disk) -> tuple[float, float, float]:
         """The target on ``disk``, world coordinates, m."""
@@ -209,8 +208,9 @@ class DiskTarget:
         if r2 > 0.0:
             self.phi = math.atan2(b2, a2)
         excess = r2 - radius
-        self._settle_carried(max(excess, 0.0))
-        if self._reach is not None and excess > self._reach.largest:
+        if self._carried > 0.0:
+            self._settle_carried(max(excess, 0.0))
+        elif self._reach is not None and excess > self._reach.largest:
             self._reach.largest = excess
         if excess > 0.0:
             if self._excursion is None:
@@ -253,7 +253,8 @@ class DiskTarget:
         excess = shrink_back_excess(self._shrink_excess, self._shrink_travel, self._shrink_window)
         radius = disk.radius
         self.rho = (radius + excess) / radius
-        self._settle_carried(excess)
+        if self._carried > 0.0:
+            self._settle_carried(excess)
         if excess <= 0.0:
             self.rho = 1.0
             self._shrinking = False
