@@ -39,6 +39,7 @@ _EXPORTS = {
     "Command": "canalsa.control",
     "ControllerConfig": "canalsa.control",
     "ControllerState": "canalsa.control",
+    "ControlMode": "canalsa.control",
     "Intent": "canalsa.control",
     "SessionLog": "canalsa.control",
     "SessionSummary": "canalsa.study.session_measures",
@@ -67,6 +68,7 @@ __all__ = ["__version__", *sorted(_EXPORTS)]
 if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
     from .control import (
         Command,
+        ControlMode,
         ControllerConfig,
         ControllerState,
         Intent,
