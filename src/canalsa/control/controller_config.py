@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..typed_config import config_from_mapping, config_from_toml
-from ..errors import ConfigError
+from ..typed_config import config_from_mapping, config_from_toml, is_number, is_real
+from ..errors import ConfigError, brief
 
 __all__ = ["ControllerConfig"]
 
@@ -41,8 +41,20 @@ class ControllerConfig:
     shrink_back_disks : int
         After a correction that left the canal, the allowed radius shrinks back to the
         boundary over this many disk spacings of arc length travelled, >= 1.
+    reach : float
+        How far beyond the disk boundary the stick may push the target while *reach* is held,
+        m, at least ``overshoot`` (equal: reach adds nothing but the slower speed).
+    reach_speed_factor : float
+        Speed of the stick while reach is held, as a fraction of ``correction_speed``, in
+        [0.01, 1].
     rotation_rate : float
         Speed of ``rotate_cw`` / ``rotate_ccw`` about the tool's approach axis, rad/s.
+    tilt_rate : float
+        Turning speed of the tool in orientation mode at full stick deflection, rad/s (>= 0);
+        ``rotation_rate + tilt_rate`` is at most ``max_angular_speed``.
+    max_tilt : float
+        Largest angle by which orientation mode may turn the tool away from the orientation
+        learned from the demonstrations, rad, in [0, pi].
     end_zone_length : float
         Length at each end of the canal in which progress slows, m.
     end_zone_factor : float
@@ -100,7 +112,11 @@ class ControllerConfig:
     latch_mapping: bool = True
     overshoot: float = 0.03
     shrink_back_disks: int = 10
+    reach: float = 0.15
+    reach_speed_factor: float = 0.5
     rotation_rate: float = 0.5
+    tilt_rate: float = 0.5
+    max_tilt: float = math.radians(45.0)
     end_zone_length: float = 0.05
     end_zone_factor: float = 0.5
     wide_quantile: float = 0.8
@@ -138,7 +154,18 @@ class ControllerConfig:
             raise ConfigError(f"shrink_back_disks = {disks!r} is not an integer >= 1", _WHERE, "Use e.g. 10")
         _positive(self, "correction_speed")
         _at_least_zero(self, "overshoot")
+        _at_least_zero(self, "reach")
+        if self.reach < self.overshoot:
+            raise ConfigError(
+                f"reach = {self.reach} m is below overshoot = {self.overshoot} m",
+                _WHERE,
+                "Make reach at least the overshoot (reach is how far past the edge the reach button goes)",
+            )
         _at_least_zero(self, "rotation_rate")
+        _at_least_zero(self, "tilt_rate")
+        if not _number(self, "max_tilt") <= math.pi:
+            raise ConfigError(f"max_tilt = {self.max_tilt!r} rad is above pi", _WHERE, "Use e.g. 0.785 (45 degrees)")
+        _at_least_zero(self, "max_tilt")
         _at_least_zero(self, "end_zone_length")
         _at_least_zero(self, "spread_threshold")
         _at_least_zero(self, "zone_ramp")
@@ -151,7 +178,7 @@ class ControllerConfig:
             _positive(self, name, allow_inf=True)
         for name in ("tracking_grace", "approach_speed", "approach_angular_speed", "approach_max_distance"):
             _positive(self, name)
-        for name in ("end_zone_factor", "wide_zone_factor", "spread_zone_factor"):
+        for name in ("end_zone_factor", "wide_zone_factor", "spread_zone_factor", "reach_speed_factor"):
             value = _number(self, name)
             if not 0.01 <= value <= 1.0:
                 raise ConfigError(f"{name} = {value!r} is outside [0.01, 1]", _WHERE, "Use a speed factor like 0.5")
@@ -165,7 +192,13 @@ class ControllerConfig:
             )
         _at_most(self, "approach_speed", "max_speed")
         _at_most(self, "approach_angular_speed", "max_angular_speed")
-        _at_most(self, "rotation_rate", "max_angular_speed")
+        if self.rotation_rate + self.tilt_rate > self.max_angular_speed:
+            raise ConfigError(
+                f"rotation_rate + tilt_rate = {self.rotation_rate + self.tilt_rate} rad/s is above "
+                f"max_angular_speed = {self.max_angular_speed} rad/s (both turns may act at once)",
+                _WHERE,
+                "Lower rotation_rate or tilt_rate, or raise max_angular_speed",
+            )
         quantile = _number(self, "wide_quantile")
         if not 0.0 <= quantile < 1.0:
             raise ConfigError(f"wide_quantile = {quantile!r} is outside [0, 1)", _WHERE, "Use e.g. 0.8")
@@ -188,10 +221,10 @@ class ControllerConfig:
 
 def _number(config: ControllerConfig, name: str, allow_inf: bool = False) -> float:
     value = getattr(config, name)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-        raise ConfigError(f"{name} = {value!r} is not a number", _WHERE)
-    if math.isinf(value) and not (allow_inf and value > 0):
-        raise ConfigError(f"{name} = {value!r} is not finite", _WHERE, "Use a finite number")
+    if not is_real(value) or value != value:  # not a number, or NaN
+        raise ConfigError(f"{name} = {brief(value)} is not a number", _WHERE)
+    if not is_number(value) and not (allow_inf and value == math.inf):
+        raise ConfigError(f"{name} = {brief(value)} is not finite", _WHERE, "Use a finite number")
     object.__setattr__(config, name, float(value))
     return float(value)
 
@@ -220,8 +253,8 @@ def _speed_levels(levels: object) -> tuple[float, ...]:
         raise ConfigError(f"speed_levels = {levels!r} is not a list of speeds", _WHERE, "Use e.g. [0.03, 0.06, 0.1]")
     values = []
     for value in levels:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
-            raise ConfigError(f"speed level {value!r} is not a positive speed in m/s", _WHERE)
+        if not is_number(value) or value <= 0.0:
+            raise ConfigError(f"speed level {brief(value)} is not a positive speed in m/s", _WHERE)
         values.append(float(value))
     if any(b <= a for a, b in zip(values, values[1:])):
         raise ConfigError(f"speed_levels = {values} do not increase strictly", _WHERE, "Sort them, slowest first")

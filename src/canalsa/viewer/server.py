@@ -36,6 +36,7 @@ from ..core.mapping import ViewFrame
 from ..tasks.scenes import Scene
 from .access import LOCAL_HOSTS, ControlAccess, add_access_prompt, needs_token
 from .channel import ChannelGuard, WidgetRule
+from .event_feed import EventFeed, sound_script_html
 from .handover import ControlSeat, HandoverWidgets, add_handover_widgets
 from .panel import StatusPanel
 from .scene import SceneDrawing, default_urdf_path, load_urdf
@@ -72,6 +73,9 @@ class Viewer:
         Where the user sits; the page's camera starts there (default: in front of the robot).
     disk_every : int, optional
         Draw every k-th disk (default: about 40 disks).
+    reach : float
+        How far past the edge a reach may go, m (the controller's ``reach``): drawn as a ring
+        around the current disk while the user reaches.
     shadows : bool
         Cast shadows (they show how high the tool is above a table). Software-rendered browsers
         (no GPU) draw the robot several times faster without them.
@@ -112,6 +116,7 @@ class Viewer:
         scene: Scene | None = None,
         view: ViewFrame | None = None,
         disk_every: int | None = None,
+        reach: float = 0.15,
         shadows: bool = True,
         scene_rate: float = 30.0,
         panel_rate: float = 5.0,
@@ -137,6 +142,9 @@ class Viewer:
         self.task_scene = scene
         self.view = view or ViewFrame.front()
         self.disk_every = disk_every
+        if isinstance(reach, bool) or not isinstance(reach, (int, float)) or not 0.0 <= reach < float("inf"):
+            raise ConfigError(f"reach = {reach!r} is not a distance", "Viewer", "Pass the controller's reach in m, e.g. 0.15")
+        self.reach = float(reach)
         self.shadows = bool(shadows)
         self.urdf_path = None if not show_robot else Path(urdf) if urdf is not None else default_urdf_path()
         self._urdf = load_urdf(self.urdf_path) if self.urdf_path is not None else None
@@ -150,6 +158,9 @@ class Viewer:
         self.guard = ChannelGuard(host, self.seat.allows, allowed_hosts, clock=clock)
         """ChannelGuard: who may open the WebSocket and what a page may send."""
         self._handover: dict[int, HandoverWidgets] = {}
+        self.events = EventFeed(None if self.profile is None else self.profile.speech.phrases)
+        """EventFeed: the run's events shown on the pages, with a sound each (:meth:`show_event`)."""
+        self._event_order = 0.0
         self.seat.on_change(self._control_changed)
         self._server: viser.ViserServer | None = None
         self.drawing: SceneDrawing | None = None
@@ -214,8 +225,11 @@ class Viewer:
         server.scene.configure_default_lights(cast_shadow=self.shadows)
         server.scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, position=(0.4, 0.0, 0.0))
         self._place_camera(server)
-        self.drawing = SceneDrawing(server, self.canal, self.task_scene, self._urdf, self.disk_every)
+        self.drawing = SceneDrawing(server, self.canal, self.task_scene, self._urdf, self.disk_every, self.reach)
         self.panel = StatusPanel(server, self.canal.length, self.profile)
+        self._event_order = self.panel.status.order + 0.25  # each page's event line, below the status
+        muted = self.profile is not None and not self.profile.speech.sounds
+        server.gui.add_html(sound_script_html(muted), order=self.panel.status.order + 0.5)
         self.controls = add_web_controls(server, self.web_input, self.guard)
         server.on_client_connect(self._page_opened)
         server.on_client_disconnect(self._page_closed)
@@ -227,10 +241,12 @@ class Viewer:
         self._handover[client.client_id] = widgets
         if self.access.required:
             add_access_prompt(client, self.access, self.guard, on_granted=self.seat.offer)
+        self.events.page_opened(client, self._event_order)
         self.web_input.page_opened(client.client_id)
 
     def _page_closed(self, client: viser.ClientHandle) -> None:
         self._handover.pop(client.client_id, None)
+        self.events.page_closed(client.client_id)
         self.web_input.page_closed(client.client_id)
         self.access.forget(client.client_id)
         self.guard.forget_page(client.client_id)
@@ -273,7 +289,7 @@ class Viewer:
 
     def _checked_server(self) -> viser.ViserServer:
         if self._server is None:
-            raise ConfigError("the viewer is not running", "Viewer", "Call start() first (or use it as a context manager)")
+            raise RuntimeError("Viewer: the viewer is not running. Call start() first (or use it as a context manager)")
         return self._server
 
     # -- per tick ------------------------------------------------------------------------------
@@ -329,8 +345,20 @@ class Viewer:
         if self._due("panel", now):
             alert = None if robot_state is None or robot_state.ok else robot_state.error
             self.panel.show_status(command, score, timer, alert)
+            self.controls.show_mode(command.mode)
         if camera_image is not None and self._due("camera", now):
             self.panel.show_camera(camera_image() if callable(camera_image) else camera_image)
+
+    def show_event(self, kind: str) -> None:
+        """Show the run's event ``kind`` (one of :data:`canalsa.feedback.events.EVENTS`) on every
+        page, with its sound; :attr:`events` keeps the latest ones.
+
+        Raises
+        ------
+        ValueError
+            For an unknown kind.
+        """
+        self.events.show(kind, self._clock())
 
     def _task_time(self, command: Command, timer: float | None) -> float | None:
         """``timer`` counted from the first command after Start (0 before it; a controller

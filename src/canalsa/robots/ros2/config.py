@@ -21,14 +21,13 @@ One TOML file can describe a robot for both transports: the ``[ros2]`` table tak
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...typed_config import TomlDocument, config_from_mapping
-from ...errors import ConfigError
+from ...typed_config import config_from_mapping, is_number
+from ...errors import ConfigError, brief
 from ...control.envelope import Workspace
-from ..rosbridge.config import JoyLayout, RosbridgeConfig
+from ..rosbridge.config import JoyLayout, RosbridgeConfig, read_robot_toml
 
 __all__ = ["OUTPUTS", "Ros2Options", "Ros2Config", "load_ros2_config"]
 
@@ -86,8 +85,8 @@ class Ros2Options:
             raise ConfigError(f"twist_topic = {self.twist_topic!r} is not a topic name", where, "Start it with /")
         for name, high in (("twist_gain", 100.0), ("twist_max_linear", 2.0), ("twist_max_angular", 10.0)):
             value = getattr(self, name)
-            if not (math.isfinite(value) and 0.0 < value <= high):
-                raise ConfigError(f"{name} = {value} is out of range", where, f"Use a value in (0, {high:g}]")
+            if not (is_number(value) and 0.0 < value <= high):
+                raise ConfigError(f"{name} = {brief(value)} is out of range", where, f"Use a value in (0, {high:g}]")
 
 
 @dataclass(frozen=True)
@@ -121,15 +120,7 @@ def load_ros2_config(path: str | Path | None = None, domain_id: int | None = Non
     ConfigError
         For a missing or invalid file, an unknown table or key, or a value out of range.
     """
-    if path is None:
-        document = TomlDocument("", "robot configuration")
-    else:
-        document = TomlDocument.read(path, "robot configuration", "Check the path given to --config")
-    unknown = sorted(set(document.data) - set(_TABLES))
-    if unknown:
-        raise ConfigError(
-            f"unknown table(s) or key(s) {unknown}", document.where(unknown[0]), "Put the settings under [ros2] and [joy]"
-        )
+    document = read_robot_toml(path, _TABLES, "Put the settings under [ros2] and [joy]")
     table = document.table("ros2")
     refused = sorted(set(table) & set(_NOT_FOR_ROS2))
     if refused:
