@@ -153,6 +153,16 @@ def test_version_prints_the_installed_version():
     assert result.returncode == 0 and result.stdout.strip() == f"canalsa {__version__}"
 
 
+def test_version_is_the_same_with_and_without_the_fast_path(capsys):
+    """``python -m canalsa --version`` answers before importing typer; ``main`` says the same."""
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out == run("--version").stdout
+    code = "import sys; sys.argv = ['canalsa', '--version']\n"
+    code += "from canalsa.__main__ import console_main\nconsole_main(); print(sorted(m for m in ('typer', 'rich') if m in sys.modules))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.stdout.strip().splitlines()[-1] == "[]"
+
+
 def test_build_says_which_radii_smoothing_lowered_and_that_the_margin_holds(tlgc_dir, tmp_path, capsys):
     """Pick and place (TLGC, real demonstrations) is the canal whose margin costs some radius."""
     import re

@@ -15,6 +15,11 @@ def console_main() -> int:
     Once the command has ended, SIGINT and SIGTERM are ignored: a repeated signal on the way
     out cannot kill the process with another status.
     """
+    if sys.argv[1:] == ["--version"]:  # answered without the command line's imports (typer, rich)
+        from ._version import version_line
+
+        print(version_line())
+        return 0
     signals = StopSignals(ends_command=True).install()
     try:
         from .cli import main

@@ -47,9 +47,9 @@ errors = Console(stderr=True)
 
 def _print_version(value: bool) -> None:
     if value:
-        from ._version import __version__
+        from ._version import version_line
 
-        console.print(f"canalsa {__version__}")
+        console.print(version_line())
         raise typer.Exit()
 
 
