@@ -2,7 +2,8 @@
 
 This is the edge of the system where clocks, devices and the simulator meet the pure core. One
 :meth:`Runner.tick` reads every input source, ticks the controller with the control period, sends
-the command to the robot and lets the task, the viewer and the log see the result.
+the command to the robot and lets the task, the viewer and the log see the result (the log also
+gets the commanded trajectory, :mod:`canalsa.control.trajectory_log`).
 
 The robot is always driven through the motion envelope (:class:`canalsa.robots.GuardedRobot`):
 a robot given unguarded is wrapped with the controller's limits. When its tracking watchdog
@@ -23,6 +24,7 @@ from typing import Any, Callable, Protocol, Sequence
 import numpy as np
 
 from .control import HELD_ACTIONS, PRESS_ACTIONS, Command, ControllerState, Intent, SharedController
+from .control.trajectory_log import TrajectoryRecorder
 from .errors import ConfigError, SafetyError
 from .files import write_text
 from .robots import Robot, RobotState, guarded
@@ -266,6 +268,7 @@ class Runner:
         self.tracking_loss: str | None = None
         self.robot_state = self.robot.reset()
         self.command: Command | None = None
+        self._trajectory = TrajectoryRecorder(controller.log, controller.canal)
         self.speaker = speaker
         self._events = None
         if speaker is not None:
@@ -302,6 +305,7 @@ class Runner:
             # A robot that reports a problem pauses the run, like a disconnected device.
             intent = dataclasses.replace(intent, connected=False)
         command = self.controller.tick(self.dt, intent)
+        self._trajectory.observe(command)
         if self._events is not None:
             lost = self.robot.tracking_loss is not None
             for event in self._events.observe(command, connected=device_connected, tracking_lost=lost):
@@ -427,6 +431,7 @@ class Runner:
                 if self.stop_requested:
                     # A signal ends the run as the stop button would: latched and in the log.
                     self.command = self.controller.tick(self.dt, Intent(stop=True))
+                    self._trajectory.observe(self.command)
                 self._hold()
             return RunResult(
                 ticks=self.ticks,
