@@ -53,6 +53,7 @@ def _mount_sub_apps() -> None:
 
     from .evaluation.cli import calibrate_command, eval_command
     from .recording.cli import record_command
+    from .refine_cli import refine_command
     from .robots.place_cli import place_command
 
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
@@ -60,6 +61,7 @@ def _mount_sub_apps() -> None:
     app.command("eval")(eval_command)
     app.command("calibrate")(calibrate_command)
     app.command("place")(place_command)
+    app.command("refine")(refine_command)
 
 
 

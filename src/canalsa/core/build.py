@@ -31,7 +31,7 @@ from ..errors import DemonstrationError
 from .geometry import arc_length, make_quaternions_continuous, normalize
 from .radius import demonstration_radii
 
-__all__ = ["build_canal", "canal_from_directrix"]
+__all__ = ["build_canal", "canal_from_directrix", "directrix_tangents", "radius_envelope"]
 
 
 def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = None) -> Canal:
@@ -78,7 +78,7 @@ def build_canal(demos: Sequence[Demonstration], config: CanalConfig | None = Non
         )
     resampled = np.stack([spline(u) for spline in position_splines])
     centers = resampled.mean(axis=0)
-    tangents = _tangents(centers, s)
+    tangents = directrix_tangents(centers, s)
     radii = demonstration_radii(centers, tangents, resampled, config.radius_method)
     radii = _smoothed_radii(radii, config)
     x_axes, y_axes, handedness = correction_axes(tangents, config.axis_window)
@@ -138,7 +138,7 @@ def canal_from_directrix(
     """
     centers = np.asarray(centers, dtype=float)
     s = arc_length(centers)
-    tangents = _tangents(centers, s)
+    tangents = directrix_tangents(centers, s)
     x_axes, y_axes, handedness = correction_axes(tangents, axis_window)
     n = len(centers)
     if orientations is None:
@@ -158,7 +158,7 @@ def canal_from_directrix(
     )
 
 
-def _tangents(centers: np.ndarray, s: np.ndarray) -> np.ndarray:
+def directrix_tangents(centers: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Unit tangents (N, 3) of the directrix by second-order differences in arc length."""
     derivative = np.gradient(centers, s, axis=0, edge_order=2)
     tangents = normalize(derivative)
@@ -171,8 +171,8 @@ def _tangents(centers: np.ndarray, s: np.ndarray) -> np.ndarray:
     return tangents
 
 
-def _smoothed_radii(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
-    """Smooth radii (N,) without lowering them, add the margin, apply the floor.
+def radius_envelope(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
+    """Radii (N,), metres, smoothed without lowering them (``config.radius_smoothing`` wide).
 
     A running maximum followed by a running mean of the same width is an upper envelope: the
     mean at disk i averages maxima over windows that all contain disk i.
@@ -181,6 +181,12 @@ def _smoothed_radii(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
     width = 2 * int(round(half_width)) + 1
     if width > 1:
         radii = uniform_filter1d(maximum_filter1d(radii, width, mode="nearest"), width, mode="nearest")
+    return radii
+
+
+def _smoothed_radii(radii: np.ndarray, config: CanalConfig) -> np.ndarray:
+    """The :func:`radius_envelope` of radii (N,), plus the margin, at least the floor."""
+    radii = radius_envelope(radii, config)
     margin = config.radius_margin * 0.5 * (radii.max() + radii.min())
     return np.maximum(radii + margin, config.radius_floor)
 
