@@ -119,7 +119,12 @@ def _row(event: dict, number: int, source: str) -> tuple:
 
 
 def _segments(rows: list[tuple]) -> list[list[tuple]]:
-    """Stretches of records with one direction and no jump in ``s``."""
+    """Stretches of records with one direction and no jump in ``s``.
+
+    A stretch that never moves along the canal (a direction pressed twice while waiting at an
+    end) is no trip: it belongs to the trip before it (its corrections were made where that trip
+    arrived), or, at the very beginning of the run, to none.
+    """
     segments = [[rows[0]]]
     for row in rows[1:]:
         last = segments[-1][-1]
@@ -127,7 +132,14 @@ def _segments(rows: list[tuple]) -> list[list[tuple]]:
             segments.append([row])
         else:
             segments[-1].append(row)
-    return segments
+    kept: list[list[tuple]] = []
+    for segment in segments:
+        s = [row[1] for row in segment]
+        if max(s) - min(s) > END_TOLERANCE:
+            kept.append(segment)
+        elif kept and abs(s[0] - kept[-1][-1][1]) <= _JUMP:
+            kept[-1].extend(segment)
+    return kept
 
 
 def _add_trip(trips: LogTrips, segment: list[tuple], canal: Canal) -> None:

@@ -319,10 +319,18 @@ class _EpisodeScene:
         return None if name is None else self._names.index(name)
 
 
-def run_episode(spec: EpisodeSpec) -> EpisodeResult:
+def run_episode(spec: EpisodeSpec, canal: Canal | None = None, session_log: str | None = None) -> EpisodeResult:
     """Run one episode headless and measure it (see the module docstring).
 
     Every object is built here, so episodes can run in separate processes.
+
+    Parameters
+    ----------
+    spec : EpisodeSpec
+    canal : Canal, optional
+        Run this canal instead of the condition's (e.g. a refined one, ``benchmarks/refine_study.py``).
+    session_log : str, optional
+        Write the episode's session log (JSON Lines) to this path.
     """
     from ..robots.sim import SimRobot  # first: chooses the OpenGL backend before mujoco loads
     from ..robots import GuardedRobot
@@ -335,7 +343,7 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
 
     started = time.perf_counter()
     condition = condition_named(spec.condition)
-    canal = condition.canal(spec.task)
+    canal = condition.canal(spec.task) if canal is None else canal
     episode = make_episode(spec.task, seed=spec.layout_seed)
     robot = GuardedRobot(SimRobot(scene=episode.add_to_spec))
     try:
@@ -357,6 +365,8 @@ def run_episode(spec: EpisodeSpec) -> EpisodeResult:
         success = dice_similarity(episode.canvas.labels, intended_labels(plan.drawing)) if plan.drawing else score.value
     finally:
         robot.close()
+    if session_log is not None:
+        controller.log.write_jsonl(session_log)
     measures = episode_measures(summarize_session(controller.log, spec.time_limit), user, meter, success, score.value, spec.time_limit)
     outcomes = {how: sum(r.how == how for r in user.reaches) for how in ("reached", "accepted", "arrived")}
     return EpisodeResult(

@@ -1,0 +1,143 @@
+"""Do refined canals need fewer and shorter corrections? A paired simulated study.
+
+For each task and each simulated participant (the simulated study's participants, adaptive user
+model, the ``ours`` condition, the paper's seat and time limit):
+
+1. the participant does the task on the original canal (the condition's smoothed canal); the
+   session log is kept;
+2. the canal is refined from that log (``canalsa refine``: every complete trip of the run);
+3. the same participant does the same task again on the refined canal: the same start layout,
+   the same motor noise, the same practice level (both runs are the first of a session), so the
+   canal is the only difference.
+
+With ``--pooled`` a second refined canal per task is made from *all* participants' logs and
+every participant runs it too (one canal for everybody instead of one per person).
+
+Prints a Markdown table (corrections per task run and total correction time: mean ± SD, N, the
+paired difference and a Wilcoxon signed-rank test) and writes ``results.csv``, the logs and the
+canals below ``--out``. Run (about 40 minutes on one core for the default)::
+
+    nice -n 10 python benchmarks/refine_study.py --participants 10 --out out/refine_study
+
+Not a ``bench_*`` file: ``make bench`` does not run it. ``docs/results/refine.md`` has the result.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from canalsa.control import SessionLog
+from canalsa.control.executed_paths import executed_paths
+from canalsa.core.refine import DEFAULT_WINDOW, refine_canal
+from canalsa.evaluation import StudyConfig, condition_named, run_episode, study_design
+
+FIELDS = ("task", "participant", "canal", "corrections", "correction_time", "completion_time", "completed",
+          "success", "excursions", "centre_shift_mm", "trips")  # fmt: skip
+
+
+def episode_specs(task: str, participants: int, seed: int):
+    """The ``ours`` episodes of ``task``, each the first of its session (same practice in both runs)."""
+    config = StudyConfig(tasks=(task,), participants=participants, seed=seed)
+    return [dataclasses.replace(s, order=0, session_length=1) for s in study_design(config) if s.condition == "ours"]
+
+
+def row(task, spec, canal_name, result, shift=0.0, trips=0) -> dict:
+    m = result.measures
+    return {"task": task, "participant": spec.participant_id, "canal": canal_name, "corrections": m.corrections,
+            "correction_time": round(m.correction_time, 2), "completion_time": round(m.completion_time, 2),
+            "completed": m.completed, "success": round(m.success, 3), "excursions": m.excursions,
+            "centre_shift_mm": round(shift * 1000, 1), "trips": trips}  # fmt: skip
+
+
+def refined_from(canal, logs, window):
+    readings = [executed_paths(SessionLog.read_jsonl(log), canal, str(log)) for log in logs]
+    return refine_canal(canal, [p for r in readings for p in r.paths], window=window)
+
+
+def run_task(task, args, writer, rows):
+    folder = args.out / task
+    folder.mkdir(parents=True, exist_ok=True)
+    original = condition_named("ours").canal(task)
+    specs = episode_specs(task, args.participants, args.seed)
+    logs = {}
+
+    def record(entry):
+        rows.append(entry)
+        writer.writerow(entry)
+        args.csv_file.flush()
+        print(f"  {entry['task']} {entry['participant']} {entry['canal']}: {entry['corrections']} corrections, "
+              f"{entry['correction_time']} s", file=sys.stderr, flush=True)  # fmt: skip
+
+    for spec in specs:
+        logs[spec.participant_id] = log = folder / f"{spec.participant_id}_original.jsonl"
+        record(row(task, spec, "original", run_episode(spec, session_log=str(log))))
+        refined = refined_from(original, [log], args.window)
+        refined.canal.save(folder / f"{spec.participant_id}_refined.npz")
+        result = run_episode(spec, canal=refined.canal, session_log=str(folder / f"{spec.participant_id}_refined.jsonl"))
+        record(row(task, spec, "refined", result, refined.largest_shift[0], len(refined.paths)))
+    if args.pooled:
+        pooled = refined_from(original, list(logs.values()), args.window)
+        pooled.canal.save(folder / "pooled.npz")
+        for spec in specs:
+            result = run_episode(spec, canal=pooled.canal)
+            record(row(task, spec, "pooled", result, pooled.largest_shift[0], len(pooled.paths)))
+
+
+def summary(rows) -> str:
+    """The Markdown report: per task and canal, mean ± SD (N), and the paired difference to the original."""
+    from scipy.stats import wilcoxon
+
+    lines = ["| task | canal | N | corrections | correction time (s) | Δ corrections | Δ time (s) | Wilcoxon p (count, time) | completed | success |",
+             "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for task in dict.fromkeys(r["task"] for r in rows):
+        base = {r["participant"]: r for r in rows if r["task"] == task and r["canal"] == "original"}
+        for canal in dict.fromkeys(r["canal"] for r in rows if r["task"] == task):
+            mine = [r for r in rows if r["task"] == task and r["canal"] == canal and r["participant"] in base]
+            count = np.array([r["corrections"] for r in mine], dtype=float)
+            seconds = np.array([r["correction_time"] for r in mine], dtype=float)
+            cells = [task, canal, str(len(mine)), f"{count.mean():.1f} ± {count.std(ddof=1):.1f}",
+                     f"{seconds.mean():.1f} ± {seconds.std(ddof=1):.1f}"]  # fmt: skip
+            if canal == "original":
+                cells += ["", "", ""]
+            else:
+                d_count = count - np.array([base[r["participant"]]["corrections"] for r in mine])
+                d_time = seconds - np.array([base[r["participant"]]["correction_time"] for r in mine])
+                p = [wilcoxon(d).pvalue if np.any(d != 0) else 1.0 for d in (d_count, d_time)]
+                cells += [f"{d_count.mean():+.1f} ± {d_count.std(ddof=1):.1f}", f"{d_time.mean():+.1f} ± {d_time.std(ddof=1):.1f}",
+                          f"{p[0]:.3f}, {p[1]:.3f}"]  # fmt: skip
+            cells += [f"{sum(r['completed'] for r in mine)}/{len(mine)}", f"{np.mean([r['success'] for r in mine]):.2f}"]
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tasks", nargs="+", default=["painting", "relocation", "laundry"])
+    parser.add_argument("--participants", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--window", type=float, default=DEFAULT_WINDOW, help="canalsa refine --window, m")
+    parser.add_argument("--pooled", action="store_true", help="also one canal per task refined from everyone's logs")
+    parser.add_argument("--out", type=Path, default=Path("out/refine_study"))
+    args = parser.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    rows: list[dict] = []
+    with open(args.out / "results.csv", "w", newline="") as args.csv_file:
+        writer = csv.DictWriter(args.csv_file, FIELDS)
+        writer.writeheader()
+        for task in args.tasks:
+            run_task(task, args, writer, rows)
+    print(summary(rows))
+    print(f"\n{len(rows)} episodes in {time.perf_counter() - started:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
