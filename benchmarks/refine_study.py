@@ -15,9 +15,10 @@ every participant runs it too (one canal for everybody instead of one per person
 
 Prints a Markdown table (corrections per task run and total correction time: mean ± SD, N, the
 paired difference and a Wilcoxon signed-rank test) and writes ``results.csv``, the logs and the
-canals below ``--out``. Run (about 40 minutes on one core for the default)::
+canals below ``--out``. Run (an episode takes 10 to 60 s of one core; ``docs/results/refine.md`` has the commands it used)::
 
-    nice -n 10 python benchmarks/refine_study.py --participants 10 --out out/refine_study
+    nice -n 10 python benchmarks/refine_study.py --tasks painting --participants 10 --pooled --out out/refine/painting
+    python benchmarks/refine_study.py --report out/refine/*/results.csv
 
 Not a ``bench_*`` file: ``make bench`` does not run it. ``docs/results/refine.md`` has the result.
 """
@@ -112,9 +113,14 @@ def summary(rows) -> str:
                 p = [wilcoxon(d).pvalue if np.any(d != 0) else 1.0 for d in (d_count, d_time)]
                 cells += [f"{d_count.mean():+.1f} ± {d_count.std(ddof=1):.1f}", f"{d_time.mean():+.1f} ± {d_time.std(ddof=1):.1f}",
                           f"{p[0]:.3f}, {p[1]:.3f}"]  # fmt: skip
-            cells += [f"{sum(r['completed'] for r in mine)}/{len(mine)}", f"{np.mean([r['success'] for r in mine]):.2f}"]
+            cells += [f"{sum(int(r['completed']) for r in mine)}/{len(mine)}", f"{np.mean([r['success'] for r in mine]):.2f}"]
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def _typed(entry: dict) -> dict:
+    """A row read back from results.csv, with its numbers as numbers."""
+    return {k: (v if k in ("task", "participant", "canal") else float(v)) for k, v in entry.items()}
 
 
 def main(argv=None) -> int:
@@ -125,7 +131,11 @@ def main(argv=None) -> int:
     parser.add_argument("--window", type=float, default=DEFAULT_WINDOW, help="canalsa refine --window, m")
     parser.add_argument("--pooled", action="store_true", help="also one canal per task refined from everyone's logs")
     parser.add_argument("--out", type=Path, default=Path("out/refine_study"))
+    parser.add_argument("--report", type=Path, nargs="+", metavar="CSV", help="only print the table of earlier results.csv files")
     args = parser.parse_args(argv)
+    if args.report:
+        print(summary([_typed(r) for path in args.report for r in csv.DictReader(open(path))]))
+        return 0
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     rows: list[dict] = []

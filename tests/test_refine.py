@@ -330,3 +330,20 @@ def test_a_log_of_another_canal_is_refused_in_code_too(right_logs):
     other = build_canal([Demonstration(arch + [dx, 0.0, 0.0]) for dx in (-0.012, 0.012)])
     with pytest.raises(FormatError, match="another canal"):
         executed_paths(right_logs[0], other, "run0")
+
+
+def test_plot_compare_draws_both_canals_and_the_change(tmp_path, files, capsys):
+    from canalsa.plotting import canal_change
+
+    canal, logs = files
+    new = tmp_path / "refined.npz"
+    assert main(["refine", str(canal), *logs, "-o", str(new)]) == 0
+    image = tmp_path / "change.png"
+    assert main(["plot", "--compare", str(canal), str(new), "-o", str(image)]) == 0
+    assert image.stat().st_size > 10_000
+    _, shift, radius_change = canal_change(CANAL, Canal.load(new))
+    assert shift.argmax() == pytest.approx(CANAL.index_at(S_CORRECTED), abs=6) and radius_change.max() > 0
+    assert canal_change(CANAL, CANAL)[1].max() == 0.0
+    capsys.readouterr()
+    assert main(["plot", "--compare", str(canal), "-o", str(image)]) == 1
+    assert "--compare OLD NEW" in capsys.readouterr().err

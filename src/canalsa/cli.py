@@ -239,15 +239,24 @@ def info(
 
 @app.command()
 def plot(
-    canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
+    canal_files: list[Path] = typer.Argument(..., help="A canal saved by 'canalsa build' (with --compare: OLD NEW)."),
     output: Path = typer.Option(..., "-o", "--output", help="Image file to write (.png, .pdf, .svg)."),
     disks: int = typer.Option(20, help="Number of disks to draw."),
+    compare: bool = typer.Option(False, "--compare", help="Show how canal NEW differs from OLD (e.g. after 'canalsa refine')."),
 ) -> None:
-    """Draw a canal in 3-D: demonstrations, directrix, disks and correction axes."""
+    """Draw a canal in 3-D: demonstrations, directrix, disks and correction axes (or compare two)."""
     from .core.canal import Canal
-    from .plotting import plot_canal
+    from .errors import ConfigError
+    from .plotting import plot_canal, plot_comparison
 
-    plot_canal(Canal.load(canal_file), output, disks=disks, title=canal_file.name)
+    if len(canal_files) != (2 if compare else 1):
+        raise ConfigError(f"{len(canal_files)} canal files given", "canalsa plot",
+                          "Give one canal, or --compare OLD NEW")  # fmt: skip
+    if compare:
+        old, new = canal_files
+        plot_comparison(Canal.load(old), Canal.load(new), output, disks=disks, title=f"{old.name} → {new.name}")
+    else:
+        plot_canal(Canal.load(canal_files[0]), output, disks=disks, title=canal_files[0].name)
     console.print(f"wrote [bold]{output}[/bold]")
 
 

@@ -14,7 +14,7 @@ from .core.canal import Canal  # noqa: E402
 from .errors import ConfigError  # noqa: E402
 from .files import save_figure  # noqa: E402
 
-__all__ = ["MAX_PLOT_DISKS", "plot_canal", "fit_box", "view_facing", "DEMONSTRATION_COLOURS"]
+__all__ = ["MAX_PLOT_DISKS", "plot_canal", "plot_comparison", "canal_change", "fit_box", "view_facing", "DEMONSTRATION_COLOURS"]
 
 #: Most disks :func:`plot_canal` draws (more are unreadable, and slow to draw).
 MAX_PLOT_DISKS = 500
@@ -82,6 +82,99 @@ def plot_canal(canal: Canal, path: str | Path, disks: int = 20, title: str | Non
     axes.set_zlabel("z [m]")
     axes.set_title(title or f"canal: {canal.n_disks} disks, {canal.length:.2f} m")
     axes.legend(loc="upper left", fontsize=8)
+    save_figure(figure, path, bbox_inches="tight")
+    plt.close(figure)
+    return path
+
+
+def canal_change(old: Canal, new: Canal) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """How ``new`` differs from ``old`` at ``old``'s disks.
+
+    Disk ``i`` of ``old`` is matched with the point of ``new`` at the same fraction of its length
+    (the same disk when both have as many, as after ``canalsa refine``).
+
+    Returns
+    -------
+    centres : ndarray, shape (N, 3)
+        ``new``'s centres at ``old``'s disks, metres.
+    shift : ndarray, shape (N,)
+        Distance between matched centres, metres.
+    radius_change : ndarray, shape (N,)
+        ``new``'s radius minus ``old``'s, metres.
+    """
+    if new.n_disks == old.n_disks:
+        centres, radii = np.asarray(new.centers), np.asarray(new.radii)
+    else:
+        fraction = old.s / old.length
+        at = new.s / new.length
+        centres = np.stack([np.interp(fraction, at, new.centers[:, k]) for k in range(3)], axis=1)
+        radii = np.interp(fraction, at, new.radii)
+    return centres, np.linalg.norm(centres - old.centers, axis=1), radii - old.radii
+
+
+def plot_comparison(old: Canal, new: Canal, path: str | Path, disks: int = 20, title: str | None = None) -> Path:
+    """Draw how a canal changed: both directrices and disks in 3-D, shift and radius along it.
+
+    Left: the old directrix and disks in grey, the new ones in colour; the new directrix is
+    coloured by how far it moved and the largest shift is marked. Right: the centre shift and the
+    radius change (mm) against the old canal's arc length.
+
+    Parameters
+    ----------
+    old, new : Canal
+        E.g. a canal and its refinement (:mod:`canalsa.core.refine`).
+    path : str or Path
+        Output image (PNG, PDF or SVG by suffix).
+    disks : int
+        Disks drawn per canal, 1 to :data:`MAX_PLOT_DISKS`.
+    title : str, optional
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ConfigError
+        When ``disks`` is out of range.
+    OutputError
+        When the image cannot be written.
+    """
+    if not 1 <= disks <= MAX_PLOT_DISKS:
+        raise ConfigError(f"cannot draw {disks} disks", "--disks", f"Give 1 to {MAX_PLOT_DISKS}")
+    path = Path(path)
+    centres, shift, radius_change = canal_change(old, new)
+    figure = plt.figure(figsize=(13, 6), dpi=110)
+    axes = figure.add_subplot(1, 2, 1, projection="3d", computed_zorder=False)
+    axes.plot(*old.centers.T, lw=1.0, color="0.45", ls="--", label="old directrix", zorder=1)
+    picks = {canal: np.linspace(0, canal.n_disks - 1, max(disks, 2)).round().astype(int) for canal in (old, new)}
+    for canal, colour, name in ((old, "0.6", "old disks"), (new, "tab:blue", "new disks")):
+        for n, i in enumerate(picks[canal]):
+            axes.plot(*_disk_outline(canal, i).T, lw=0.7, color=colour, alpha=0.5, label=name if n == 0 else None, zorder=2)
+    scale = max(float(shift.max()), 1e-6)
+    drawn = axes.scatter(*centres.T, c=shift * 1000, cmap="magma_r", vmin=0.0, vmax=scale * 1000, s=6, zorder=3,
+                         label="new directrix")  # fmt: skip
+    figure.colorbar(drawn, ax=axes, shrink=0.6, pad=0.08, label="centre shift [mm]")
+    k = int(np.argmax(shift))
+    axes.plot(*np.stack([old.centers[k], centres[k]]).T, color="tab:red", lw=2.0, zorder=4,
+              label=f"largest shift {shift[k] * 1000:.1f} mm at s = {old.s[k]:.2f} m")  # fmt: skip
+    box = np.vstack([c.centers + sign * c.radii[:, None] for c in (old, new) for sign in (1, -1)])
+    fit_box(axes, box)
+    axes.view_init(*view_facing(old.centers))
+    axes.set_xlabel("x [m]")
+    axes.set_ylabel("y [m]")
+    axes.set_zlabel("z [m]")
+    axes.legend(loc="upper left", fontsize=8)
+    along = figure.add_subplot(1, 2, 2)
+    along.plot(old.s, shift * 1000, color="tab:red", label="centre shift")
+    along.plot(old.s, radius_change * 1000, color="tab:blue", label="radius change")
+    along.axhline(0.0, color="0.6", lw=0.8)
+    along.axhspan(-1.0, 1.0, color="0.9", zorder=0, label="within 1 mm")
+    along.set_xlabel("arc length along the old canal [m]")
+    along.set_ylabel("[mm]")
+    along.legend(fontsize=8)
+    figure.suptitle(title or f"canal change: largest shift {shift[k] * 1000:.1f} mm, "
+                    f"radius {radius_change.min() * 1000:+.1f} to {radius_change.max() * 1000:+.1f} mm")  # fmt: skip
     save_figure(figure, path, bbox_inches="tight")
     plt.close(figure)
     return path
