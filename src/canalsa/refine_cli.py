@@ -47,7 +47,7 @@ def refine_command(
             ", ".join(map(str, logs)),
             "Refine from runs that reached the far end (or came back to the start)",
         )
-    result = refine_canal(canal, paths, window=window)
+    result = refine_canal(canal, paths, window=window, where=str(canal_file))
     result.canal.save(output)
     for line in refine_report(result, readings):
         console.print(line)

@@ -93,7 +93,8 @@ def _check_canal(log: SessionLog, canal: Canal, source: str) -> None:
         raise FormatError("the log does not say which canal it ran (no trajectory header)", source, _NEW_LOG)
     if recorded != canal_digest(canal):
         about = log.metadata.get("canal") or {}
-        ran = f"{about.get('n_disks', '?')} disks, {about.get('length', float('nan')):.3f} m"
+        length = about.get("length")
+        ran = f"{about.get('n_disks', '?')} disks, " + (f"{length:.3f} m" if isinstance(length, (int, float)) else "? m")
         raise FormatError(
             f"the log is of another canal ({ran}; this one has {canal.n_disks} disks, {canal.length:.3f} m)",
             source,

@@ -181,7 +181,9 @@ def trip_offsets(path: ExecutedPath, s: np.ndarray, window: float = DEFAULT_WIND
     return weights @ steps_dq
 
 
-def refine_canal(canal: Canal, paths, window: float = DEFAULT_WINDOW, smooth: bool | None = None) -> RefinedCanal:
+def refine_canal(
+    canal: Canal, paths, window: float = DEFAULT_WINDOW, smooth: bool | None = None, where: str = "the canal"
+) -> RefinedCanal:
     """Rebuild ``canal`` with its stored demonstrations and the trips ``paths`` (module docstring).
 
     Parameters
@@ -194,6 +196,8 @@ def refine_canal(canal: Canal, paths, window: float = DEFAULT_WINDOW, smooth: bo
         How far a correction reaches along the canal on each side, metres (> 0).
     smooth : bool, optional
         Smooth the refined canal; by default when ``canal`` was smoothed.
+    where : str
+        The canal's name in error messages (its file).
 
     Returns
     -------
@@ -210,7 +214,7 @@ def refine_canal(canal: Canal, paths, window: float = DEFAULT_WINDOW, smooth: bo
     if canal.demonstrations is None or len(canal.demonstrations) == 0:
         raise CanalFileError(
             "the canal keeps no demonstrations to rebuild it from",
-            None,
+            where,
             "Refine a canal made by 'canalsa build' (it stores its aligned demonstrations)",
         )
     if not paths:
