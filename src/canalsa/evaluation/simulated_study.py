@@ -329,6 +329,8 @@ def run_episode(spec: EpisodeSpec, canal: Canal | None = None, session_log: str 
     spec : EpisodeSpec
     canal : Canal, optional
         Run this canal instead of the condition's (e.g. a refined one, ``benchmarks/refine_study.py``).
+        The task stays the condition's: the participant's plan (on the painting task, where the
+        drawing goes: at the end of the task's canal) is made from the condition's canal.
     session_log : str, optional
         Write the episode's session log (JSON Lines) to this path.
     """
@@ -343,7 +345,8 @@ def run_episode(spec: EpisodeSpec, canal: Canal | None = None, session_log: str 
 
     started = time.perf_counter()
     condition = condition_named(spec.condition)
-    canal = condition.canal(spec.task) if canal is None else canal
+    task_canal_ = condition.canal(spec.task)
+    canal = task_canal_ if canal is None else canal
     episode = make_episode(spec.task, seed=spec.layout_seed)
     robot = GuardedRobot(SimRobot(scene=episode.add_to_spec))
     try:
@@ -352,7 +355,7 @@ def run_episode(spec: EpisodeSpec, canal: Canal | None = None, session_log: str 
         mapping = mapping_from_name(condition.mapping)
         controller = SharedController(canal, mapping, view, config=condition.controller_config())
         participant = spec.participant
-        plan = task_plan(spec.task, canal, episode.body_poses()[0], participant)
+        plan = task_plan(spec.task, task_canal_, episode.body_poses()[0], participant)
         perception = Perception(canal, view, participant.reaction_time, _EpisodeScene(episode))
         model = make_model(spec.user_model, participant)
         user = SimulatedUser(participant, model, perception, plan, progress=spec.progress)
