@@ -20,6 +20,8 @@ canals below ``--out``. Run (an episode takes 10 to 60 s of one core; ``docs/res
     nice -n 10 python benchmarks/refine_study.py --tasks painting --participants 10 --pooled --out out/refine/painting
     python benchmarks/refine_study.py --report out/refine/*/results.csv
 
+``--pooled-only`` adds the pooled canal to an earlier run (its original logs), in ``pooled.csv``.
+
 Not a ``bench_*`` file: ``make bench`` does not run it. ``docs/results/refine.md`` has the result.
 """
 
@@ -78,12 +80,14 @@ def run_task(task, args, writer, rows):
 
     for spec in specs:
         logs[spec.participant_id] = log = folder / f"{spec.participant_id}_original.jsonl"
+        if args.pooled_only:
+            continue
         record(row(task, spec, "original", run_episode(spec, session_log=str(log))))
         refined = refined_from(original, [log], args.window)
         refined.canal.save(folder / f"{spec.participant_id}_refined.npz")
         result = run_episode(spec, canal=refined.canal, session_log=str(folder / f"{spec.participant_id}_refined.jsonl"))
         record(row(task, spec, "refined", result, refined.largest_shift[0], len(refined.paths)))
-    if args.pooled:
+    if args.pooled or args.pooled_only:
         pooled = refined_from(original, list(logs.values()), args.window)
         pooled.canal.save(folder / "pooled.npz")
         for spec in specs:
@@ -101,6 +105,8 @@ def summary(rows) -> str:
         base = {r["participant"]: r for r in rows if r["task"] == task and r["canal"] == "original"}
         for canal in dict.fromkeys(r["canal"] for r in rows if r["task"] == task):
             mine = [r for r in rows if r["task"] == task and r["canal"] == canal and r["participant"] in base]
+            if len(mine) < 2:
+                continue  # nothing to compare with (e.g. --pooled-only: give --report both CSV files)
             count = np.array([r["corrections"] for r in mine], dtype=float)
             seconds = np.array([r["correction_time"] for r in mine], dtype=float)
             cells = [task, canal, str(len(mine)), f"{count.mean():.1f} ± {count.std(ddof=1):.1f}",
@@ -130,6 +136,8 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--window", type=float, default=DEFAULT_WINDOW, help="canalsa refine --window, m")
     parser.add_argument("--pooled", action="store_true", help="also one canal per task refined from everyone's logs")
+    parser.add_argument("--pooled-only", action="store_true",
+                        help="only the pooled canal, from the original logs an earlier run left in --out")  # fmt: skip
     parser.add_argument("--out", type=Path, default=Path("out/refine_study"))
     parser.add_argument("--report", type=Path, nargs="+", metavar="CSV", help="only print the table of earlier results.csv files")
     args = parser.parse_args(argv)
@@ -139,7 +147,7 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     rows: list[dict] = []
-    with open(args.out / "results.csv", "w", newline="") as args.csv_file:
+    with open(args.out / ("pooled.csv" if args.pooled_only else "results.csv"), "w", newline="") as args.csv_file:
         writer = csv.DictWriter(args.csv_file, FIELDS)
         writer.writeheader()
         for task in args.tasks:

@@ -32,6 +32,8 @@ _EXPORTS = {
     "carry_mapping": "canalsa.core.mapping",
     "mapping_from_name": "canalsa.core.mapping",
     "carry_point": "canalsa.core.ratio",
+    "ExecutedPath": "canalsa.core.refine",
+    "refine_canal": "canalsa.core.refine",
     "SmoothingConfig": "canalsa.core.smoothing",
     "SmoothingResult": "canalsa.core.smoothing",
     "disk_intersections": "canalsa.core.smoothing",
@@ -77,6 +79,7 @@ if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
     from .core.canal import Canal, Disk
     from .core.canal_config import CanalConfig
     from .core.demos import Demonstration, check_demonstration_set
+    from .core.refine import ExecutedPath, refine_canal
     from .core.mapping import (
         DynamicMapping,
         DynamicMappingConfig,
