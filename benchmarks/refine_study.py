@@ -96,14 +96,19 @@ def run_task(task, args, writer, rows):
 
 
 def summary(rows) -> str:
-    """The Markdown report: per task and canal, mean ± SD (N), and the paired difference to the original."""
+    """The Markdown report: per task and canal, mean ± SD (N), and the paired difference to the original.
+
+    Only participants who did the task on every canal count (a study stopped midway stays paired).
+    """
     from scipy.stats import wilcoxon
 
     lines = ["| task | canal | N | corrections | correction time (s) | Δ corrections | Δ time (s) | Wilcoxon p (count, time) | completed | success |",
              "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for task in dict.fromkeys(r["task"] for r in rows):
-        base = {r["participant"]: r for r in rows if r["task"] == task and r["canal"] == "original"}
-        for canal in dict.fromkeys(r["canal"] for r in rows if r["task"] == task):
+        canals = dict.fromkeys(r["canal"] for r in rows if r["task"] == task)
+        done = set.intersection(*({r["participant"] for r in rows if r["task"] == task and r["canal"] == c} for c in canals))
+        base = {r["participant"]: r for r in rows if r["task"] == task and r["canal"] == "original" and r["participant"] in done}
+        for canal in canals:
             mine = [r for r in rows if r["task"] == task and r["canal"] == canal and r["participant"] in base]
             if len(mine) < 2:
                 continue  # nothing to compare with (e.g. --pooled-only: give --report both CSV files)

@@ -347,3 +347,15 @@ def test_plot_compare_draws_both_canals_and_the_change(tmp_path, files, capsys):
     capsys.readouterr()
     assert main(["plot", "--compare", str(canal), "-o", str(image)]) == 1
     assert "--compare OLD NEW" in capsys.readouterr().err
+
+
+def test_cli_runs_without_corrections_leave_the_canal_as_it_was(tmp_path, capsys):
+    canal = tmp_path / "canal.npz"
+    CANAL.save(canal)
+    log = write(drive(ScriptedUser(back=True)), tmp_path / "plain.jsonl")
+    out = tmp_path / "same.npz"
+    assert main(["refine", str(canal), log, "-o", str(out)]) == 0
+    printed = capsys.readouterr().out.replace("\n", " ")
+    assert "used 2 complete trips" in printed and "no centre moved" in printed
+    refined = Canal.load(out)
+    assert np.array_equal(refined.centers, CANAL.centers) and np.array_equal(refined.radii, CANAL.radii)

@@ -67,10 +67,13 @@ def refine_report(result, readings) -> list[str]:
         lines.append(f"left out {len(partial)} partial trips: " + "; ".join(partial))
     shift, where = result.largest_shift
     moved = int((result.shift > 0.001).sum())
-    lines.append(
-        f"largest centre shift {shift * 1000:.1f} mm at s = {where:.3f} m of {result.original.length:.3f} m "
-        f"({moved} of {result.canal.n_disks} disks moved more than 1 mm)"
-    )
+    if shift < 5e-5:
+        lines.append("no centre moved (the trips made no corrections, or they cancel)")
+    else:
+        lines.append(
+            f"largest centre shift {shift * 1000:.1f} mm at s = {where:.3f} m of {result.original.length:.3f} m "
+            f"({moved} of {result.canal.n_disks} disks moved more than 1 mm)"
+        )
     change = result.radius_change
     lines.append(f"radius change {change.min() * 1000:+.1f} to {change.max() * 1000:+.1f} mm")
     return lines
