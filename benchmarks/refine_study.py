@@ -21,6 +21,8 @@ canals below ``--out``. Run (an episode takes 10 to 60 s of one core; ``docs/res
     python benchmarks/refine_study.py --report out/refine/*/results.csv
 
 ``--pooled-only`` adds the pooled canal to an earlier run (its original logs), in ``pooled.csv``.
+``--canal FILE --seed 1`` runs a given canal (e.g. that pooled canal) against the original on other
+participants and start layouts: does what one group taught help people it never saw?
 
 Not a ``bench_*`` file: ``make bench`` does not run it. ``docs/results/refine.md`` has the result.
 """
@@ -37,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from canalsa.control import SessionLog
+from canalsa.core.canal import Canal
 from canalsa.control.executed_paths import executed_paths
 from canalsa.core.refine import DEFAULT_WINDOW, refine_canal
 from canalsa.evaluation import StudyConfig, condition_named, run_episode, study_design
@@ -78,9 +81,14 @@ def run_task(task, args, writer, rows):
         print(f"  {entry['task']} {entry['participant']} {entry['canal']}: {entry['corrections']} corrections, "
               f"{entry['correction_time']} s", file=sys.stderr, flush=True)  # fmt: skip
 
+    given = None if args.canal is None else Canal.load(args.canal)
     for spec in specs:
         logs[spec.participant_id] = log = folder / f"{spec.participant_id}_original.jsonl"
         if args.pooled_only:
+            continue
+        if given is not None:  # a canal refined from other runs, on these participants and layouts
+            record(row(task, spec, "original", run_episode(spec, session_log=str(log))))
+            record(row(task, spec, args.canal.stem, run_episode(spec, canal=given)))
             continue
         record(row(task, spec, "original", run_episode(spec, session_log=str(log))))
         refined = refined_from(original, [log], args.window)
@@ -143,6 +151,7 @@ def main(argv=None) -> int:
     parser.add_argument("--pooled", action="store_true", help="also one canal per task refined from everyone's logs")
     parser.add_argument("--pooled-only", action="store_true",
                         help="only the pooled canal, from the original logs an earlier run left in --out")  # fmt: skip
+    parser.add_argument("--canal", type=Path, help="run this canal (e.g. pooled.npz of another seed) instead of refining")
     parser.add_argument("--out", type=Path, default=Path("out/refine_study"))
     parser.add_argument("--report", type=Path, nargs="+", metavar="CSV", help="only print the table of earlier results.csv files")
     args = parser.parse_args(argv)

@@ -74,6 +74,6 @@ def refine_report(result, readings) -> list[str]:
             f"largest centre shift {shift * 1000:.1f} mm at s = {where:.3f} m of {result.original.length:.3f} m "
             f"({moved} of {result.canal.n_disks} disks moved more than 1 mm)"
         )
-    change = result.radius_change
-    lines.append(f"radius change {change.min() * 1000:+.1f} to {change.max() * 1000:+.1f} mm")
+    low, high = (round(float(v) * 1000, 1) + 0.0 for v in (result.radius_change.min(), result.radius_change.max()))
+    lines.append(f"radius change {low:+.1f} to {high:+.1f} mm")
     return lines
