@@ -334,6 +334,28 @@ def test_browser_keyboard_presses_the_on_screen_buttons(input_page, canal):
     assert all(intent.stick[0] == 0.0 for intent, _ in held + after)  # w is forward only
 
 
+def test_the_mode_key_turns_the_stick_into_a_tilt_and_the_page_says_so(input_page, canal):
+    viewer, page = input_page
+    controller = fresh_controller(viewer, canal)
+    page.page.mouse.click(550, 600)  # focus the page (the 3-D view)
+    page.page.keyboard.press("Enter")
+    page.page.keyboard.press("m")
+    drive_until(viewer, controller, lambda trace: trace[-1][1].mode == "orientation", "the press of m")
+    page.page.keyboard.down("d")
+    tilting = drive_until(
+        viewer, controller,
+        lambda trace: trace[-1][1].state == ControllerState.ORIENTING and trace[-1][1].tilt > 0.05,
+        "a tilt from m, then d",
+    )  # fmt: skip
+    page.page.keyboard.up("d")
+    pushed = [command for intent, command in tilting if intent.stick != (0.0, 0.0)]
+    assert pushed and all(command.target == pushed[0].target for command in pushed)  # the robot holds its place
+    page.page.get_by_text("orientation · stick tilts the tool").wait_for(timeout=PAGE_TIMEOUT_MS)
+    page.page.keyboard.press("m")
+    drive_until(viewer, controller, lambda trace: trace[-1][1].mode == "position", "the second press of m")
+    page.page.get_by_text("position · stick moves the robot").wait_for(timeout=PAGE_TIMEOUT_MS)
+
+
 def run_simulated(viewer: Viewer, controller: SharedController, robot, done, what: str) -> list:
     """The demo's loop (page input, controller, simulated robot, viewer) until ``done(trace)``;
     returns the trace, (command, robot state) pairs. Fails after :data:`GIVE_UP_S` of wall time."""
@@ -516,4 +538,53 @@ def test_take_control_hands_the_robot_over_between_pages(browser, canal):
         for page in (first, second):
             if page is not None:
                 page.close()
+        viewer.stop()
+
+
+def test_events_are_shown_with_a_sound_each(browser, canal):
+    from canalsa.feedback import DEFAULT_PHRASES, EVENTS
+
+    viewer = Viewer(canal, port=free_port(), show_robot=False)
+    viewer.start()
+    pages = []
+    try:
+        viewer.update(SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front()).tick(0.01))
+        viewer.show_event("started")  # before the page opens: shown there, but not played
+        page = Page(browser, viewer, width=1100, height=720)
+        pages.append(page)
+        page.page.locator(".canalsa-event[data-kind='started']").wait_for(timeout=PAGE_TIMEOUT_MS)
+        page.page.wait_for_function("typeof window.canalsaSound === 'function'", timeout=PAGE_TIMEOUT_MS)
+        page.page.evaluate(
+            "() => { window.heard = []; window.canalsaOnSound = (kind, muted) => { window.heard.push([kind, muted]); }; }"
+        )
+        assert page.page.evaluate("window.canalsaSoundLog") == []
+        for number, kind in enumerate(EVENTS, start=1):
+            viewer.show_event(kind)
+            page.page.wait_for_function(f"window.heard.length >= {number}", timeout=PAGE_TIMEOUT_MS)
+            line = page.page.locator(".canalsa-event").first
+            assert line.get_attribute("data-kind") == kind, page.page.evaluate("window.heard")
+            assert DEFAULT_PHRASES[kind] in line.inner_text()
+        assert page.page.evaluate("window.heard") == [[kind, False] for kind in EVENTS]
+        # The page's own mute box: the sound function is still called, and says it is muted.
+        page.page.locator("#canalsa-mute").check()
+        viewer.show_event("outside")
+        page.page.wait_for_function(f"window.heard.length >= {len(EVENTS) + 1}", timeout=PAGE_TIMEOUT_MS)
+        assert page.page.evaluate("window.heard[window.heard.length - 1]") == ["outside", True]
+        assert page.page.evaluate("localStorage.getItem('canalsa-muted')") == "1"
+        assert page.page.evaluate("() => window.canalsaSound('at_end')") is False  # muted: no tones
+        page.page.locator("#canalsa-mute").uncheck()
+        assert page.page.evaluate("() => window.canalsaSound('at_end')") is True  # the tones were scheduled
+        # A page opened later shows the latest event without playing it.
+        later = Page(browser, viewer, width=1100, height=720)
+        pages.append(later)
+        later.page.locator(".canalsa-event[data-kind='outside']").wait_for(timeout=PAGE_TIMEOUT_MS)
+        later.page.wait_for_function("typeof window.canalsaSound === 'function'", timeout=PAGE_TIMEOUT_MS)
+        assert later.page.evaluate("window.canalsaSoundLog") == []
+        viewer.show_event("stopped")
+        later.page.wait_for_function("window.canalsaSoundLog.length === 1", timeout=PAGE_TIMEOUT_MS)
+        assert later.page.evaluate("window.canalsaSoundLog") == ["stopped"]
+        assert page.foreign_requests(viewer) == [] and later.foreign_requests(viewer) == []
+    finally:
+        for page in pages:
+            page.close()
         viewer.stop()
