@@ -95,7 +95,7 @@ def test_every_writer_writes_to_output_and_has_force(name):
 
 
 def test_the_known_writers_all_write_to_output():
-    writers = {"build", "plot", "controls", "tasks", "record", "place", "eval", "calibrate", "study import-log",
+    writers = {"build", "plot", "controls", "tasks", "record", "place", "refine", "eval", "calibrate", "study import-log",
                "study compare", "study tlx", "study use", "study alignment", "demo", "run"}  # fmt: skip
     assert {name for name in writers if "--output" not in _options(COMMANDS[name])} == set()
 

@@ -68,12 +68,14 @@ def _mount_sub_apps() -> None:
     from .evaluation.cli import calibrate_command, eval_command
     from .recording.cli import record_command
     from .place_cli import place_command
+    from .refine_cli import refine_command
 
     app.add_typer(study_app, name="study", help="Statistics and mapping analysis for user studies.")
     app.command("record")(record_command)
     app.command("eval")(eval_command)
     app.command("calibrate")(calibrate_command)
     app.command("place")(place_command)
+    app.command("refine")(refine_command)
 
 
 
@@ -268,18 +270,27 @@ def info(
 
 @app.command()
 def plot(
-    canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
+    canal_files: list[Path] = typer.Argument(..., help="A canal saved by 'canalsa build' (with --compare: OLD NEW)."),
     output: Path = output_option("Image file to write (.png, .pdf, .svg)."),
     disks: int = typer.Option(20, help="Number of disks to draw."),
+    compare: bool = typer.Option(False, "--compare", help="Show how canal NEW differs from OLD (e.g. after 'canalsa refine')."),
     force: bool = force_option("Overwrite the image if it exists."),
 ) -> None:
-    """Draw a canal in 3-D: demonstrations, directrix, disks and correction axes."""
+    """Draw a canal in 3-D: demonstrations, directrix, disks and correction axes (or compare two)."""
     from .core.canal import Canal
+    from .errors import ConfigError
     from .files import check_new_output
-    from .plotting import plot_canal
+    from .plotting import plot_canal, plot_comparison
 
-    check_new_output(output, force, inputs=[canal_file])
-    plot_canal(Canal.load(canal_file), output, disks=disks, title=canal_file.name)
+    if len(canal_files) != (2 if compare else 1):
+        raise ConfigError(f"{len(canal_files)} canal files given", "canalsa plot",
+                          "Give one canal, or --compare OLD NEW")  # fmt: skip
+    check_new_output(output, force, inputs=canal_files)
+    if compare:
+        old, new = canal_files
+        plot_comparison(Canal.load(old), Canal.load(new), output, disks=disks, title=f"{old.name} → {new.name}")
+    else:
+        plot_canal(Canal.load(canal_files[0]), output, disks=disks, title=canal_files[0].name)
     console.print(f"wrote [bold]{output}[/bold]")
 
 
