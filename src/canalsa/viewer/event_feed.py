@@ -112,23 +112,23 @@ def event_line_html(event: ShownEvent | None, sound: bool) -> str:
     return f'{line}<img alt="" src="data:," style="display:none" onerror="{html.escape(call, quote=True)}">'
 
 
-# The page script behind the sounds. It runs once per page (window.canalsaSound set). The
-# AudioContext starts on the first key or pointer press, as browsers allow sound only after a
-# gesture; before that a sound is asked for (and logged) but not heard.
+# The page script behind the sounds. It sets up once per page (window.canalsaSound set); each
+# time viser renders the widget again (a new mute box), the box is ticked as the page's choice
+# is, and a listener on the document (not on the box) hears its changes. The AudioContext starts
+# on the first key or pointer press, as browsers allow sound only after a gesture; before that a
+# sound is asked for (and logged) but not heard.
 _SCRIPT = """
 if (!window.canalsaSound) {
   const sounds = %(sounds)s;
-  const box = document.getElementById('canalsa-mute');
   const stored = window.localStorage ? localStorage.getItem('canalsa-muted') : null;
   window.canalsaMuted = stored === null ? %(muted)s : stored === '1';
-  if (box) {
-    box.checked = window.canalsaMuted;
-    box.addEventListener('change', () => {
-      window.canalsaMuted = box.checked;
-      try { localStorage.setItem('canalsa-muted', box.checked ? '1' : '0'); } catch (e) {}
-      box.blur();
-    });
-  }
+  document.addEventListener('change', (ev) => {
+    const box = ev.target;
+    if (!box || box.id !== 'canalsa-mute') return;
+    window.canalsaMuted = box.checked;
+    try { localStorage.setItem('canalsa-muted', box.checked ? '1' : '0'); } catch (e) {}
+    box.blur();
+  }, true);
   window.canalsaSoundLog = [];
   const context = () => {
     const Audio = window.AudioContext || window.webkitAudioContext;
@@ -163,6 +163,8 @@ if (!window.canalsaSound) {
     } catch (e) { return false; }
   };
 }
+const canalsaMuteBox = document.getElementById('canalsa-mute');
+if (canalsaMuteBox) canalsaMuteBox.checked = window.canalsaMuted;
 """
 
 #: Loudness of the tones (Web Audio gain, 0–1): clearly heard, not startling.
