@@ -31,7 +31,8 @@ def _module(script: str):
 
 
 def test_every_example_is_tested():
-    tested = {"build_and_inspect_canal.py", "drive_the_controller.py", "custom_robot.py", "custom_mapping.py"}
+    tested = {"build_and_inspect_canal.py", "drive_the_controller.py", "custom_robot.py", "custom_mapping.py",
+              "reach_past_the_edge.py"}  # fmt: skip
     assert {path.name for path in EXAMPLES.glob("*.py")} == tested
 
 
@@ -62,3 +63,10 @@ def test_a_custom_mapping_inverts_stick_forward():
     flight = example.push_forward(canal, example.FlightStickMapping())
     assert np.linalg.norm(dynamic) > 0.005
     np.testing.assert_allclose(flight @ dynamic / (dynamic @ dynamic), -1.0, atol=0.1)
+
+
+def test_reaching_past_the_edge_goes_out_and_glides_back_in():
+    stdout = _run("reach_past_the_edge.py")
+    outside = [float(line.split("by")[1].split("cm")[0]) for line in stdout.splitlines() if line.startswith("t =")]
+    assert max(outside) > 10.0 and outside[-1] == 0.0  # beyond the elastic 3 cm, and back inside
+    assert "reaches = 1" in stdout and stdout.strip().endswith("final state: stopped, inside the canal = True")
