@@ -66,8 +66,11 @@ EVENT_ICONS = {
     "position_mode": "✥",
 }
 
-_LINE_STYLE = "min-height:1.7em;line-height:1.7em;padding:0 0.4em;border-radius:4px;background:#f1f3f5"
-_URGENT_STYLE = "min-height:1.7em;line-height:1.7em;padding:0 0.4em;border-radius:4px;background:#ffe3e3"
+# One line always (a long phrase is cut with an ellipsis), so the joystick below never moves.
+_ONE_LINE = "height:1.7em;line-height:1.7em;padding:0 0.4em;border-radius:4px;white-space:nowrap;overflow:hidden;" \
+    "text-overflow:ellipsis"
+_LINE_STYLE = f"{_ONE_LINE};background:#f1f3f5"
+_URGENT_STYLE = f"{_ONE_LINE};background:#ffe3e3"
 _URGENT = ("stopped", "tracking_lost", "pad_disconnected")
 
 
@@ -106,9 +109,10 @@ def event_line_html(event: ShownEvent | None, sound: bool) -> str:
     if event is None:
         return f'<div class="canalsa-event" data-kind="" data-number="0" style="{_LINE_STYLE}">No events yet</div>'
     style = _URGENT_STYLE if event.kind in _URGENT else _LINE_STYLE
+    text = html.escape(event.text)
     line = (
-        f'<div class="canalsa-event" data-kind="{event.kind}" data-number="{event.number}" style="{style}">'
-        f"{EVENT_ICONS[event.kind]} <b>{html.escape(event.text)}</b></div>"
+        f'<div class="canalsa-event" data-kind="{event.kind}" data-number="{event.number}" style="{style}" '
+        f'title="{text}">{EVENT_ICONS[event.kind]} <b>{text}</b></div>'
     )
     if not sound:
         return line

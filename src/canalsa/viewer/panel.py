@@ -94,7 +94,7 @@ def status_markdown(
     heading = "towards the end" if command.direction > 0 else "back to the start"
     gripper = "closed" if command.gripper >= 0.5 else "open"
     if command.reaching:
-        canal = "⤢ **REACHING** past the edge (slowly); glides back on release"
+        canal = "⤢ **REACHING** past the edge, slowly"  # one line, as the others
     else:
         canal = "⚠ **OUTSIDE**: glides back on release" if command.out_of_canal else "inside"
     state = _STATE_TEXT.get(command.state, str(command.state))
