@@ -66,8 +66,11 @@ EVENT_ICONS = {
     "position_mode": "✥",
 }
 
-_LINE_STYLE = "min-height:1.7em;line-height:1.7em;padding:0 0.4em;border-radius:4px;background:#f1f3f5"
-_URGENT_STYLE = "min-height:1.7em;line-height:1.7em;padding:0 0.4em;border-radius:4px;background:#ffe3e3"
+# One line always (a long phrase is cut with an ellipsis), so the joystick below never moves.
+_ONE_LINE = "height:1.7em;line-height:1.7em;padding:0 0.4em;border-radius:4px;white-space:nowrap;overflow:hidden;" \
+    "text-overflow:ellipsis"
+_LINE_STYLE = f"{_ONE_LINE};background:#f1f3f5"
+_URGENT_STYLE = f"{_ONE_LINE};background:#ffe3e3"
 _URGENT = ("stopped", "tracking_lost", "pad_disconnected")
 
 
@@ -106,9 +109,10 @@ def event_line_html(event: ShownEvent | None, sound: bool) -> str:
     if event is None:
         return f'<div class="canalsa-event" data-kind="" data-number="0" style="{_LINE_STYLE}">No events yet</div>'
     style = _URGENT_STYLE if event.kind in _URGENT else _LINE_STYLE
+    text = html.escape(event.text)
     line = (
-        f'<div class="canalsa-event" data-kind="{event.kind}" data-number="{event.number}" style="{style}">'
-        f"{EVENT_ICONS[event.kind]} <b>{html.escape(event.text)}</b></div>"
+        f'<div class="canalsa-event" data-kind="{event.kind}" data-number="{event.number}" style="{style}" '
+        f'title="{text}">{EVENT_ICONS[event.kind]} <b>{text}</b></div>'
     )
     if not sound:
         return line
@@ -116,23 +120,23 @@ def event_line_html(event: ShownEvent | None, sound: bool) -> str:
     return f'{line}<img alt="" src="data:," style="display:none" onerror="{html.escape(call, quote=True)}">'
 
 
-# The page script behind the sounds. It runs once per page (window.canalsaSound set). The
-# AudioContext starts on the first key or pointer press, as browsers allow sound only after a
-# gesture; before that a sound is asked for (and logged) but not heard.
+# The page script behind the sounds. It sets up once per page (window.canalsaSound set); each
+# time viser renders the widget again (a new mute box), the box is ticked as the page's choice
+# is, and a listener on the document (not on the box) hears its changes. The AudioContext starts
+# on the first key or pointer press, as browsers allow sound only after a gesture; before that a
+# sound is asked for (and logged) but not heard.
 _SCRIPT = """
 if (!window.canalsaSound) {
   const sounds = %(sounds)s;
-  const box = document.getElementById('canalsa-mute');
   const stored = window.localStorage ? localStorage.getItem('canalsa-muted') : null;
   window.canalsaMuted = stored === null ? %(muted)s : stored === '1';
-  if (box) {
-    box.checked = window.canalsaMuted;
-    box.addEventListener('change', () => {
-      window.canalsaMuted = box.checked;
-      try { localStorage.setItem('canalsa-muted', box.checked ? '1' : '0'); } catch (e) {}
-      box.blur();
-    });
-  }
+  document.addEventListener('change', (ev) => {
+    const box = ev.target;
+    if (!box || box.id !== 'canalsa-mute') return;
+    window.canalsaMuted = box.checked;
+    try { localStorage.setItem('canalsa-muted', box.checked ? '1' : '0'); } catch (e) {}
+    box.blur();
+  }, true);
   window.canalsaSoundLog = [];
   const context = () => {
     const Audio = window.AudioContext || window.webkitAudioContext;
@@ -167,6 +171,8 @@ if (!window.canalsaSound) {
     } catch (e) { return false; }
   };
 }
+const canalsaMuteBox = document.getElementById('canalsa-mute');
+if (canalsaMuteBox) canalsaMuteBox.checked = window.canalsaMuted;
 """
 
 #: Loudness of the tones (Web Audio gain, 0–1): clearly heard, not startling.
