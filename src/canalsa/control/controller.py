@@ -12,12 +12,10 @@ limits of :mod:`canalsa.control.safety`.
 
 from __future__ import annotations
 
-import math
-
-from ..core.canal import Canal, Disk
-from ..typed_config import config_to_dict
+from ..core.canal import Canal
 from ..errors import type_error
 from ..core.mapping import InputMapping, MappedAxes, ViewFrame
+from .canal_progress import CanalProgress
 from .command import Command, ControlMode, ControllerState
 from .controller_config import ControllerConfig
 from .disk_target import DiskTarget
@@ -25,6 +23,7 @@ from .intent import Intent
 from .progress import ProgressProfile
 from .safety import InputGuard, MotionLimiter, SafetyCounts, clamp_to_disk
 from .session_log import SessionLog
+from .session_metadata import session_metadata, view_record
 from .tool_rotation import ToolRotation
 from .tool_tilt import ToolTilt
 
@@ -45,13 +44,6 @@ _MOVING = (RUNNING, CORRECTING, ORIENTING, AT_END)
 _PUSHING = (CORRECTING, ORIENTING)
 
 _NOTHING = Intent()
-
-
-def _json_number(value: object) -> object:
-    """``value``, with an infinite float written as the string ``"inf"`` (strict JSON has no infinity)."""
-    if isinstance(value, float) and math.isinf(value):
-        return "inf" if value > 0 else "-inf"
-    return value
 
 
 class SharedController:
@@ -113,9 +105,9 @@ class SharedController:
         self._right = tuple(view.right.tolist())
         self._config = config
         self._profile = ProgressProfile(canal, config)
-        self._log = SessionLog(self._metadata(canal, mapping, view, config)) if log is None else log
+        self._log = SessionLog(session_metadata(canal, mapping, view, config)) if log is None else log
         self._guard = InputGuard(config, self._log)
-        self._levels = config.speed_levels
+        self._progress = CanalProgress(canal, self._profile, config)
         self._on_disk = DiskTarget(
             self._log,
             config.correction_speed,
@@ -127,16 +119,10 @@ class SharedController:
         self._tool = ToolRotation(self._log, config.rotation_rate)
         self._tilt = ToolTilt(self._log, config.tilt_rate, config.max_tilt)
         self._mode = ControlMode.POSITION
-        self._length = canal.length
-        self._nominal_length = self._profile.nominal_length
         self._grippers = None if canal.gripper is None else [1.0 if g >= 0.5 else 0.0 for g in canal.gripper.tolist()]
 
         self._state = IDLE
         self._time = 0.0
-        self._s = 0.0
-        self._u = 0.0
-        self._direction = 1
-        self._level = config.initial_speed_level
         self._homing = False
         self._gripper = self._grippers[0] if self._grippers is not None else 0.0
         self._speed = 0.0
@@ -215,7 +201,7 @@ class SharedController:
         self._view = view
         self._right = tuple(view.right.tolist())
         self._axes = None
-        self._log.record("view", self._time, **self._view_record(view))
+        self._log.record("view", self._time, **view_record(view))
 
     def reset(self) -> None:
         """Leave any state (in particular ``stopped``) for ``idle``, where the robot is.
@@ -226,9 +212,9 @@ class SharedController:
         """
         self._end_push(self._time)
         self._state = IDLE
-        self._direction = 1
+        self._progress.direction = 1
         self._homing = False
-        self._log.record("reset", self._time, s=self._s)
+        self._log.record("reset", self._time, s=self._progress.s)
 
     def current_command(self) -> Command:
         """The command of the current state, without a tick: no time passes, nothing is counted.
@@ -324,13 +310,12 @@ class SharedController:
         if intent.home:
             self._home(t)
         if intent.speed_up or intent.speed_down:
-            level = min(max(self._level + intent.speed_up - intent.speed_down, 0), len(self._levels) - 1)
-            if level != self._level:
-                self._level = level
-                self._log.record("speed", t, level=level, speed=self._levels[level])
+            progress = self._progress
+            if progress.change_level(intent.speed_up - intent.speed_down):
+                self._log.record("speed", t, level=progress.level, speed=progress.level_speed)
         if intent.gripper_toggle:
             self._gripper = 1.0 - self._gripper
-            self._log.record("gripper", t, value=self._gripper, s=self._s)
+            self._log.record("gripper", t, value=self._gripper, s=self._progress.s)
         if intent.mode_toggle:
             self._toggle_mode(t)
 
@@ -340,88 +325,76 @@ class SharedController:
             self._release(t)
         position = self._mode is ControlMode.POSITION
         self._mode = ControlMode.ORIENTATION if position else ControlMode.POSITION
-        self._log.record("mode", t, mode=str(self._mode), s=self._s)
-
-    def _at_end(self) -> bool:
-        """Whether the target is at the end of the canal it is heading to."""
-        return self._s >= self._length if self._direction > 0 else self._s <= 0.0
-
-    def _end_name(self) -> str:
-        return "far" if self._s >= self._length else "start"
+        self._log.record("mode", t, mode=str(self._mode), s=self._progress.s)
 
     def _start(self, t: float) -> None:
-        self._direction = 1
+        self._progress.direction = 1
         self._homing = False
-        self._log.record("start", t, s=self._s)
+        self._log.record("start", t, s=self._progress.s)
         self._state = RUNNING
-        if self._at_end():
+        if self._progress.at_end():
             self._arrive(t)
 
     def _resume(self, t: float) -> None:
-        self._state = AT_END if self._at_end() else RUNNING
-        self._log.record("resume", t, s=self._s)
+        self._state = AT_END if self._progress.at_end() else RUNNING
+        self._log.record("resume", t, s=self._progress.s)
 
     def _pause(self, t: float, reason: str) -> None:
         self._end_push(t)
         self._state = PAUSED
-        self._log.record("pause", t, reason=reason, s=self._s)
+        self._log.record("pause", t, reason=reason, s=self._progress.s)
 
     def _stop(self, t: float) -> None:
         self._end_push(t)
         self._tool.turn(0, 0.0, t)
         self._state = STOPPED
         self._limiter.hold(self._limiter.position)
-        self._log.record("stop", t, s=self._s)
+        self._log.record("stop", t, s=self._progress.s)
 
     def _reverse(self, t: float) -> None:
-        self._direction = -self._direction
+        progress = self._progress
+        progress.direction = -progress.direction
         self._homing = False
-        self._log.record("reverse", t, direction=self._direction, s=self._s)
-        if self._state is RUNNING and self._at_end():
+        self._log.record("reverse", t, direction=progress.direction, s=progress.s)
+        if self._state is RUNNING and self._progress.at_end():
             self._arrive(t)
-        elif self._state is AT_END and not self._at_end():
+        elif self._state is AT_END and not self._progress.at_end():
             self._state = RUNNING
 
     def _home(self, t: float) -> None:
-        if self._state is IDLE and self._s <= 0.0:
+        if self._state is IDLE and self._progress.s <= 0.0:
             return
         self._homing = True
-        self._direction = -1
-        self._log.record("home", t, s=self._s)
+        self._progress.direction = -1
+        self._log.record("home", t, s=self._progress.s)
         if self._state in (IDLE, PAUSED, AT_END, RUNNING):
             self._state = RUNNING
-            if self._s <= 0.0:
+            if self._progress.s <= 0.0:
                 self._arrive(t)
 
     def _arrive(self, t: float) -> None:
         """The running target reached the end it was heading to."""
         if self._homing:
             self._homing = False
-            self._direction = 1
+            self._progress.direction = 1
             self._state = IDLE
-            self._log.record("homed", t, s=self._s)
+            self._log.record("homed", t, s=self._progress.s)
         else:
             self._state = AT_END
-            self._log.record("at_end", t, end=self._end_name(), s=self._s)
+            self._log.record("at_end", t, end=self._progress.end_name(), s=self._progress.s)
 
     # ------------------------------------------------------------------------- motion
     def _advance(self, dt: float, t: float) -> None:
         """Progress along the canal for ``dt`` seconds at the level speed and the zone factor."""
-        u = self._u + self._direction * self._levels[self._level] * dt
-        if u <= 0.0:
-            u, s = 0.0, 0.0
-        elif u >= self._nominal_length:
-            u, s = self._nominal_length, self._length
-        else:
-            s = self._profile.arc_length_at(u)
-        s_before = self._s
-        self._u, self._s = u, s
-        self._speed = self._levels[self._level] * self._profile.factor_at(s)
-        if s != s_before:
+        progress = self._progress
+        travelled = progress.advance(dt)
+        self._speed = progress.speed()
+        if travelled:
+            s = progress.s
             self._disk = self._canal.disk_at(s)
             self._axes = None
-            self._on_disk.progressed(abs(s - s_before), self._disk, t, s)
-        if self._at_end():
+            self._on_disk.progressed(travelled, self._disk, t, s)
+        if progress.at_end():
             self._arrive(t)
 
     def _current_axes(self) -> MappedAxes:
@@ -436,20 +409,20 @@ class SharedController:
         if self._state is not CORRECTING:
             self._begin_correction(t)
         axes = self._latched if self._latched is not None else self._current_axes()
-        self._on_disk.push(jx, jy, dt, t, axes, self._disk, self._s)
+        self._on_disk.push(jx, jy, dt, t, axes, self._disk, self._progress.s)
 
     def _set_reach(self, held: bool, t: float) -> None:
         """Reach pressed or let go (in a moving state); holding it keeps a correction going."""
         on_disk = self._on_disk
         if held:
-            on_disk.start_reach(t, self._s)
+            on_disk.start_reach(t, self._progress.s)
         elif on_disk.reaching:
-            on_disk.end_reach(t, self._disk, self._s)
+            on_disk.end_reach(t, self._disk, self._progress.s)
 
     def _begin_correction(self, t: float) -> None:
         axes = self._current_axes()
         self._latched = axes if self._config.latch_mapping else None
-        self._on_disk.begin(t, self._s, axes.case)
+        self._on_disk.begin(t, self._progress.s, axes.case)
         self._state = CORRECTING
 
     def _orient(self, jx: float, jy: float, dt: float, t: float) -> None:
@@ -462,14 +435,14 @@ class SharedController:
         """The stick was let go: log the push and go back to progress (or the end)."""
         self._end_push(t)
         self._state = RUNNING
-        if self._at_end():
+        if self._progress.at_end():
             if self._homing:
                 self._arrive(t)
             else:
                 self._state = AT_END
 
     def _finish_correction(self, t: float) -> None:
-        self._on_disk.end_reach(t, self._disk, self._s)
+        self._on_disk.end_reach(t, self._disk, self._progress.s)
         self._on_disk.finish(t, self._disk)
         self._latched = None
 
@@ -497,16 +470,16 @@ class SharedController:
             orientation=self._tilt.orientation(self._tool.orientation(disk.orientation)),
             gripper=self._gripper,
             state=self._state,
-            s=self._s,
+            s=self._progress.s,
             disk_index=disk.index,
             rho=self._on_disk.rho,
             phi=self._on_disk.phi,
             out_of_canal=self._on_disk.rho > 1.0,
             mapping_case=axes.case,
             mapped_axes=axes,
-            speed_level=self._level,
+            speed_level=self._progress.level,
             speed=self._speed,
-            direction=self._direction,
+            direction=self._progress.direction,
             target=target,
             rotation_offset=self._tool.angle,
             demonstrated_gripper=None if self._grippers is None else self._grippers[disk.index],
@@ -524,20 +497,3 @@ class SharedController:
             raise type_error(
                 f"view is a {type(view).__name__}", "SharedController", "Pass a ViewFrame, e.g. ViewFrame.front()"
             )
-
-    @staticmethod
-    def _view_record(view: ViewFrame) -> dict:
-        return {"origin": view.origin.tolist(), "right": view.right.tolist(), "forward": view.forward.tolist()}
-
-    @classmethod
-    def _metadata(cls, canal: Canal, mapping: InputMapping, view: ViewFrame, config: ControllerConfig) -> dict:
-        return {
-            "mapping": getattr(mapping, "name", type(mapping).__name__),
-            "view": cls._view_record(view),
-            "config": {key: _json_number(value) for key, value in config_to_dict(config).items()},
-            "canal": {
-                "length": canal.length,
-                "n_disks": canal.n_disks,
-                "sources": [str(source) for source in canal.provenance.get("sources", [])],
-            },
-        }
