@@ -38,6 +38,11 @@ APPROACHING = "approaching the canal's start"  # ... and before the first comman
 STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
+
+def last_event(log: SessionLog) -> str:
+    """The name of the log's last event, trajectory records (``path``) aside."""
+    return [event["event"] for event in log.events if event["event"] != "path"][-1]
+
 def handles(pid: int, signum: int) -> bool | None:
     """Whether process ``pid`` has a handler for ``signum`` (Linux ``/proc``); None where unknown."""
     try:
@@ -308,7 +313,7 @@ def test_a_signal_ends_the_loop_after_its_tick_and_holds_the_robot(signum, tmp_p
 def test_a_signal_latches_the_controllers_stop_in_the_log(tmp_path):
     _, _, result, files = signalled_run(signal.SIGTERM, tmp_path)
     log = SessionLog.read_jsonl(files["session_log"])
-    assert log.events[-1]["event"] == "stop"
+    assert last_event(log) == "stop"
     assert result.last_command.state == "stopped"
     assert json.loads(Path(files["summary"]).read_text())["final_state"] == "stopped"
 
@@ -340,4 +345,4 @@ def test_a_signal_during_the_approach_stops_the_arm_there_and_the_run_ends_stopp
     *_, last_approach, hold = robot.commands
     assert hold[3] == 0.0 and hold[0] == last_approach[0], "held where the approach stopped"
     log = SessionLog.read_jsonl(runner.write_outputs(tmp_path, result)["session_log"])
-    assert log.events[-1]["event"] == "stop"
+    assert last_event(log) == "stop"
