@@ -38,7 +38,6 @@ APPROACHING = "approaching the canal's start"  # ... and before the first comman
 STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
-
 def last_event(log: SessionLog) -> str:
     """The name of the log's last event, trajectory records (``path``) aside."""
     return [event["event"] for event in log.events if event["event"] != "path"][-1]
