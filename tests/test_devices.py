@@ -328,7 +328,7 @@ def test_terminal_keyboard_reads_a_real_pty_without_blocking_and_restores_it():
 
 def test_terminal_keyboard_refuses_a_non_terminal(tmp_path):
     with open(tmp_path / "not_a_tty", "w") as handle:
-        with pytest.raises(ConfigError, match="needs a terminal"):
+        with pytest.raises(ConfigError, match="standard input is not a terminal"):
             TerminalKeyboard(fd=handle.fileno())
 
 
@@ -415,7 +415,7 @@ def test_a_bad_script_is_one_line_from_the_command_line_before_the_robot_starts(
 
     canal_from_directrix(arch_points(), 0.03).save(canal)
     out = tmp_path / "out"
-    argv = ["run", str(canal), "--headless", "--input", f"script:{script}", "--out", str(out)]
+    argv = ["run", str(canal), "--headless", "--input", f"script:{script}", "--output", str(out)]
     assert main(argv) == 1
     assert not out.exists(), "nothing ran"
 

@@ -38,6 +38,10 @@ APPROACHING = "approaching the canal's start"  # ... and before the first comman
 STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
+def last_event(log: SessionLog) -> str:
+    """The name of the log's last event, trajectory records (``path``) aside."""
+    return [event["event"] for event in log.events if event["event"] != "path"][-1]
+
 def handles(pid: int, signum: int) -> bool | None:
     """Whether process ``pid`` has a handler for ``signum`` (Linux ``/proc``); None where unknown."""
     try:
@@ -160,7 +164,7 @@ def canal_and_script(tmp_path_factory) -> tuple[Path, Path]:
 
 
 def run_args(canal: Path, script: Path, out: Path) -> list[str]:
-    return ["run", str(canal), "--headless", "--input", f"script:{script}", "--duration", "600", "--out", str(out)]
+    return ["run", str(canal), "--headless", "--input", f"script:{script}", "--duration", "600", "--output", str(out)]
 
 
 def test_sigint_and_sigterm_end_a_cli_run_with_a_valid_log_and_summary(canal_and_script, tmp_path, cli_runs):
@@ -203,7 +207,7 @@ def test_signals_during_a_demos_approach_hold_the_arm_and_write_the_log(signum, 
     """``canalsa demo --headless``: the task's own approach, signalled (three times) once it begins."""
     pytest.importorskip("mujoco", reason="canalsa demo drives the simulated robot")
     out = tmp_path / "out"
-    run = cli_runs("demo", "--task", "relocation", "--headless", "--duration", "600", "--out", str(out))
+    run = cli_runs("demo", "--task", "relocation", "--headless", "--duration", "600", "--output", str(out))
     run.wait_for(APPROACHING)  # printed before the first command of the approach
     run.signal(signum, times=3)
     status, stdout, stderr = run.finish()
@@ -308,7 +312,7 @@ def test_a_signal_ends_the_loop_after_its_tick_and_holds_the_robot(signum, tmp_p
 def test_a_signal_latches_the_controllers_stop_in_the_log(tmp_path):
     _, _, result, files = signalled_run(signal.SIGTERM, tmp_path)
     log = SessionLog.read_jsonl(files["session_log"])
-    assert log.events[-1]["event"] == "stop"
+    assert last_event(log) == "stop"
     assert result.last_command.state == "stopped"
     assert json.loads(Path(files["summary"]).read_text())["final_state"] == "stopped"
 
@@ -340,4 +344,4 @@ def test_a_signal_during_the_approach_stops_the_arm_there_and_the_run_ends_stopp
     *_, last_approach, hold = robot.commands
     assert hold[3] == 0.0 and hold[0] == last_approach[0], "held where the approach stopped"
     log = SessionLog.read_jsonl(runner.write_outputs(tmp_path, result)["session_log"])
-    assert log.events[-1]["event"] == "stop"
+    assert last_event(log) == "stop"

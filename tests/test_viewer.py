@@ -110,13 +110,13 @@ def test_a_non_local_host_warns(arch_canal):
 
 def test_update_before_start_and_bad_arguments_raise(arch_canal, controller):
     viewer = Viewer(arch_canal, port=free_port(), show_robot=False)
-    with pytest.raises(ConfigError, match="not running"):
+    with pytest.raises(RuntimeError, match="not running"):
         viewer.update(controller.tick(0.01))
     with pytest.raises(ConfigError, match="port"):
         Viewer(arch_canal, port=70000)
     with pytest.raises(ConfigError, match="scene_rate"):
         Viewer(arch_canal, scene_rate=0.0)
-    with pytest.raises(ConfigError, match="no bundled profile"):
+    with pytest.raises(ConfigError, match="no bundled gamepad profile"):
         Viewer(arch_canal, profile="no-such-pad")
 
 

@@ -103,7 +103,7 @@ class LaunchOptions:
     def __post_init__(self) -> None:
         if self.input not in INPUT_KINDS and not self.input.startswith("script:"):
             raise ConfigError(
-                f"unknown input {self.input!r}", "--input", f"Use one of {list(INPUT_KINDS)} or script:FILE"
+                f"unknown input {self.input!r}", "--input", f"Use one of {', '.join(INPUT_KINDS)}, or script:FILE"
             )
         if self.duration is not None and not self.duration > 0:
             raise ConfigError(f"duration {self.duration} is not positive", "--duration", "Give seconds, e.g. 60")
@@ -113,7 +113,7 @@ class LaunchOptions:
             )
         if self.task is not None and self.robot != "sim":
             raise ConfigError(
-                "task scenes exist only in the simulator", "--scene", f"Drop --scene with --robot {self.robot}"
+                "task scenes exist only in the simulator", "--task", f"Drop --task with --robot {self.robot}"
             )
         if self.headless and self.input == "web":
             raise ConfigError("--input web needs the viewer", "--headless", "Drop --headless or pick another input")
@@ -396,6 +396,7 @@ def _launch_in(folder: Path, controller, canal: Canal, options: LaunchOptions, v
                 scene=_viewer_scene(options.task, episode),
                 view=view,
                 show_robot=options.robot == "sim",
+                reach=controller.config.reach,
                 camera_rate=1.0,  # software rendering of the camera costs ~0.1 s a frame
             ).start()
             stack.callback(viewer.stop)

@@ -12,64 +12,38 @@ limits of :mod:`canalsa.control.safety`.
 
 from __future__ import annotations
 
-import math
-
-from ..core.canal import Canal, Disk
-from ..typed_config import config_to_dict
+from ..core.canal import Canal
 from ..errors import type_error
-from ..core.geometry import dot3, scale3
 from ..core.mapping import InputMapping, MappedAxes, ViewFrame
-from .command import Command, ControllerState
+from .canal_progress import CanalProgress
+from .command import Command, ControlMode, ControllerState
 from .controller_config import ControllerConfig
-from .correction import elastic_step, shrink_back_excess
+from .disk_target import DiskTarget
 from .intent import Intent
 from .progress import ProgressProfile
 from .safety import InputGuard, MotionLimiter, SafetyCounts, clamp_to_disk
 from .session_log import SessionLog
+from .session_metadata import session_metadata, view_record
+from .tool_rotation import ToolRotation
+from .tool_tilt import ToolTilt
 
 __all__ = ["SharedController"]
 
 IDLE = ControllerState.IDLE
 RUNNING = ControllerState.RUNNING
 CORRECTING = ControllerState.CORRECTING
+ORIENTING = ControllerState.ORIENTING
 PAUSED = ControllerState.PAUSED
 AT_END = ControllerState.AT_END
 STOPPED = ControllerState.STOPPED
 
-#: States in which the robot moves (progress, corrections, rotation).
-_MOVING = (RUNNING, CORRECTING, AT_END)
+#: States in which the robot moves (progress, corrections, tilt, rotation).
+_MOVING = (RUNNING, CORRECTING, ORIENTING, AT_END)
+
+#: States of a push of the stick (no progress): a correction or a tilt.
+_PUSHING = (CORRECTING, ORIENTING)
 
 _NOTHING = Intent()
-
-
-def _plane_matrix(axes: MappedAxes, disk: Disk) -> tuple[float, float, float, float]:
-    """How the stick moves the target in the disk's ``(x_s, y_s)`` coordinates.
-
-    Returns ``(m_ax, m_ay, m_bx, m_by)``: a full push ``(jx, jy)`` moves the target by
-    ``(m_ax jx + m_ay jy, m_bx jx + m_by jy)`` times the correction speed, the mapped world
-    directions projected on the disk.
-    """
-    right = scale3(axes.a_x.tolist(), axes.d_x)
-    forward = scale3(axes.a_y.tolist(), axes.d_y)
-    x, y = disk.x_axis, disk.y_axis
-    return dot3(right, x), dot3(forward, x), dot3(right, y), dot3(forward, y)
-
-
-def _json_number(value: object) -> object:
-    """``value``, with an infinite float written as the string ``"inf"`` (strict JSON has no infinity)."""
-    if isinstance(value, float) and math.isinf(value):
-        return "inf" if value > 0 else "-inf"
-    return value
-
-
-class _Correction:
-    """Bookkeeping of the correction in progress (for the session log)."""
-
-    __slots__ = ("start", "s", "rho", "phi", "distance", "case")
-
-    def __init__(self, start: float, s: float, rho: float, phi: float, case: str) -> None:
-        self.start, self.s, self.rho, self.phi, self.case = start, s, rho, phi, case
-        self.distance = 0.0
 
 
 class SharedController:
@@ -99,9 +73,9 @@ class SharedController:
     A tick does, in this order: check ``dt`` (clamped to ``[0, max_dt]``, controller time
     advances by it); ``stop`` (latches; nothing else happens while stopped); the device
     connection (disconnected: pause, ignore the rest); the actions ``pause_toggle``, ``start``,
-    ``reverse``, ``home``, ``speed_up``, ``speed_down``, ``gripper_toggle``; then motion: a
-    correction while the stick is held, else progress; rotation; finally the command through
-    the safety limits.
+    ``reverse``, ``home``, ``speed_up``, ``speed_down``, ``gripper_toggle``, ``mode_toggle``;
+    then motion: while the stick is held a correction (position mode) or a tilt (orientation
+    mode), else progress; rotation; finally the command through the safety limits.
     """
 
     def __init__(
@@ -128,46 +102,37 @@ class SharedController:
         self._canal = canal
         self._mapping = mapping
         self._view = view
+        self._right = tuple(view.right.tolist())
         self._config = config
         self._profile = ProgressProfile(canal, config)
-        self._log = SessionLog(self._metadata(canal, mapping, view, config)) if log is None else log
+        self._log = SessionLog(session_metadata(canal, mapping, view, config)) if log is None else log
         self._guard = InputGuard(config, self._log)
-        self._levels = config.speed_levels
-        self._overshoot = config.overshoot
-        self._window = config.shrink_back_disks * canal.spacing
-        self._length = canal.length
-        self._nominal_length = self._profile.nominal_length
+        self._progress = CanalProgress(canal, self._profile, config)
+        self._on_disk = DiskTarget(
+            self._log,
+            config.correction_speed,
+            config.overshoot,
+            config.shrink_back_disks * canal.spacing,
+            config.reach,
+            config.reach_speed_factor,
+        )
+        self._tool = ToolRotation(self._log, config.rotation_rate)
+        self._tilt = ToolTilt(self._log, config.tilt_rate, config.max_tilt)
+        self._mode = ControlMode.POSITION
         self._grippers = None if canal.gripper is None else [1.0 if g >= 0.5 else 0.0 for g in canal.gripper.tolist()]
 
         self._state = IDLE
         self._time = 0.0
-        self._s = 0.0
-        self._u = 0.0
-        self._rho = 0.0
-        self._phi = 0.0
-        self._direction = 1
-        self._level = config.initial_speed_level
         self._homing = False
         self._gripper = self._grippers[0] if self._grippers is not None else 0.0
-        self._rotation = 0.0
         self._speed = 0.0
-
-        self._correction: _Correction | None = None
         self._latched: MappedAxes | None = None
-        self._matrix_axes: MappedAxes | None = None
-        self._matrix = (1.0, 0.0, 0.0, 1.0)
-        self._shrink_excess = 0.0
-        self._shrink_travel = 0.0
-        self._shrinking = False
-        self._excursion: list[float] | None = None  # [start time, start s, largest excess]
-        self._rotation_start: tuple[float, float] | None = None  # (time, accumulated angle)
-        self._rotation_total = 0.0
         self._distance_clamped = 0
 
         mapping.reset()
         self._disk = canal.disk_at(0.0)
         self._axes: MappedAxes | None = None
-        self._limiter = MotionLimiter(self._target(), config.max_speed, config.max_acceleration)
+        self._limiter = MotionLimiter(self._on_disk.point(self._disk), config.max_speed, config.max_acceleration)
 
     # ------------------------------------------------------------------------- properties
     @property
@@ -202,6 +167,11 @@ class SharedController:
         return self._state
 
     @property
+    def mode(self) -> ControlMode:
+        """What the stick does: move the robot or tilt the tool (``mode_toggle`` switches)."""
+        return self._mode
+
+    @property
     def time(self) -> float:
         """Controller time, s: the sum of the integrated ``dt``."""
         return self._time
@@ -229,22 +199,22 @@ class SharedController:
         """
         self._check_view(view)
         self._view = view
+        self._right = tuple(view.right.tolist())
         self._axes = None
-        self._log.record("view", self._time, **self._view_record(view))
+        self._log.record("view", self._time, **view_record(view))
 
     def reset(self) -> None:
         """Leave any state (in particular ``stopped``) for ``idle``, where the robot is.
 
-        The target, the rotation offset, the gripper and the speed level are kept and the
-        commanded position starts from where it was held, so nothing jumps; ``start`` then
-        runs forward from here and ``home`` drives back to the start.
+        The target, the rotation and tilt offsets, the control mode, the gripper and the speed
+        level are kept and the commanded position starts from where it was held, so nothing
+        jumps; ``start`` then runs forward from here and ``home`` drives back to the start.
         """
-        if self._correction is not None:
-            self._finish_correction(self._time)
+        self._end_push(self._time)
         self._state = IDLE
-        self._direction = 1
+        self._progress.direction = 1
         self._homing = False
-        self._log.record("reset", self._time, s=self._s)
+        self._log.record("reset", self._time, s=self._progress.s)
 
     def current_command(self) -> Command:
         """The command of the current state, without a tick: no time passes, nothing is counted.
@@ -277,7 +247,8 @@ class SharedController:
         Returns
         -------
         Command
-            Always finite, within ``radius + overshoot`` of the disk centre at ``s``.
+            Always finite, within ``radius + overshoot`` of the disk centre at ``s`` (within
+            ``radius + reach`` while reaching and until what a reach left behind shrank back).
         """
         guard = self._guard
         dt = guard.check_dt(dt, self._time)
@@ -293,23 +264,33 @@ class SharedController:
             jx, jy = guard.check_stick(intent.stick, intent.stick_age, t)
             self._act(intent, t)
             turn = intent.rotate_cw - intent.rotate_ccw
+            reach = intent.reach
         else:
             jx = jy = 0.0
             turn = 0
+            reach = False
             if self._state in _MOVING:
                 self._pause(t, "disconnected")
         state = self._state
         if state in _MOVING:
-            if jx != 0.0 or jy != 0.0:
+            if reach or self._on_disk.reaching:
+                self._set_reach(reach, t)
+            if reach or ((jx != 0.0 or jy != 0.0) and self._mode is ControlMode.POSITION):
+                if state is ORIENTING:
+                    self._end_push(t)  # reach held in orientation mode: the stick moves the robot
                 self._correct(jx, jy, dt, t)
-            else:
+            elif jx != 0.0 or jy != 0.0:
                 if state is CORRECTING:
+                    self._end_push(t)  # reach let go in orientation mode: the stick tilts again
+                self._orient(jx, jy, dt, t)
+            else:
+                if state in _PUSHING:
                     self._release(t)
                 if self._state is RUNNING:
                     self._advance(dt, t)
-            self._rotate(turn, dt, t)
-        elif self._rotation_start is not None:
-            self._rotate(0, dt, t)
+            self._tool.turn(turn, dt, t)
+        else:
+            self._tool.turn(0, dt, t)
         return self._command(dt)
 
     # ------------------------------------------------------------------------ actions
@@ -329,110 +310,92 @@ class SharedController:
         if intent.home:
             self._home(t)
         if intent.speed_up or intent.speed_down:
-            level = min(max(self._level + intent.speed_up - intent.speed_down, 0), len(self._levels) - 1)
-            if level != self._level:
-                self._level = level
-                self._log.record("speed", t, level=level, speed=self._levels[level])
+            progress = self._progress
+            if progress.change_level(intent.speed_up - intent.speed_down):
+                self._log.record("speed", t, level=progress.level, speed=progress.level_speed)
         if intent.gripper_toggle:
             self._gripper = 1.0 - self._gripper
-            self._log.record("gripper", t, value=self._gripper, s=self._s)
+            self._log.record("gripper", t, value=self._gripper, s=self._progress.s)
+        if intent.mode_toggle:
+            self._toggle_mode(t)
 
-    def _at_end(self) -> bool:
-        """Whether the target is at the end of the canal it is heading to."""
-        return self._s >= self._length if self._direction > 0 else self._s <= 0.0
-
-    def _end_name(self) -> str:
-        return "far" if self._s >= self._length else "start"
+    def _toggle_mode(self, t: float) -> None:
+        """Switch what the stick does; a push in progress ends (the next tick starts the other kind)."""
+        if self._state in _PUSHING:
+            self._release(t)
+        position = self._mode is ControlMode.POSITION
+        self._mode = ControlMode.ORIENTATION if position else ControlMode.POSITION
+        self._log.record("mode", t, mode=str(self._mode), s=self._progress.s)
 
     def _start(self, t: float) -> None:
-        self._direction = 1
+        self._progress.direction = 1
         self._homing = False
-        self._log.record("start", t, s=self._s)
+        self._log.record("start", t, s=self._progress.s)
         self._state = RUNNING
-        if self._at_end():
+        if self._progress.at_end():
             self._arrive(t)
 
     def _resume(self, t: float) -> None:
-        self._state = AT_END if self._at_end() else RUNNING
-        self._log.record("resume", t, s=self._s)
+        self._state = AT_END if self._progress.at_end() else RUNNING
+        self._log.record("resume", t, s=self._progress.s)
 
     def _pause(self, t: float, reason: str) -> None:
-        if self._state is CORRECTING:
-            self._finish_correction(t)
+        self._end_push(t)
         self._state = PAUSED
-        self._log.record("pause", t, reason=reason, s=self._s)
+        self._log.record("pause", t, reason=reason, s=self._progress.s)
 
     def _stop(self, t: float) -> None:
-        if self._correction is not None:
-            self._finish_correction(t)
-        if self._rotation_start is not None:
-            self._rotate(0, 0.0, t)
+        self._end_push(t)
+        self._tool.turn(0, 0.0, t)
         self._state = STOPPED
         self._limiter.hold(self._limiter.position)
-        self._log.record("stop", t, s=self._s)
+        self._log.record("stop", t, s=self._progress.s)
 
     def _reverse(self, t: float) -> None:
-        self._direction = -self._direction
+        progress = self._progress
+        progress.direction = -progress.direction
         self._homing = False
-        self._log.record("reverse", t, direction=self._direction, s=self._s)
-        if self._state is RUNNING and self._at_end():
+        self._log.record("reverse", t, direction=progress.direction, s=progress.s)
+        if self._state is RUNNING and self._progress.at_end():
             self._arrive(t)
-        elif self._state is AT_END and not self._at_end():
+        elif self._state is AT_END and not self._progress.at_end():
             self._state = RUNNING
 
     def _home(self, t: float) -> None:
-        if self._state is IDLE and self._s <= 0.0:
+        if self._state is IDLE and self._progress.s <= 0.0:
             return
         self._homing = True
-        self._direction = -1
-        self._log.record("home", t, s=self._s)
+        self._progress.direction = -1
+        self._log.record("home", t, s=self._progress.s)
         if self._state in (IDLE, PAUSED, AT_END, RUNNING):
             self._state = RUNNING
-            if self._s <= 0.0:
+            if self._progress.s <= 0.0:
                 self._arrive(t)
 
     def _arrive(self, t: float) -> None:
         """The running target reached the end it was heading to."""
         if self._homing:
             self._homing = False
-            self._direction = 1
+            self._progress.direction = 1
             self._state = IDLE
-            self._log.record("homed", t, s=self._s)
+            self._log.record("homed", t, s=self._progress.s)
         else:
             self._state = AT_END
-            self._log.record("at_end", t, end=self._end_name(), s=self._s)
+            self._log.record("at_end", t, end=self._progress.end_name(), s=self._progress.s)
 
     # ------------------------------------------------------------------------- motion
     def _advance(self, dt: float, t: float) -> None:
         """Progress along the canal for ``dt`` seconds at the level speed and the zone factor."""
-        u = self._u + self._direction * self._levels[self._level] * dt
-        if u <= 0.0:
-            u, s = 0.0, 0.0
-        elif u >= self._nominal_length:
-            u, s = self._nominal_length, self._length
-        else:
-            s = self._profile.arc_length_at(u)
-        s_before = self._s
-        self._u, self._s = u, s
-        self._speed = self._levels[self._level] * self._profile.factor_at(s)
-        if s != s_before:
+        progress = self._progress
+        travelled = progress.advance(dt)
+        self._speed = progress.speed()
+        if travelled:
+            s = progress.s
             self._disk = self._canal.disk_at(s)
             self._axes = None
-            if self._shrinking:
-                self._shrink(abs(s - s_before), t)
-        if self._at_end():
+            self._on_disk.progressed(travelled, self._disk, t, s)
+        if progress.at_end():
             self._arrive(t)
-
-    def _shrink(self, travelled: float, t: float) -> None:
-        """Bring an excursion back towards the boundary after ``travelled`` metres of progress."""
-        self._shrink_travel += travelled
-        excess = shrink_back_excess(self._shrink_excess, self._shrink_travel, self._window)
-        radius = self._disk.radius
-        self._rho = (radius + excess) / radius
-        if excess <= 0.0:
-            self._rho = 1.0
-            self._shrinking = False
-            self._end_excursion(t)
 
     def _current_axes(self) -> MappedAxes:
         """The mapping on the disk at ``s`` for the current view (evaluated once per disk)."""
@@ -446,132 +409,85 @@ class SharedController:
         if self._state is not CORRECTING:
             self._begin_correction(t)
         axes = self._latched if self._latched is not None else self._current_axes()
-        if axes is not self._matrix_axes:
-            self._matrix = _plane_matrix(axes, self._disk)
-            self._matrix_axes = axes
-        m_ax, m_ay, m_bx, m_by = self._matrix
-        step = self._config.correction_speed * dt
-        radius = self._disk.radius
-        r = self._rho * radius
-        a, b = r * math.cos(self._phi), r * math.sin(self._phi)
-        da, db = (m_ax * jx + m_ay * jy) * step, (m_bx * jx + m_by * jy) * step
-        a2, b2, r2 = elastic_step(a, b, da, db, radius, self._overshoot)
-        self._correction.distance += math.hypot(a2 - a, b2 - b)
-        self._rho = r2 / radius
-        if r2 > 0.0:
-            self._phi = math.atan2(b2, a2)
-        excess = r2 - radius
-        if excess > 0.0:
-            if self._excursion is None:
-                self._excursion = [t, self._s, excess]
-                self._log.record("excursion_start", t, s=self._s, phi=self._phi)
-            elif excess > self._excursion[2]:
-                self._excursion[2] = excess
-        elif self._excursion is not None:
-            self._end_excursion(t)
+        self._on_disk.push(jx, jy, dt, t, axes, self._disk, self._progress.s)
+
+    def _set_reach(self, held: bool, t: float) -> None:
+        """Reach pressed or let go (in a moving state); holding it keeps a correction going."""
+        on_disk = self._on_disk
+        if held:
+            on_disk.start_reach(t, self._progress.s)
+        elif on_disk.reaching:
+            on_disk.end_reach(t, self._disk, self._progress.s)
 
     def _begin_correction(self, t: float) -> None:
         axes = self._current_axes()
         self._latched = axes if self._config.latch_mapping else None
-        self._shrinking = False
-        self._correction = _Correction(t, self._s, self._rho, self._phi, axes.case)
+        self._on_disk.begin(t, self._progress.s, axes.case)
         self._state = CORRECTING
 
+    def _orient(self, jx: float, jy: float, dt: float, t: float) -> None:
+        """Tilt the tool with the stick (orientation mode: no progress, the target stays)."""
+        self._state = ORIENTING
+        orientation = self._tilt.orientation(self._tool.orientation(self._disk.orientation))
+        self._tilt.push(jx, jy, dt, t, orientation, self._right)
+
     def _release(self, t: float) -> None:
-        """The stick was let go: log the correction and go back to progress (or the end)."""
-        self._finish_correction(t)
+        """The stick was let go: log the push and go back to progress (or the end)."""
+        self._end_push(t)
         self._state = RUNNING
-        if self._at_end():
+        if self._progress.at_end():
             if self._homing:
                 self._arrive(t)
             else:
                 self._state = AT_END
 
     def _finish_correction(self, t: float) -> None:
-        c = self._correction
-        self._log.record(
-            "correction",
-            t,
-            start=c.start,
-            end=t,
-            duration=t - c.start,
-            distance=c.distance,
-            s=c.s,
-            rho_start=c.rho,
-            phi_start=c.phi,
-            rho_end=self._rho,
-            phi_end=self._phi,
-            mapping_case=c.case,
-        )
-        self._correction = None
+        self._on_disk.end_reach(t, self._disk, self._progress.s)
+        self._on_disk.finish(t, self._disk)
         self._latched = None
-        if self._rho > 1.0:
-            self._shrink_excess = (self._rho - 1.0) * self._disk.radius
-            self._shrink_travel = 0.0
-            self._shrinking = True
 
-    def _end_excursion(self, t: float) -> None:
-        start, s_start, largest = self._excursion
-        self._log.record(
-            "excursion_end", t, start=start, duration=t - start, largest_excess=largest, s_start=s_start, s=self._s
-        )
-        self._excursion = None
-
-    def _rotate(self, turn: int, dt: float, t: float) -> None:
-        """Turn the tool about its approach axis while a rotate action is held."""
-        if turn:
-            if self._rotation_start is None:
-                self._rotation_start = (t, self._rotation_total)
-            angle = turn * self._config.rotation_rate * dt
-            self._rotation_total += angle
-            self._rotation = math.remainder(self._rotation + angle, math.tau)
-        elif self._rotation_start is not None:
-            start, total = self._rotation_start
-            self._log.record("rotation", t, start=start, duration=t - start, angle=self._rotation_total - total)
-            self._rotation_start = None
+    def _end_push(self, t: float) -> None:
+        """Log and end a correction or a tilt in progress (the state is the caller's business)."""
+        if self._on_disk.correcting:
+            self._finish_correction(t)
+        self._tilt.finish(t)
 
     # ------------------------------------------------------------------------ command
-    def _target(self) -> tuple[float, float, float]:
-        disk = self._disk
-        r = self._rho * disk.radius
-        a, b = r * math.cos(self._phi), r * math.sin(self._phi)
-        c, x, y = disk.center, disk.x_axis, disk.y_axis
-        return (c[0] + a * x[0] + b * y[0], c[1] + a * x[1] + b * y[1], c[2] + a * x[2] + b * y[2])
-
     def _command(self, dt: float) -> Command:
         disk = self._disk
-        target = self._target()
+        target = self._on_disk.point(disk)
         limiter = self._limiter
         previous = limiter.position
         position, clamped = clamp_to_disk(
-            limiter.step(target, dt), disk.center, disk.tangent, disk.radius + self._overshoot
+            limiter.step(target, dt), disk.center, disk.tangent, disk.radius + self._on_disk.excess_limit
         )
         if clamped:
             self._distance_clamped += 1
             limiter.correct(position, dt, previous)
-        qx, qy, qz, qw = disk.orientation
-        half = 0.5 * self._rotation
-        sz, cz = math.sin(half), math.cos(half)
         axes = self._latched if self._latched is not None else self._current_axes()
         return Command(
             position=position,
-            orientation=(qx * cz + qy * sz, qy * cz - qx * sz, qw * sz + qz * cz, qw * cz - qz * sz),
+            orientation=self._tilt.orientation(self._tool.orientation(disk.orientation)),
             gripper=self._gripper,
             state=self._state,
-            s=self._s,
+            s=self._progress.s,
             disk_index=disk.index,
-            rho=self._rho,
-            phi=self._phi,
-            out_of_canal=self._rho > 1.0,
+            rho=self._on_disk.rho,
+            phi=self._on_disk.phi,
+            out_of_canal=self._on_disk.rho > 1.0,
             mapping_case=axes.case,
             mapped_axes=axes,
-            speed_level=self._level,
+            speed_level=self._progress.level,
             speed=self._speed,
-            direction=self._direction,
+            direction=self._progress.direction,
             target=target,
-            rotation_offset=self._rotation,
+            rotation_offset=self._tool.angle,
             demonstrated_gripper=None if self._grippers is None else self._grippers[disk.index],
             time=self._time,
+            reaching=self._on_disk.reaching,
+            mode=self._mode,
+            tilt_offset=self._tilt.offset,
+            tilt=self._tilt.angle,
         )
 
     # ------------------------------------------------------------------------ helpers
@@ -581,20 +497,3 @@ class SharedController:
             raise type_error(
                 f"view is a {type(view).__name__}", "SharedController", "Pass a ViewFrame, e.g. ViewFrame.front()"
             )
-
-    @staticmethod
-    def _view_record(view: ViewFrame) -> dict:
-        return {"origin": view.origin.tolist(), "right": view.right.tolist(), "forward": view.forward.tolist()}
-
-    @classmethod
-    def _metadata(cls, canal: Canal, mapping: InputMapping, view: ViewFrame, config: ControllerConfig) -> dict:
-        return {
-            "mapping": getattr(mapping, "name", type(mapping).__name__),
-            "view": cls._view_record(view),
-            "config": {key: _json_number(value) for key, value in config_to_dict(config).items()},
-            "canal": {
-                "length": canal.length,
-                "n_disks": canal.n_disks,
-                "sources": [str(source) for source in canal.provenance.get("sources", [])],
-            },
-        }

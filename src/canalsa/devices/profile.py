@@ -23,10 +23,10 @@ from ..control.intent import PRESS_ACTIONS
 from ..errors import ConfigError
 from ..files import read_user_text
 from ..feedback.speech import SpeechSettings
-from ..typed_config import TomlDocument
+from ..typed_config import TomlDocument, is_number
 from .buttons import ACTIONS, BUTTONS, BUTTON_ALIASES, ButtonBinding, LAYOUTS, TRIGGER_BUTTONS
 from .speed_limits import MAX_SPEED_LIMIT, SpeedLimits
-from .stick import CURVES, MAX_DEADZONE, MAX_EXPONENT, MIN_EXPONENT, StickSettings, is_number, shape_stick
+from .stick import CURVES, MAX_DEADZONE, MAX_EXPONENT, MIN_EXPONENT, StickSettings, shape_stick
 
 __all__ = ["Profile", "bundled_profiles", "load_profile", "parse_profile"]
 
@@ -112,9 +112,8 @@ def load_profile(name_or_path: str | Path) -> Profile:
     path = Path(name_or_path)
     if path.suffix != ".toml" and not path.exists():
         raise ConfigError(
-            f"no bundled profile named {text_name!r}",
-            "profile",
-            f"Use one of {list(bundled_profiles())} or the path of your own .toml profile",
+            f"no bundled gamepad profile named {text_name!r}",
+            fix=f"Use one of {', '.join(bundled_profiles())}, or the path of your own .toml profile",
         )
     text = read_user_text(path, "profile", "Give a bundled profile name or the path of a .toml profile")
     return parse_profile(text, str(path))
@@ -158,7 +157,7 @@ def parse_profile(text: str, source: str = "<memory>") -> Profile:
 def _parse_speech(reader: TomlDocument, table: Mapping[str, Any]) -> SpeechSettings:
     from ..feedback.events import EVENTS
 
-    reader.check_keys("speech", table, {"enabled", "voice", "rate", "events", "phrases"})
+    reader.check_keys("speech", table, {"enabled", "voice", "rate", "events", "phrases", "sounds"})
     events = table.get("events", list(EVENTS))
     if not isinstance(events, list) or not all(isinstance(e, str) and e in EVENTS for e in events):
         raise reader.error("speech", "events", f"{events!r} is not a list of events", f"Use some of {list(EVENTS)}")
@@ -168,8 +167,11 @@ def _parse_speech(reader: TomlDocument, table: Mapping[str, Any]) -> SpeechSetti
     voice = reader.string("speech", table, "voice", "en")
     enabled = reader.boolean("speech", table, "enabled", False)
     rate = int(reader.number("speech", table, "rate", 170, 80, 450))
+    sounds = reader.boolean("speech", table, "sounds", True)
     try:
-        return SpeechSettings(enabled=enabled, voice=voice, rate=rate, events=tuple(events), phrases=dict(phrases))
+        return SpeechSettings(
+            enabled=enabled, voice=voice, rate=rate, events=tuple(events), phrases=dict(phrases), sounds=sounds
+        )
     except ConfigError as exc:  # the voice name is the only check left to the settings
         raise reader.error("speech", "voice", exc.what, exc.fix) from None
 

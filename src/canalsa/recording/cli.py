@@ -10,15 +10,19 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import typer
 from rich.console import Console
 
+from ..cli_vocabulary import checked_choice, force_option, output_option, user_option
 from ..errors import CanalsaError, ConfigError
 from ..files import check_new_output, check_writable_folder
 from ..stop_signals import current_stop_signals
-from .partial import PartialRecording
+from ..vocabulary import VIEW_NAMES
+
+if TYPE_CHECKING:
+    from .partial import PartialRecording
 
 __all__ = ["RECORD_INPUTS", "record_command", "check_output"]
 
@@ -59,7 +63,7 @@ def _open_inputs(kind: str, profile: Optional[str], stack: contextlib.ExitStack,
         return JoyInput.subscribed(client, load_profile(profile or "xbox"), config.joy, config.joy_topic)
     if kind not in RECORD_INPUTS and not kind.startswith("script:"):
         raise ConfigError(
-            f"unknown input {kind!r} for recording", "--input", f"Use one of {list(RECORD_INPUTS)} or script:FILE"
+            f"unknown input {kind!r} for recording", "--input", f"Use one of {', '.join(RECORD_INPUTS)}, or script:FILE"
         )
     from ..launch import LaunchOptions, open_inputs
 
@@ -83,7 +87,7 @@ def _save(demo, output: Path) -> None:
 
 
 def record_command(
-    output: Path = typer.Option(..., "-o", "--output", help="Demonstration file to write (.csv or .npz)."),
+    output: Path = output_option("Demonstration file to write (.csv or .npz)."),
     robot: str = typer.Option(
         "sim", help="sim (teleoperate the simulated arm), rosbridge or ros2 (a real robot moved by hand)."
     ),
@@ -97,8 +101,8 @@ def record_command(
         "auto", "--input", help="auto, keyboard, gamepad, joy (rosbridge, ros2) or script:FILE."
     ),
     profile: Optional[str] = typer.Option(None, help="Gamepad profile name or .toml file."),
-    user: str = typer.Option("front", help="Where you sit (sim): front, left, right or rear."),
-    force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
+    user: str = user_option(help="Where you sit (--robot sim): front, left, right or rear."),
+    force: bool = force_option(),
     allow_gaps: bool = typer.Option(
         False, "--allow-gaps", help="Save a recording even if samples were skipped or the robot's clock jumped."
     ),
@@ -122,6 +126,9 @@ def record_command(
         raise ConfigError("--url, --config, --topic and --gripper-topic are for a real robot", "--robot sim")
     if robot == "ros2" and url is not None:
         raise ConfigError("--url is for --robot rosbridge", "--robot ros2", "Drop --url")
+    from .partial import PartialRecording
+
+    user = checked_choice(user, VIEW_NAMES, "--user", "seat")
     check_output(output, force)
     partial = PartialRecording(output, with_gripper=robot == "sim" or gripper_topic is not None)
     with current_stop_signals().deferred():  # from before the robot is reached until the file is written

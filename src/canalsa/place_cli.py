@@ -7,7 +7,8 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
-from ..errors import ConfigError
+from .cli_vocabulary import force_option, output_option
+from .errors import ConfigError
 
 console = Console()
 
@@ -17,25 +18,25 @@ PLACE_ROBOTS = ("sim",)
 
 def place_command(
     canal_file: Path = typer.Argument(..., help="A canal saved by 'canalsa build'."),
-    output: Path = typer.Option(..., "-o", "--output", help="Where to write the placed canal (.npz)."),
+    output: Path = output_option("Where to write the placed canal (.npz)."),
     robot: str = typer.Option("sim", help="The arm whose reach counts: sim (the simulated Panda)."),
-    force: bool = typer.Option(False, "--force", help="Overwrite the output file if it exists."),
+    force: bool = force_option("Overwrite the output canal if it exists."),
 ) -> None:
     """Find a turn about the vertical and a shift that put the whole canal in the arm's reach.
 
     Prints the placement (reusable as 'canalsa build --place "x y z yaw"') and writes the placed
     canal; exits with status 1 if no placement makes every disk reachable.
     """
-    from ..core.canal import Canal
-    from ..core.placement import place_canal
-    from ..files import check_new_output
+    from .core.canal import Canal
+    from .core.placement import place_canal
+    from .files import check_new_output
 
     if robot not in PLACE_ROBOTS:
-        raise ConfigError(f"no kinematic model for --robot {robot}", "--robot", "Use --robot sim")
+        raise ConfigError(f"no kinematic model for robot {robot!r}", "--robot", "Use --robot sim")
     check_new_output(output, force, inputs=[canal_file])
     canal = Canal.load(canal_file)
-    from .sim.place import find_placement
-    from .sim.reach import ReachSolver
+    from .robots.sim.place import find_placement
+    from .robots.sim.reach import ReachSolver
 
     console.print("searching placements (IK along the canal)…")
     placement, report = find_placement(canal, ReachSolver())
