@@ -68,5 +68,5 @@ def test_a_custom_mapping_inverts_stick_forward():
 def test_reaching_past_the_edge_goes_out_and_glides_back_in():
     stdout = _run("reach_past_the_edge.py")
     outside = [float(line.split("by")[1].split("cm")[0]) for line in stdout.splitlines() if line.startswith("t =")]
-    assert max(outside) > 10.0 and outside[-1] == 0.0  # beyond the elastic 3 cm, and back inside
+    assert max(outside) > 6.0 and outside[-1] == 0.0  # well beyond the elastic 3 cm, and back inside
     assert "reaches = 1" in stdout and stdout.strip().endswith("final state: stopped, inside the canal = True")

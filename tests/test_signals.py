@@ -164,7 +164,10 @@ def canal_and_script(tmp_path_factory) -> tuple[Path, Path]:
 
 
 def run_args(canal: Path, script: Path, out: Path) -> list[str]:
-    return ["run", str(canal), "--headless", "--input", f"script:{script}", "--duration", "600", "--output", str(out)]
+    # The raw relocation canal (its demonstrations spread over the rows of cubes and zones) is a
+    # few millimetres out of the arm's reach at its widest disks' edges; this test is about signals.
+    return ["run", str(canal), "--headless", "--input", f"script:{script}", "--duration", "600", "--output", str(out),
+            "--allow-unreachable"]  # fmt: skip
 
 
 def test_sigint_and_sigterm_end_a_cli_run_with_a_valid_log_and_summary(canal_and_script, tmp_path, cli_runs):
