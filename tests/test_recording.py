@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 from canalsa.core.canal import Canal
 from canalsa.cli import main
 from canalsa.control import Intent
-from canalsa.errors import ConfigError, DemonstrationError, RobotConnectionError
+from canalsa.errors import ConfigError, DemonstrationError, OutputError, RobotConnectionError
 from canalsa.formats import load_demonstrations
 from canalsa.core.mapping import ViewFrame
 from canalsa.recording import DemonstrationRecorder, RecorderState, Teleop, TeleopConfig
@@ -193,7 +193,7 @@ def write_script(path, steps) -> str:
 def test_output_checks(tmp_path):
     existing = tmp_path / "demo.csv"
     existing.write_text("x")
-    with pytest.raises(ConfigError, match="exists already.*--force"):
+    with pytest.raises(OutputError, match="exists already.*--force"):
         check_output(existing, force=False)
     check_output(existing, force=True)
     with pytest.raises(ConfigError, match=".csv or .npz"):
@@ -206,7 +206,7 @@ def test_record_refuses_to_overwrite_and_bad_options(tmp_path):
     existing = tmp_path / "demo.csv"
     existing.write_text("keep me")
     result = CliRunner().invoke(record_app(), ["-o", str(existing), "--robot", "sim", "--input", "script:x"])
-    assert isinstance(result.exception, ConfigError) and "exists already" in str(result.exception)
+    assert isinstance(result.exception, OutputError) and "exists already" in str(result.exception)
     assert existing.read_text() == "keep me"
     new = tmp_path / "new.csv"
     for args, message in (

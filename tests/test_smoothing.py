@@ -298,6 +298,16 @@ def test_bad_smoothing_config_is_rejected(field, value):
         SmoothingConfig(**{field: value})
 
 
+@pytest.mark.parametrize(
+    "field, value",
+    [("end_fraction", 10**400), ("end_fraction", float("nan")), ("crossing_weight", math.inf),
+     ("smoothness_length", "0.3"), ("end_window", 2.5), ("max_iterations", True), ("reduce_radius", 1)],
+)
+def test_smoothing_config_of_the_wrong_kind_is_a_config_error(field, value):
+    with pytest.raises(ConfigError, match=f"{field} = .* is not"):
+        SmoothingConfig(**{field: value})
+
+
 # ------------------------------------------------------------------------------ smoothing
 ARCH = canal_from_directrix(arch_points(), 0.03)
 

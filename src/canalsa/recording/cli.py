@@ -42,9 +42,7 @@ def check_output(path: Path, force: bool) -> None:
     """
     if path.suffix.lower() not in _SUFFIXES:
         raise ConfigError(f"cannot write a demonstration to {path.name!r}", "-o", "Use a name ending in .csv or .npz")
-    if path.exists() and not path.is_dir() and not force:
-        raise ConfigError(f"{path} exists already", "-o", "Choose another name, or add --force to overwrite it")
-    check_new_output(path, force=True)
+    check_new_output(path, force=force)
     if not path.parent.is_dir():
         raise ConfigError(f"folder {path.parent} does not exist", "-o", "Create it first")
     check_writable_folder(path.parent)

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from ...errors import ConfigError
+from ...typed_config import is_integer, is_number
 
 __all__ = ["SmoothingConfig"]
 
@@ -64,6 +65,7 @@ class SmoothingConfig:
     reduce_radius: bool = True
 
     def __post_init__(self) -> None:
+        self._check_types()
         checks = [
             (0.0 < self.end_fraction <= 0.45, "end_fraction", "a fraction in (0, 0.45]"),
             (0.0 <= self.transition_fraction < 0.5, "transition_fraction", "a fraction in [0, 0.5)"),
@@ -86,3 +88,16 @@ class SmoothingConfig:
                 raise ConfigError(
                     f"{name} = {getattr(self, name)!r} is out of range", "SmoothingConfig", f"Use {allowed}"
                 )
+
+    def _check_types(self) -> None:
+        """Every field a finite number (an integer where one is counted, a bool for the switch)."""
+        kinds = {"int": (is_integer, "an integer"), "bool": (_is_bool, "true or false")}
+        for field in fields(self):
+            check, kind = kinds.get(field.type, (is_number, "a finite number"))
+            value = getattr(self, field.name)
+            if not check(value):
+                raise ConfigError(f"{field.name} = {value!r} is not {kind}", "SmoothingConfig", f"Use {kind}")
+
+
+def _is_bool(value: object) -> bool:
+    return isinstance(value, bool)
