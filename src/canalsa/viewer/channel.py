@@ -30,13 +30,10 @@ from __future__ import annotations
 import asyncio
 import http
 import logging
-import math
-import socket
 import threading
 import time
 from collections import Counter
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 from urllib.parse import urlsplit
 
 import msgspec.msgpack
@@ -45,6 +42,8 @@ import viser._messages
 import websockets.asyncio.server
 
 from ..errors import ConfigError
+from .host_names import served_host_names, split_netloc
+from .message_rules import MAX_TEXT_LENGTH, OVER_LIMIT, Drop, TokenBucket, WidgetRule, check_camera
 
 __all__ = [
     "FLOOD_DROPS",
@@ -75,9 +74,6 @@ MAX_PAGES = 16
 #: Largest frame a page may send, bytes (a camera pose is ~300 bytes).
 MAX_FRAME_BYTES = 16 * 1024
 
-#: Longest text a page may type into a text field, characters.
-MAX_TEXT_LENGTH = 256
-
 #: Messages over its rate limit after which a page is disconnected (close code 1008), less
 #: :data:`FLOOD_FORGIVE` a second: a page that floods stops costing the server anything. The
 #: viewer's own page never goes over its rate limit.
@@ -88,172 +84,6 @@ FLOOD_FORGIVE = 50.0
 
 #: Drops between two yields of the filter to the event loop (a flood cannot hog it).
 _YIELD_EVERY = 32
-
-_WILDCARD_HOSTS = ("", "0.0.0.0", "::")
-_LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
-
-
-def _bracketed(name: str) -> str:
-    name = name.strip().lower()
-    return f"[{name}]" if ":" in name and not name.startswith("[") else name
-
-
-def served_host_names(host: str, extra: Iterable[str] = ()) -> frozenset[str]:
-    """The names a browser may use for a server bound to ``host`` (lower case, IPv6 bracketed).
-
-    Always the loopback names (127.0.0.1, ``localhost``, [::1]); ``host`` adds itself; a
-    wildcard (``0.0.0.0``, ``::``, empty) also adds this computer's host name, its full name and
-    their addresses; ``extra`` adds more (e.g. a DNS name of this computer). A DNS-rebinding
-    page is on some other name, so it is never among them.
-    """
-    names = set(_LOOPBACK_NAMES)
-    host = host.strip()
-    if host:  # the printed address, also for a wildcard (browsers open http://0.0.0.0 locally)
-        names.add(_bracketed(host))
-    if host in _WILDCARD_HOSTS:
-        for name in {socket.gethostname(), socket.getfqdn()}:
-            names.add(_bracketed(name))
-            try:
-                infos = socket.getaddrinfo(name, None)
-            except OSError:
-                continue
-            names.update(_bracketed(info[4][0]) for info in infos)
-    names.update(_bracketed(name) for name in extra)
-    return frozenset(names)
-
-
-def _split_netloc(netloc: str, default_port: int) -> tuple[str, int] | None:
-    """``(name, port)`` of a ``Host`` header or an origin's network location, None if malformed."""
-    try:
-        parts = urlsplit(f"//{netloc.strip()}")
-        name, port = parts.hostname, parts.port
-    except ValueError:
-        return None
-    if not name or parts.username is not None or parts.path:
-        return None
-    return _bracketed(name), default_port if port is None else port
-
-
-class TokenBucket:
-    """A rate limit: ``rate`` tokens a second, at most ``burst`` saved, one token per message.
-
-    Parameters
-    ----------
-    rate : float
-        Tokens added per second, Hz.
-    burst : float
-        Largest number of saved tokens.
-    clock : callable() -> float
-        Seconds (default :func:`time.monotonic`).
-    """
-
-    def __init__(self, rate: float, burst: float, clock: Callable[[], float] = time.monotonic):
-        if not (rate > 0.0 and burst >= 1.0 and math.isfinite(rate) and math.isfinite(burst)):
-            raise ConfigError(f"rate {rate!r} / burst {burst!r}", "TokenBucket", "Use a positive rate and a burst >= 1")
-        self.rate, self.burst, self._clock = float(rate), float(burst), clock
-        self._tokens, self._last = float(burst), clock()
-
-    def take(self) -> bool:
-        """Take a token; False (nothing taken) when the bucket is empty."""
-        now = self._clock()
-        self._tokens = min(self.burst, self._tokens + (now - self._last) * self.rate)
-        self._last = now
-        if self._tokens < 1.0:
-            return False
-        self._tokens -= 1.0
-        return True
-
-
-@dataclass(frozen=True)
-class WidgetRule:
-    """What a page may send about one widget.
-
-    Attributes
-    ----------
-    kind : str
-        ``"click"`` (a button: value ``True``), ``"hold"`` (a held button's repeats at
-        ``frequency``, and its click), ``"number"`` (a finite value in [``low``, ``high``]) or ``"text"``
-        (a string of at most :data:`MAX_TEXT_LENGTH` characters).
-    owner : int or None
-        The page whose own widget it is; None for a widget every page shows.
-    controller_only : bool
-        Only the page in control may use it (:attr:`ChannelGuard.may_control`).
-    fast : callable(client_id) or None
-        Called at once, in the filter, on a click (STOP), before the rate limit; the message
-        is not passed on.
-    frequency : float
-        Hold repeat rate, Hz (``"hold"``).
-    low, high : float
-        Bounds of a ``"number"``.
-    """
-
-    kind: str
-    owner: int | None = None
-    controller_only: bool = False
-    fast: Callable[[int], None] | None = None
-    frequency: float = 0.0
-    low: float = -math.inf
-    high: float = math.inf
-
-    def __post_init__(self):
-        if self.kind not in ("click", "hold", "number", "text"):
-            raise ConfigError(f"widget rule kind {self.kind!r}", "WidgetRule", "Use click, hold, number or text")
-
-    def checked_value(self, value: object) -> object | None:
-        """The value if a page may set it (cast to the widget's type), else None."""
-        if self.kind in ("click", "hold"):  # a held button is also clicked when let go
-            return True if value is True else None
-        if self.kind == "number":
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                return None
-            value = float(value)
-            return value if math.isfinite(value) and self.low <= value <= self.high else None
-        if self.kind == "text":
-            return value if isinstance(value, str) and len(value) <= MAX_TEXT_LENGTH else None
-        return None
-
-
-_OVER_LIMIT = "over the rate limit"
-
-
-class _Drop(Exception):
-    """A message the filter does not pass on; ``reason`` says why (one short phrase)."""
-
-    def __init__(self, reason: str):
-        super().__init__(reason)
-        self.reason = reason
-
-
-_CAMERA_FIELDS = {
-    "wxyz": 4,
-    "position": 3,
-    "look_at": 3,
-    "up_direction": 3,
-    "fov": 0,
-    "near": 0,
-    "far": 0,
-    "image_height": -1,
-    "image_width": -1,
-}
-
-
-def _finite(value: object) -> bool:
-    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
-
-
-def _check_camera(mapping: dict) -> None:
-    if set(mapping) != set(_CAMERA_FIELDS):
-        raise _Drop("camera message with other fields")
-    for name, size in _CAMERA_FIELDS.items():
-        value = mapping[name]
-        if size > 0:
-            ok = isinstance(value, (list, tuple)) and len(value) == size and all(_finite(v) for v in value)
-        elif size == 0:
-            ok = _finite(value)
-        else:
-            ok = isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 1 << 16
-        if not ok:
-            raise _Drop(f"camera field {name!r} malformed")
 
 
 class ChannelGuard:
@@ -330,7 +160,7 @@ class ChannelGuard:
         with self._lock:
             rule = self._rules.get(uuid) if isinstance(uuid, str) else None
         if rule is None or rule.owner not in (None, client_id):
-            raise _Drop("unknown widget")
+            raise Drop("unknown widget")
         return rule
 
     # -- installation ---------------------------------------------------------------------------
@@ -376,7 +206,7 @@ class ChannelGuard:
     # -- handshake ----------------------------------------------------------------------------
 
     def _served(self, netloc: str | None, default_port: int) -> bool:
-        split = _split_netloc(netloc, default_port) if netloc else None
+        split = split_netloc(netloc, default_port) if netloc else None
         return split is not None and split[0] in self.host_names and split[1] == self._port
 
     def check_request(self, connection, request) -> object | None:
@@ -414,51 +244,51 @@ class ChannelGuard:
 
     def screen(self, raw: object, client_id: int, bucket: TokenBucket) -> bytes | None:
         """The frame to pass on to viser for ``raw`` from page ``client_id``, or None if it was
-        consumed (a fast click); raises :class:`_Drop` for one to drop."""
+        consumed (a fast click); raises :class:`Drop` for one to drop."""
         if not isinstance(raw, bytes):
-            raise _Drop("text frame")
+            raise Drop("text frame")
         if len(raw) > MAX_FRAME_BYTES:
-            raise _Drop("oversized frame")
+            raise Drop("oversized frame")
         try:
             mapping = msgspec.msgpack.decode(raw)
         except (msgspec.DecodeError, ValueError):
-            raise _Drop("not msgpack") from None
+            raise Drop("not msgpack") from None
         if not isinstance(mapping, dict):
-            raise _Drop("not a message")
+            raise Drop("not a message")
         kind = mapping.get("type")
         if kind == "GuiUpdateMessage":
             return self._screen_update(mapping, client_id, bucket)
         if not bucket.take():
-            raise _Drop(_OVER_LIMIT)
+            raise Drop(OVER_LIMIT)
         if kind == "GuiButtonHoldMessage":
             return self._screen_hold(mapping, client_id)
         if kind == "ViewerCameraMessage":
-            _check_camera({k: v for k, v in mapping.items() if k != "type"})
+            check_camera({k: v for k, v in mapping.items() if k != "type"})
             return raw
-        raise _Drop(f"message type {str(kind)[:40]!r}")
+        raise Drop(f"message type {str(kind)[:40]!r}")
 
     def _screen_update(self, mapping: dict, client_id: int, bucket: TokenBucket) -> bytes | None:
         if set(mapping) != {"type", "uuid", "updates"} or not isinstance(mapping["updates"], dict):
-            raise _Drop("malformed GuiUpdateMessage")
+            raise Drop("malformed GuiUpdateMessage")
         rule = self._rule(mapping["uuid"], client_id)
         updates = mapping["updates"]
         for name in updates:
             if name != "value":
                 self._count(client_id, f"field {str(name)[:40]!r}")
         if "value" not in updates:
-            raise _Drop("no widget value")
+            raise Drop("no widget value")
         value = rule.checked_value(updates["value"])
         if value is None:
-            raise _Drop(f"bad {rule.kind} value")
+            raise Drop(f"bad {rule.kind} value")
         if rule.fast is not None:
             rule.fast(client_id)
             return None
         if not bucket.take():
-            raise _Drop(_OVER_LIMIT)
+            raise Drop(OVER_LIMIT)
         if rule.controller_only and not self.may_control(client_id):
             if rule.kind == "number":
                 self._echo(mapping["uuid"], client_id)
-            raise _Drop("widget of the page in control")
+            raise Drop("widget of the page in control")
         return msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": mapping["uuid"], "updates": {"value": value}})
 
     def _echo(self, uuid: str, client_id: int) -> None:
@@ -472,12 +302,12 @@ class ChannelGuard:
 
     def _screen_hold(self, mapping: dict, client_id: int) -> bytes:
         if set(mapping) != {"type", "uuid", "frequency"}:
-            raise _Drop("malformed GuiButtonHoldMessage")
+            raise Drop("malformed GuiButtonHoldMessage")
         rule = self._rule(mapping["uuid"], client_id)
         if rule.kind != "hold" or mapping["frequency"] != rule.frequency:
-            raise _Drop("hold of a widget that is not held")
+            raise Drop("hold of a widget that is not held")
         if rule.controller_only and not self.may_control(client_id):
-            raise _Drop("widget of the page in control")
+            raise Drop("widget of the page in control")
         return msgspec.msgpack.encode({"type": "GuiButtonHoldMessage", "uuid": mapping["uuid"], "frequency": rule.frequency})
 
     def _count(self, client_id: int | None, reason: str) -> None:
@@ -529,10 +359,10 @@ class _PageFilter:
             self.guard.screened[self._client_id] += 1
             try:
                 passed = self.guard.screen(raw, self._client_id, self.bucket)
-            except _Drop as drop:
+            except Drop as drop:
                 self.guard._count(self._client_id, drop.reason)
                 passed = None
-                if drop.reason == _OVER_LIMIT and not self._flood.take():
+                if drop.reason == OVER_LIMIT and not self._flood.take():
                     await self._disconnect()
             except Exception as error:  # a bug in a check must not drop the page's connection
                 self.guard._count(self._client_id, f"unchecked message ({type(error).__name__})")
