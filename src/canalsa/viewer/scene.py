@@ -24,23 +24,21 @@ scalar-first ``(w, x, y, z)``.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from collections.abc import Mapping
-from functools import partial
-from pathlib import Path
 
 import numpy as np
 import viser
 import yourdfpy
-from scipy.spatial.transform import Rotation
 from viser.extras import ViserUrdf
 
 from ..core.canal import Canal
 from ..control.command import Command, ControlMode
-from ..errors import ConfigError, FormatError
+from ..errors import ConfigError
 from ..core.geometry import quaternions_xyzw_to_wxyz
 from ..tasks.scenes import Box, Opening, Rectangle, Scene
+from .disk_drawing import UNIT_CIRCLE, disk_fans, disk_wxyz, ring_segments
+from .urdf import default_urdf_path, load_urdf
 
 __all__ = [
     "DISKS_SHOWN",
@@ -62,7 +60,6 @@ ARROW_LENGTH = 0.15
 #: labels stay apart and off the tool whatever the view.
 LABEL_DISTANCE = 1.35
 
-_CIRCLE_POINTS = 48
 _CANAL_BLUE = (40, 110, 200)
 _CURRENT = (255, 170, 0)
 _REACH = (214, 39, 40)
@@ -76,11 +73,6 @@ _FURNITURE = (176, 150, 120)
 _OBJECT = (220, 60, 60)
 _SURFACE = (60, 180, 90)
 _OPENING = (40, 40, 40)
-_UNIT_CIRCLE = np.c_[
-    np.cos(np.linspace(0.0, 2.0 * np.pi, _CIRCLE_POINTS + 1)),
-    np.sin(np.linspace(0.0, 2.0 * np.pi, _CIRCLE_POINTS + 1)),
-    np.zeros(_CIRCLE_POINTS + 1),
-]
 
 
 def _object_colour(pose) -> tuple[int, int, int]:
@@ -93,98 +85,6 @@ def _object_colour(pose) -> tuple[int, int, int]:
         raise ConfigError(f"object colour {pose[3]!r} is not three numbers in [0, 1]", "viewer scene_objects", "Give (r, g, b)")
     return tuple(int(round(255 * c)) for c in colour)
 
-
-def ring_segments(centers: np.ndarray, x_axes: np.ndarray, y_axes: np.ndarray, radii: np.ndarray) -> np.ndarray:
-    """Line segments of circles, one per disk.
-
-    Parameters
-    ----------
-    centers, x_axes, y_axes : ndarray, shape (K, 3)
-        Centres (metres) and two orthonormal in-plane axes of each circle.
-    radii : ndarray, shape (K,)
-        Radii, metres.
-
-    Returns
-    -------
-    ndarray, shape (K * 48, 2, 3)
-        Start and end point of every segment, metres.
-    """
-    cos, sin = _UNIT_CIRCLE[:, 0], _UNIT_CIRCLE[:, 1]
-    points = (
-        centers[:, None, :]
-        + radii[:, None, None] * (cos[None, :, None] * x_axes[:, None, :] + sin[None, :, None] * y_axes[:, None, :])
-    )
-    return np.stack([points[:, :-1], points[:, 1:]], axis=2).reshape(-1, 2, 3)
-
-
-def _disk_fans(centers: np.ndarray, x_axes: np.ndarray, y_axes: np.ndarray, radii: np.ndarray):
-    """Vertices (K * 49, 3) and triangle faces (K * 48, 3) of filled disks (triangle fans)."""
-    n = _CIRCLE_POINTS
-    rim = ring_segments(centers, x_axes, y_axes, radii)[:, 0].reshape(len(centers), n, 3)
-    vertices = np.concatenate([centers[:, None, :], rim], axis=1).reshape(-1, 3)
-    first = np.arange(len(centers))[:, None] * (n + 1)
-    i = np.arange(n)[None, :]
-    faces = np.stack([first + 0 * i, first + 1 + i, first + 1 + (i + 1) % n], axis=-1).reshape(-1, 3)
-    return vertices, faces
-
-
-def _disk_wxyz(x_axis, y_axis) -> np.ndarray:
-    """Scalar-first quaternion of the frame (x_axis, y_axis, x_axis x y_axis)."""
-    x, y = np.asarray(x_axis, dtype=float), np.asarray(y_axis, dtype=float)
-    matrix = np.column_stack([x, y, np.cross(x, y)])
-    return quaternions_xyzw_to_wxyz(Rotation.from_matrix(matrix).as_quat())
-
-
-def default_urdf_path() -> Path | None:
-    """The Franka Panda URDF of ``pybullet_data`` (in the ``pybullet`` wheel), or None if absent."""
-    spec = importlib.util.find_spec("pybullet_data")
-    if spec is None or not spec.submodule_search_locations:
-        return None
-    path = Path(list(spec.submodule_search_locations)[0]) / "franka_panda" / "panda.urdf"
-    return path if path.is_file() else None
-
-
-def _mesh_filename(fname: str, urdf_dir: Path) -> str:
-    """Resolve a URDF mesh path: ``package://pkg/rest`` (beside the URDF, with or without
-    ``pkg``), ``file://``, absolute or relative to the URDF. yourdfpy passes ``fname``."""
-    filename = fname
-    for prefix in ("file://", "package://"):
-        if filename.startswith(prefix):
-            rest = filename[len(prefix) :]
-            break
-    else:
-        rest = filename
-    candidates = [Path(rest), urdf_dir / rest]
-    if filename.startswith("package://") and "/" in rest:
-        candidates.append(urdf_dir / rest.split("/", 1)[1])
-    for candidate in candidates:
-        if candidate.is_file():
-            return str(candidate)
-    raise FormatError(f"mesh file {filename!r} not found", str(urdf_dir), "Put the meshes beside the URDF or fix its paths")
-
-
-def load_urdf(path: str | Path) -> yourdfpy.URDF:
-    """Load a URDF with its visual meshes for display.
-
-    Raises
-    ------
-    FormatError
-        If the file is missing, is not a URDF, or a mesh cannot be found.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise FormatError("no such URDF file", str(path), "Check the path, or leave urdf=None for the default robot")
-    try:
-        return yourdfpy.URDF.load(
-            str(path),
-            build_collision_scene_graph=False,
-            load_collision_meshes=False,
-            filename_handler=partial(_mesh_filename, urdf_dir=path.parent),
-        )
-    except FormatError:
-        raise
-    except Exception as exc:  # yourdfpy raises bare exceptions of several kinds on bad files
-        raise FormatError(f"cannot read the URDF ({exc})", str(path), "Check that it is a valid URDF file") from None
 
 
 class SceneDrawing:
@@ -264,7 +164,7 @@ class SceneDrawing:
             shown = np.r_[shown, canal.n_disks - 1]
         args = canal.centers[shown], canal.x_axes[shown], canal.y_axes[shown], canal.radii[shown]
         self._add("/canal/rings", scene.add_line_segments("/canal/rings", ring_segments(*args), _CANAL_BLUE, thickness=0.0015))
-        vertices, faces = _disk_fans(*args)
+        vertices, faces = disk_fans(*args)
         self._add(
             "/canal/disks",
             scene.add_mesh_simple(
@@ -277,13 +177,13 @@ class SceneDrawing:
 
     def _add_markers(self) -> None:
         scene = self._server.scene
-        unit = _UNIT_CIRCLE
+        unit = UNIT_CIRCLE
         circle = np.stack([unit[:-1], unit[1:]], axis=1)
         self._add("/current", scene.add_frame("/current", show_axes=False))
         self._add("/current/ring", scene.add_line_segments("/current/ring", circle, _CURRENT, thickness=0.004))
         self._add("/current/reach", scene.add_line_segments("/current/reach", circle, _REACH, thickness=0.002))
         self.handles["/current/reach"].visible = False
-        vertices, faces = _disk_fans(np.zeros((1, 3)), np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]), np.ones(1))
+        vertices, faces = disk_fans(np.zeros((1, 3)), np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]), np.ones(1))
         self._add(
             "/current/fill",
             scene.add_mesh_simple(
@@ -356,7 +256,7 @@ class SceneDrawing:
         x /= np.linalg.norm(x)
         y = np.cross(normal, x)
         centre = np.asarray(surface.center, dtype=float)[None] + 0.002 * normal
-        vertices, faces = _disk_fans(centre, x[None], y[None], np.array([surface.radius]))
+        vertices, faces = disk_fans(centre, x[None], y[None], np.array([surface.radius]))
         self._add(name, scene.add_mesh_simple(name, vertices, faces, color=_OPENING, side="double", opacity=0.85))
 
     # -- per-tick content ----------------------------------------------------------------------
@@ -402,7 +302,7 @@ class SceneDrawing:
         centre, radius = canal.centers[i], float(canal.radii[i])
         frame = self.handles["/current"]
         frame.position = centre
-        frame.wxyz = _disk_wxyz(canal.x_axes[i], canal.y_axes[i])
+        frame.wxyz = disk_wxyz(canal.x_axes[i], canal.y_axes[i])
         frame.visible = True
         self.handles["/current/ring"].scale = radius
         self.handles["/current/fill"].scale = radius
