@@ -22,8 +22,6 @@ and :class:`WebInput` ignores the events of every page but the one in control
 
 from __future__ import annotations
 
-import html
-import json
 import math
 import threading
 import time
@@ -39,7 +37,9 @@ from ..devices.buttons import ACTION_LABELS
 from ..errors import ConfigError
 from .access import ControlAccess
 from .channel import ChannelGuard, WidgetRule
+from .control_labels import ACTION_BUTTON_LABELS, MODE_TEXT, PAD_DIRECTIONS, PAD_LABELS, PAD_LAYOUT
 from .handover import ControlSeat
+from .keyboard_bridge import keyboard_bridge_html
 
 __all__ = [
     "HOLD_RATE",
@@ -65,60 +65,7 @@ RELEASE_AFTER = 0.2
 #: Smallest stick strength of the pad (the slider's lower end).
 MIN_STRENGTH = 0.1
 
-#: Stick value of each pad button, ``(jx, jy)``: right and forward, unit length.
-PAD_DIRECTIONS: dict[str, tuple[float, float]] = {
-    "forward_left": (-math.sqrt(0.5), math.sqrt(0.5)),
-    "forward": (0.0, 1.0),
-    "forward_right": (math.sqrt(0.5), math.sqrt(0.5)),
-    "left": (-1.0, 0.0),
-    "right": (1.0, 0.0),
-    "back_left": (-math.sqrt(0.5), -math.sqrt(0.5)),
-    "back": (0.0, -1.0),
-    "back_right": (math.sqrt(0.5), -math.sqrt(0.5)),
-}
-
-#: Text on each pad button (unique on the page: the keyboard bridge finds buttons by it).
-PAD_LABELS = {
-    "forward_left": "↖",
-    "forward": "▲",
-    "forward_right": "↗",
-    "left": "◀",
-    "right": "▶",
-    "back_left": "↙",
-    "back": "▼",
-    "back_right": "↘",
-}
-
-#: Text on each action button, in the order they are shown (unique on the page).
-ACTION_BUTTON_LABELS = {
-    "start": "▶ Start",
-    "stop": "■ STOP",
-    "pause_toggle": "❚❚ Pause / resume",
-    "reverse": "⇄ Change direction",
-    "gripper_toggle": "◉ Gripper open / close",
-    "home": "⌂ Home",
-    "speed_down": "− Slower",
-    "speed_up": "+ Faster",
-    "rotate_ccw": "⟲ Rotate left",
-    "rotate_cw": "⟳ Rotate right",
-    "reach": "⤢ Reach past the edge",
-    "mode_toggle": "⇆ Position / orientation",
-}
-
-#: The line under the joystick saying what the stick does, per control mode (Markdown).
-MODE_TEXT = {
-    ControlMode.POSITION: "**Mode: position** · stick moves the robot",
-    ControlMode.ORIENTATION: "**Mode: ⟲ orientation** · stick tilts the tool",
-}
-
-_PAD_LAYOUT = (
-    ("forward_left", "forward", "forward_right"),
-    ("left", None, "right"),
-    ("back_left", "back", "back_right"),
-)
 _BUTTON_COLOURS = {"start": "green", "stop": "red"}
-_PAD_CLASS = "canalsa-pad"
-_BUTTONS_CLASS = "canalsa-buttons"
 
 
 class WebInput:
@@ -321,7 +268,7 @@ def add_web_controls(server: viser.ViserServer, web_input: WebInput, guard: Chan
     held = WidgetRule("hold", controller_only=True, frequency=HOLD_RATE)
     pad = {}
     with gui.add_folder("Joystick (hold a button or a key)"):
-        for row in _PAD_LAYOUT:
+        for row in PAD_LAYOUT:
             for direction in row:
                 if direction is None:
                     gui.add_html('<div style="text-align:center;font-size:1.4em;line-height:2em">✥</div>')
@@ -377,98 +324,3 @@ def _strength_setter(web_input: WebInput, slider: viser.GuiSliderHandle) -> Call
             slider.value = web_input.strength
 
     return on_update
-
-
-def _key_bindings() -> dict[str, list[str]]:
-    """Key name -> ``[kind, button label]`` with kind ``"hold"`` or ``"click"``, for the page script."""
-    bindings: dict[str, list[str]] = {}
-    for key, (jx, jy) in STICK_KEYS.items():
-        direction = next(d for d, v in PAD_DIRECTIONS.items() if v == (jx, jy))
-        bindings[key] = ["hold", PAD_LABELS[direction]]
-    for key, action in ACTION_KEYS.items():
-        kind = "hold" if action in HELD_ACTIONS else "click"
-        bindings[key] = [kind, ACTION_BUTTON_LABELS[action]]
-    return bindings
-
-
-# The page script. It runs once per page (guarded by window.canalsaKeys), sees key events before
-# viser (capture phase on window) and stops the ones it uses, ignores auto-repeat and keys typed
-# into form fields, and presses buttons found by their label: pointerdown/pointerup for held
-# buttons (viser's hold timer), click() for the others. Losing focus releases every held key.
-# It also lays out the pad (3 columns) and the action buttons (2 columns) with CSS grid classes.
-_SCRIPT = """
-if (!window.canalsaKeys) {
-  window.canalsaKeys = true;
-  const keys = %(keys)s;
-  const padLabels = %(pad)s;
-  const buttonLabels = %(buttons)s;
-  const down = new Map();
-  const byLabel = (label) => [...document.querySelectorAll('button')].find((b) => b.textContent.trim() === label);
-  const nameOf = (ev) => (ev.key.length === 1 ? ev.key.toLowerCase() : ev.key);
-  const typing = (t) => t && (t.tagName === 'INPUT' || t.tagName === 'TEXTAREA' || t.isContentEditable);
-  const pointer = (button, type) =>
-    button.dispatchEvent(new PointerEvent(type, {bubbles: true, button: 0, pointerId: 41, isPrimary: true}));
-  window.addEventListener('keydown', (ev) => {
-    const binding = keys[nameOf(ev)];
-    if (!binding || typing(ev.target) || ev.ctrlKey || ev.altKey || ev.metaKey) return;
-    ev.preventDefault(); ev.stopPropagation();
-    if (down.has(nameOf(ev))) return;
-    const button = byLabel(binding[1]);
-    down.set(nameOf(ev), button);
-    if (!button) return;
-    if (binding[0] === 'hold') pointer(button, 'pointerdown'); else button.click();
-  }, true);
-  const release = (name) => {
-    const button = down.get(name);
-    down.delete(name);
-    if (button && keys[name][0] === 'hold') pointer(button, 'pointerup');
-  };
-  window.addEventListener('keyup', (ev) => {
-    if (!keys[nameOf(ev)]) return;
-    ev.preventDefault(); ev.stopPropagation();
-    release(nameOf(ev));
-  }, true);
-  window.addEventListener('blur', () => [...down.keys()].forEach(release));
-  const layout = () => {
-    for (const [labels, cls] of [[padLabels, '%(pad_class)s'], [buttonLabels, '%(buttons_class)s']]) {
-      const button = byLabel(labels[0]);
-      const box = button && button.parentElement && button.parentElement.parentElement;
-      if (box && !box.classList.contains(cls)) box.classList.add(cls);
-    }
-  };
-  new MutationObserver(layout).observe(document.body, {childList: true, subtree: true});
-  layout();
-  document.documentElement.dataset.canalsaKeys = 'ready';
-}
-"""
-
-_STYLE = """
-<style>
-.%(pad_class)s { display: grid !important; grid-template-columns: repeat(3, 1fr); }
-.%(pad_class)s > div:nth-child(n+10) { grid-column: 1 / -1; }
-.%(pad_class)s button { height: 2.6em !important; font-size: 1.15em; }
-.%(buttons_class)s { display: grid !important; grid-template-columns: repeat(2, 1fr); }
-.%(buttons_class)s button { height: 2.6em !important; }
-.%(buttons_class)s > div:nth-child(-n+2) button { font-weight: 700; }
-</style>
-"""
-
-
-def keyboard_bridge_html() -> str:
-    """HTML for ``gui.add_html``: the page script (keyboard to buttons) and the grid layout.
-
-    Viser inserts the HTML with ``innerHTML``, which does not run ``<script>`` elements, so the
-    script runs from the ``onerror`` handler of an image whose (empty, local) data URL never
-    loads: no request leaves the page.
-    """
-    values = {
-        "keys": json.dumps(_key_bindings()),
-        "pad": json.dumps([PAD_LABELS[d] for row in _PAD_LAYOUT for d in row if d is not None]),
-        "buttons": json.dumps(list(ACTION_BUTTON_LABELS.values())),
-        "pad_class": _PAD_CLASS,
-        "buttons_class": _BUTTONS_CLASS,
-    }
-    script = _SCRIPT % values
-    style = _STYLE % values
-    return f'{style}<img alt="" src="data:," style="display:none" onerror="{html.escape(script, quote=True)}">'
-
