@@ -6,7 +6,8 @@
 
 - the scene's furniture (:data:`canalsa.tasks.scenes.Scene.boxes`): solid boxes, open-top
   containers (a floor and four walls) and, for a box with an ``Opening`` on one face, a body with
-  a square tunnel lined by a polygonal drum (:func:`add_drum_machine`);
+  a square tunnel lined by a polygonal drum (:func:`add_drum_machine`, in
+  :mod:`canalsa.sim_tasks.drum_machine`; boxes and cylinders are :mod:`canalsa.sim_tasks.mujoco_parts`);
 - the task's fixtures: target-zone marks (relocation); paint pots, palette plate and paper sheet
   (painting);
 - the movable objects (:mod:`canalsa.tasks.movables`), each a free body with a weld equality to
@@ -24,21 +25,20 @@ MuJoCo quaternions are scalar-first; they are converted here, at the boundary.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from ..robots.sim.cameras import look_at_orientation  # first: chooses MUJOCO_GL before mujoco loads
 from ..robots.sim.model import HIDDEN_GEOM_GROUP
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy.spatial.transform import Rotation  # noqa: E402
 
 from ..errors import ConfigError  # noqa: E402
-from ..core.geometry import WORLD_Z, quaternions_xyzw_to_wxyz  # noqa: E402
+from ..core.geometry import quaternions_xyzw_to_wxyz  # noqa: E402
 from ..tasks import painting, relocation  # noqa: E402
 from ..tasks.movables import Movable  # noqa: E402
 from ..tasks.rules import TaskRules  # noqa: E402
 from ..tasks.scenes import Box, Opening, Rectangle  # noqa: E402
+from .drum_machine import add_drum_machine  # noqa: E402
+from .mujoco_parts import CARRIED, DECORATION, FURNITURE, OBJECTS_ONLY, Contact, add_box, add_cylinder  # noqa: E402
 
 __all__ = [
     "Contact",
@@ -55,25 +55,6 @@ __all__ = [
     "add_movable",
 ]
 
-
-@dataclass(frozen=True)
-class Contact:
-    """MuJoCo collision bits of a geom: two geoms collide if either's ``contype`` shares a bit
-    with the other's ``conaffinity``."""
-
-    contype: int
-    conaffinity: int
-
-
-#: Tables, boards, basket, machine: touch the robot and the objects.
-FURNITURE = Contact(1, 1)
-#: Movable objects: touch furniture and each other, never the robot.
-CARRIED = Contact(4, 5)
-#: Small fixtures the fingers pass through (paint pots): touch movable objects only.
-OBJECTS_ONLY = Contact(4, 4)
-#: Marks and decorations: no contact.
-DECORATION = Contact(0, 0)
-
 #: Name of the weld equality that holds movable ``NAME`` in the hand: ``GRASP_WELD_PREFIX + NAME``.
 GRASP_WELD_PREFIX = "grasp_"
 
@@ -89,16 +70,13 @@ TASK_CAMERAS = {
     "laundry": ((1.05, -0.85, 1.05), (0.45, 0.05, 0.35)),
 }
 
-_IDENTITY_WXYZ = (1.0, 0.0, 0.0, 0.0)
 _WOOD = (0.62, 0.47, 0.33, 1.0)
 _DARK_WOOD = (0.40, 0.28, 0.18, 1.0)
 _WHITE = (0.93, 0.94, 0.95, 1.0)
-_STEEL = (0.62, 0.65, 0.68, 1.0)
 _WICKER = (0.74, 0.60, 0.40, 1.0)
 _CERAMIC = (0.96, 0.96, 0.94, 1.0)
 _PAPER = (0.99, 0.99, 0.97, 1.0)
 _MARK = (0.98, 0.93, 0.55, 1.0)
-_PANEL = (0.25, 0.27, 0.30, 1.0)
 
 _FURNITURE_COLOURS = {
     "right_table": _WOOD,
@@ -111,78 +89,12 @@ _FURNITURE_COLOURS = {
     "washing_machine": _WHITE,
 }
 
-# Drum lining and door details, metres.
-_SLATS = 20
-_SLAT_THICKNESS = 0.01
-_CORNER_PLATE_DEPTH = 0.02
-
 # Paint pots (on the brush holder) and palette plate, metres.
 _POT_CAVITY, _POT_WALL, _POT_RIM_ABOVE_FLOOR = 0.02, 0.003, 0.02
 _POT_DIAMETER = 0.028
 _PLATE_DIAMETER, _PLATE_HEIGHT, _BLOB_DIAMETER = 0.12, 0.008, 0.024
 
 
-def _quat_wxyz(rotation: Rotation) -> list[float]:
-    return quaternions_xyzw_to_wxyz(rotation.as_quat()).tolist()
-
-
-def add_box(
-    body: mujoco.MjsBody,
-    center,
-    size,
-    rgba,
-    contact: Contact = FURNITURE,
-    name: str = "",
-    quat_wxyz=_IDENTITY_WXYZ,
-    group: int = 0,
-) -> mujoco.MjsGeom:
-    """Add a box geom.
-
-    Parameters
-    ----------
-    body : mujoco.MjsBody
-        Where the geom goes (``spec.worldbody`` for fixed things).
-    center : sequence of 3 float
-        Centre in the body frame, metres.
-    size : sequence of 3 float
-        Full edge lengths, metres.
-    rgba : sequence of 4 float
-    contact : Contact
-    name : str
-        Geom name, or "" for none.
-    quat_wxyz : sequence of 4 float
-        Orientation in the body frame, scalar-first (MuJoCo's order).
-    group : int
-        Geom group: 0-2 are drawn by the cameras, :data:`HIDDEN_GEOM_GROUP` is not.
-
-    Returns
-    -------
-    mujoco.MjsGeom
-    """
-    return body.add_geom(
-        name=name,
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=(np.asarray(size, dtype=float) / 2).tolist(),
-        pos=list(center),
-        quat=list(quat_wxyz),
-        rgba=list(rgba),
-        contype=contact.contype,
-        conaffinity=contact.conaffinity,
-        group=group,
-    )
-
-
-def _add_cylinder(body, center, diameter: float, height: float, rgba, contact: Contact = DECORATION, name: str = ""):
-    """Add an upright cylinder geom (axis along the body z)."""
-    return body.add_geom(
-        name=name,
-        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-        size=[diameter / 2, height / 2, 0.0],
-        pos=list(center),
-        rgba=list(rgba),
-        contype=contact.contype,
-        conaffinity=contact.conaffinity,
-    )
 
 
 def add_furniture(spec: mujoco.MjSpec, box: Box, rgba) -> None:
@@ -209,97 +121,6 @@ def add_furniture(spec: mujoco.MjSpec, box: Box, rgba) -> None:
     for side, y in (("ymin", low[1] + t / 2), ("ymax", low[1] + sy - t / 2)):
         add_box(world, (cx, y, wall_z), (sx - 2 * t, t, wall_height), rgba, name=f"{box.name}_{side}")
 
-
-def _opening_frame(opening: Opening) -> np.ndarray:
-    """Columns (u, v, n): ``n`` the opening's normal, ``v`` world up, ``u = v x n``."""
-    n = np.asarray(opening.normal, dtype=float)
-    if np.count_nonzero(np.abs(n) > 1e-9) != 1 or abs(n[2]) > 0.5:
-        raise ConfigError(
-            f"opening normal {opening.normal} is not a horizontal world axis",
-            f"opening {opening.name!r}",
-            "Face the drum door along +-x or +-y",
-        )
-    v = WORLD_Z
-    return np.column_stack([np.cross(v, n), v, n])
-
-
-def add_drum_machine(spec: mujoco.MjSpec, box: Box, opening: Opening, rgba) -> None:
-    """Add a box with a cylindrical drum behind a circular opening in one face.
-
-    The body is five solid blocks around a square tunnel as wide as the drum; the drum is lined
-    with :data:`_SLATS` flat slats whose inner faces lie on the cavity's cylinder; four plates
-    in the front corners of the tunnel close the gaps between the round door and the square.
-
-    Parameters
-    ----------
-    spec : mujoco.MjSpec
-    box : Box
-        The machine's body; one face lies in the opening's plane.
-    opening : Opening
-        The door (centre on that face, normal out of it), radius and depth of the drum.
-    rgba : sequence of 4 float
-        Colour of the machine's body.
-
-    Raises
-    ------
-    ConfigError
-        If the opening is not on a vertical face of the box or the drum does not fit inside.
-    """
-    frame = _opening_frame(opening)
-    origin = np.asarray(opening.center, dtype=float)
-    corners = np.array([box.lower, box.upper]) - origin
-    ranges = np.sort(corners @ frame, axis=0)  # rows: min, max along u, v, n
-    radius, depth = opening.radius, opening.depth
-    half = radius + _SLAT_THICKNESS
-    fits = (ranges[0, :2] < -half).all() and (ranges[1, :2] > half).all() and ranges[0, 2] < -depth
-    if not fits or abs(ranges[1, 2]) > 1e-9:
-        raise ConfigError(
-            f"the drum (radius {radius}, depth {depth}) does not fit behind a face of the box",
-            f"opening {opening.name!r} in box {box.name!r}",
-            "Put the opening's centre on a face of the box, with the drum inside it",
-        )
-
-    def local_box(low, high, colour, contact=FURNITURE, name=""):
-        low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
-        center = origin + frame @ ((low + high) / 2)
-        size = np.abs(frame) @ (high - low)
-        add_box(spec.worldbody, center, size, colour, contact, name=name)
-
-    (u0, v0, n0), (u1, v1, _) = ranges
-    local_box((u0, v0, n0), (-half, v1, 0.0), rgba, name=f"{box.name}_side_a")
-    local_box((half, v0, n0), (u1, v1, 0.0), rgba, name=f"{box.name}_side_b")
-    local_box((-half, v0, n0), (half, -half, 0.0), rgba, name=f"{box.name}_below")
-    local_box((-half, half, n0), (half, v1, 0.0), rgba, name=f"{box.name}_above")
-    local_box((-half, -half, n0), (half, half, -depth), _STEEL, name=f"{box.name}_drum_back")
-    _add_drum_slats(spec, origin, frame, radius, depth, box.name)
-    _add_corner_plates(spec, origin, frame, radius, half, rgba, box.name)
-    # A control panel above the door, for looks.
-    local_box((-0.8 * half, v1 - 0.10, 0.0), (0.8 * half, v1 - 0.03, 0.005), _PANEL, DECORATION)
-
-
-def _add_drum_slats(spec, origin, frame, radius, depth, name) -> None:
-    width = 2 * (radius + _SLAT_THICKNESS) * np.tan(np.pi / _SLATS) * 1.05
-    for k in range(_SLATS):
-        angle = 2 * np.pi * k / _SLATS
-        radial = frame @ np.array([np.cos(angle), np.sin(angle), 0.0])
-        tangential = frame @ np.array([-np.sin(angle), np.cos(angle), 0.0])
-        center = origin + (radius + _SLAT_THICKNESS / 2) * radial - depth / 2 * frame[:, 2]
-        rotation = Rotation.from_matrix(np.column_stack([radial, tangential, frame[:, 2]]))
-        add_box(spec.worldbody, center, (_SLAT_THICKNESS, width, depth), _STEEL, name=f"{name}_slat{k}",
-                quat_wxyz=_quat_wxyz(rotation))
-
-
-def _add_corner_plates(spec, origin, frame, radius, half, rgba, name) -> None:
-    reach = half * np.sqrt(2) - radius + 0.01
-    length = 2 * np.sqrt(2) * half - 2 * radius + 0.02
-    for k in range(4):
-        angle = np.pi / 4 + k * np.pi / 2
-        radial = frame @ np.array([np.cos(angle), np.sin(angle), 0.0])
-        tangential = frame @ np.array([-np.sin(angle), np.cos(angle), 0.0])
-        center = origin + (radius + reach / 2) * radial - _CORNER_PLATE_DEPTH / 2 * frame[:, 2]
-        rotation = Rotation.from_matrix(np.column_stack([radial, tangential, frame[:, 2]]))
-        add_box(spec.worldbody, center, (reach, length, _CORNER_PLATE_DEPTH), rgba, name=f"{name}_corner{k}",
-                quat_wxyz=_quat_wxyz(rotation))
 
 
 def add_movable(spec: mujoco.MjSpec, movable: Movable, position, orientation, hand_body: str) -> None:
@@ -373,18 +194,18 @@ def _add_pots(spec: mujoco.MjSpec, holder_top: float) -> None:
         for side, (dx, dy, sx, sy) in enumerate(walls):
             add_box(world, (x + dx, y + dy, wall_z), (sx, sy, _POT_RIM_ABOVE_FLOOR), _CERAMIC, OBJECTS_ONLY,
                     name=f"pot{k}_wall{side}", group=HIDDEN_GEOM_GROUP)
-        _add_cylinder(world, (x, y, (holder_top + rim) / 2), _POT_DIAMETER, rim - holder_top, _CERAMIC, name=f"pot{k}")
+        add_cylinder(world, (x, y, (holder_top + rim) / 2), _POT_DIAMETER, rim - holder_top, _CERAMIC, name=f"pot{k}")
 
 
 def _add_plate(spec: mujoco.MjSpec) -> None:
     x, y, z = painting.PLATE_CENTER
     world = spec.worldbody
     plate_center = (x, y, z + _PLATE_HEIGHT / 2)
-    _add_cylinder(world, plate_center, _PLATE_DIAMETER, _PLATE_HEIGHT, _CERAMIC, FURNITURE, name="plate")
+    add_cylinder(world, plate_center, _PLATE_DIAMETER, _PLATE_HEIGHT, _CERAMIC, FURNITURE, name="plate")
     for k, rgb in enumerate(painting.PAINT_COLOURS.values()):
         angle = 2 * np.pi * k / len(painting.PAINT_COLOURS)
         center = (x + 0.03 * np.cos(angle), y + 0.03 * np.sin(angle), z + _PLATE_HEIGHT + 0.001)
-        _add_cylinder(world, center, _BLOB_DIAMETER, 0.002, (*rgb, 1.0), name=f"plate_paint{k}")
+        add_cylinder(world, center, _BLOB_DIAMETER, 0.002, (*rgb, 1.0), name=f"plate_paint{k}")
 
 
 def _add_sheet(spec: mujoco.MjSpec, sheet: Rectangle) -> None:
