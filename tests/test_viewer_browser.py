@@ -350,10 +350,12 @@ def test_the_mode_key_turns_the_stick_into_a_tilt_and_the_page_says_so(input_pag
     page.page.keyboard.up("d")
     pushed = [command for intent, command in tilting if intent.stick != (0.0, 0.0)]
     assert pushed and all(command.target == pushed[0].target for command in pushed)  # the robot holds its place
-    page.page.get_by_text("orientation · stick tilts the tool").wait_for(timeout=PAGE_TIMEOUT_MS)
+    shown = lambda text: lambda trace: page.page.get_by_text(text).is_visible()  # noqa: E731
+    # The viewer sends the mode line at its panel rate: keep the loop running until the page shows it.
+    drive_until(viewer, controller, shown("orientation · stick tilts the tool"), "the orientation mode line")
     page.page.keyboard.press("m")
     drive_until(viewer, controller, lambda trace: trace[-1][1].mode == "position", "the second press of m")
-    page.page.get_by_text("position · stick moves the robot").wait_for(timeout=PAGE_TIMEOUT_MS)
+    drive_until(viewer, controller, shown("position · stick moves the robot"), "the position mode line")
 
 
 def run_simulated(viewer: Viewer, controller: SharedController, robot, done, what: str) -> list:
