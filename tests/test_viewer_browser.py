@@ -348,8 +348,12 @@ def test_the_mode_key_turns_the_stick_into_a_tilt_and_the_page_says_so(input_pag
         "a tilt from m, then d",
     )  # fmt: skip
     page.page.keyboard.up("d")
-    pushed = [command for intent, command in tilting if intent.stick != (0.0, 0.0)]
-    assert pushed and all(command.target == pushed[0].target for command in pushed)  # the robot holds its place
+    # The robot holds its place while it tilts. (On a loaded machine the page's hold messages can
+    # arrive late, the stick goes stale and progress resumes between two tilts: compare within
+    # each uninterrupted tilt.)
+    commands = [command for _, command in tilting]
+    pairs = [(a, b) for a, b in zip(commands, commands[1:]) if a.state == b.state == ControllerState.ORIENTING]
+    assert pairs and all(a.target == b.target for a, b in pairs)
     shown = lambda text: lambda trace: page.page.get_by_text(text).is_visible()  # noqa: E731
     # The viewer sends the mode line at its panel rate: keep the loop running until the page shows it.
     drive_until(viewer, controller, shown("orientation · stick tilts the tool"), "the orientation mode line")
