@@ -1,15 +1,16 @@
 """Soak: a simulated hour of the shared controller with a random user and a flaky device.
 
 A :class:`RandomUser` pushes the stick in random directions (sometimes far beyond full
-deflection), presses every action (start, stop, pause, reverse, home, gripper, speeds) and holds
-the rotate buttons, at tick rates that change every few seconds between 10 Hz and 1 kHz; its
+deflection), presses every action (start, stop, pause, reverse, home, gripper, speeds, the mode
+button) and holds the rotate and reach buttons, at tick rates that change every few seconds between 10 Hz and 1 kHz; its
 device now and then sends NaN or infinite sticks, stale sticks, and unplugs; the loop now and
 then passes a broken ``dt`` (0, negative, NaN, 5 s). Every tick is checked:
 
 * ``nan_commands``: commands with a non-finite number (must be 0);
 * ``max_excess_m``: largest distance of the command (and of the target) from the disk centre at
-  ``s``, measured in the disk plane, beyond ``radius + overshoot`` (must be <= 0 up to the
-  documented relative slack of 1e-9);
+  ``s``, measured in the disk plane, beyond ``radius + overshoot`` (``radius + reach`` while
+  reaching and until what a reach left behind is back within the overshoot; must be <= 0 up to
+  the documented relative slack of 1e-9);
 * ``max_drift_m``: largest distance between the target and the canal point of the reported
   canal coordinates ``(s, rho, phi)`` (the target is a function of the canal coordinates, nothing
   accumulates in Cartesian space);
@@ -60,8 +61,9 @@ _PRESS_RATES = {
     "speed_down": 0.03,
     "home": 0.005,
     "stop": 0.002,
+    "mode_toggle": 0.02,
 }
-_STICK_RATE, _ROTATE_RATE = 0.4, 0.1  # pushes and rotations per second
+_STICK_RATE, _ROTATE_RATE, _REACH_RATE = 0.4, 0.1, 0.05  # pushes, rotations and reaches per second
 _NAN_RATE, _STALE_RATE, _UNPLUG_RATE = 0.01, 0.01, 0.005  # device faults per second
 _BAD_DT_RATE = 0.002  # broken time steps per second
 _BAD_DTS = (0.0, -0.01, 5.0, math.nan, math.inf)
@@ -89,7 +91,7 @@ class RandomUser:
         self._stick = (0.0, 0.0)
         self._stick_until = self._nan_until = self._stale_until = self._unplugged_until = -1.0
         self._held: tuple[str, ...] = ()
-        self._held_until = -1.0
+        self._held_until = self._reach_until = -1.0
         self._stale_age = 0.0
 
     def observe(self, command) -> None:
@@ -120,6 +122,9 @@ class RandomUser:
             if self._episode(_ROTATE_RATE, dt):
                 self._held = rng.choice((("rotate_cw",), ("rotate_ccw",), ("rotate_cw", "rotate_ccw")))
                 self._held_until = now + rng.uniform(0.1, 2.0)
+        if now >= self._reach_until and self._episode(_REACH_RATE, dt):
+            self._reach_until = now + rng.uniform(0.2, 4.0)
+            self.counts["reach"] += 1
         if now >= self._nan_until and self._episode(_NAN_RATE, dt):
             self._nan_until = now + rng.uniform(0.05, 0.5)
             self.counts["nan"] += 1
@@ -137,7 +142,8 @@ class RandomUser:
         if self._state is ControllerState.AT_END and self._episode(0.5, dt):
             pressed += ("reverse",)
         self.counts.update(pressed)
-        intent = Intent.from_actions((0.0, 0.0), frozenset(pressed), self._held)
+        held = self._held + ("reach",) if now < self._reach_until else self._held
+        intent = Intent.from_actions((0.0, 0.0), frozenset(pressed), held)
         # A broken device behind the Intent's own checks (which refuse these values): the
         # controller's checks must still hold.
         object.__setattr__(intent, "stick", stick)
@@ -148,9 +154,11 @@ class RandomUser:
 class TickChecker:
     """Per-tick checks of the commands against the canal's own geometry."""
 
-    def __init__(self, canal: Canal, overshoot: float):
+    def __init__(self, canal: Canal, overshoot: float, reach: float):
         self.canal = canal
         self.overshoot = overshoot
+        self.reach = reach
+        self._reach_left = False  # a reach's excess beyond the overshoot not yet shrunk back
         self.ticks = 0
         self.nan_commands = 0
         self.max_excess = -math.inf
@@ -163,10 +171,10 @@ class TickChecker:
             self.nan_commands += 1
             return
         disk = self.canal.disk_at(command.s)
-        limit = disk.radius + self.overshoot
-        for point in (command.position, command.target):
-            excess = _in_plane_distance(point, disk) - limit * (1.0 + DISTANCE_SLACK)
-            self.max_excess = max(self.max_excess, excess)
+        beyond = max(_in_plane_distance(point, disk) for point in (command.position, command.target)) - disk.radius
+        self._reach_left = command.reaching or (self._reach_left and beyond > self.overshoot)
+        limit = disk.radius + (self.reach if self._reach_left else self.overshoot)
+        self.max_excess = max(self.max_excess, disk.radius + beyond - limit * (1.0 + DISTANCE_SLACK))
         expected = _canal_point(disk, command.rho, command.phi)
         self.max_drift = max(self.max_drift, math.dist(expected, command.target))
 
@@ -280,7 +288,7 @@ def _soak_robot(canal: Canal, minutes: float, seed: int) -> dict:
     from canalsa.runner import RunConfig, Runner
 
     controller = SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front())
-    checker = TickChecker(canal, controller.config.overshoot)
+    checker = TickChecker(canal, controller.config.overshoot, controller.config.reach)
     user = RandomUser(seed, stop_rate=0.0)  # the run loop never resets a stopped controller
     robot = SimRobot()
     try:
@@ -334,7 +342,7 @@ def run(hours: float = 1.0, robot_minutes: float = 10.0, seed: int = 0) -> dict:
     """
     canal = build_canal(bundled_demonstrations("relocation"))
     controller = SharedController(canal, mapping_from_name("dynamic"), ViewFrame.front())
-    checker = TickChecker(canal, controller.config.overshoot)
+    checker = TickChecker(canal, controller.config.overshoot, controller.config.reach)
     _soak_controller(controller, 10.0, seed + 7, checker)  # warm-up: first allocations, caches
     memory_start, log_start = _resident_bytes(), _log_bytes(controller.log.events)
     events_start, time_start = len(controller.log.events), controller.time

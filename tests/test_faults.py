@@ -544,3 +544,4 @@ def test_two_simulated_minutes_of_random_input_stay_finite_inside_and_do_not_dri
     assert result["memory_growth_not_in_log_kb"] < 10_000
     user = result["user"]
     assert user["push"] > 10 and user["reverse"] > 0 and user["gripper_toggle"] > 0
+    assert user["reach"] > 0 and user["mode_toggle"] > 0
