@@ -52,12 +52,17 @@ class FixedAxesMapping:
         ConfigError
             If the disk vectors are not finite, unit and orthogonal.
         """
-        where = "FixedAxesMapping.map"
+        where = f"{type(self).__name__}.map"
         components(center, "center", where)
         _, x, y = read_disk_axes(tangent, x_axis, y_axis, where)
         if view is not None:
             check_view(view, where)
-        return MappedAxes(x, 1.0, y, 1.0, "fixed")
+        return self._assign(x, y)
+
+    @staticmethod
+    def _assign(x_s: tuple, y_s: tuple) -> MappedAxes:
+        """The stick's axes from the disk's checked unit axes ``x_s`` and ``y_s``."""
+        return MappedAxes(x_s, 1.0, y_s, 1.0, "fixed")
 
     def reset(self) -> None:
-        """Nothing to forget: the fixed mapping has no state."""
+        """Nothing to forget: the mapping has no state."""
