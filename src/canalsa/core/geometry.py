@@ -198,7 +198,7 @@ def read_only(values: Any, dtype: Any = float, shape: tuple[int, ...] | None = N
     array = np.array(values, dtype=dtype, copy=True)
     if shape is not None and array.shape != shape:
         raise ValueError(f"expected an array of shape {shape}, got {array.shape}")
-    array.flags.writeable = False
+    array.setflags(write=False)
     return array
 
 

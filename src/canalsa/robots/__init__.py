@@ -65,8 +65,10 @@ class RobotState:
         set_(self, "position", read_only(self.position, shape=(3,)))
         set_(self, "orientation", read_only(self.orientation, shape=(4,)))
         set_(self, "joint_positions", read_only(self.joint_positions))
-        for name in ("gripper", "time", "position_error", "orientation_error"):
-            set_(self, name, float(getattr(self, name)))
+        set_(self, "gripper", float(self.gripper))
+        set_(self, "time", float(self.time))
+        set_(self, "position_error", float(self.position_error))
+        set_(self, "orientation_error", float(self.orientation_error))
 
 
 @runtime_checkable

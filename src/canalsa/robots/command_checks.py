@@ -26,8 +26,8 @@ class PoseTarget:
     gripper: float
 
 
-def _as_vector(values, size: int) -> np.ndarray | None:
-    """``values`` as a new float array of shape (size,), or None if it is not ``size`` finite numbers."""
+def _as_vector(values, size: int) -> tuple[np.ndarray, list[float]] | None:
+    """``values`` as a new float array of shape (size,) and its components, or None if it is not ``size`` finite numbers."""
     if isinstance(values, np.ndarray) and values.dtype.kind in "biufc":  # without NumPy's generic conversion
         if values.dtype.kind == "c":
             return None
@@ -37,7 +37,10 @@ def _as_vector(values, size: int) -> np.ndarray | None:
             array = np.array(values, dtype=float)
         except (TypeError, ValueError, OverflowError):
             return None
-    return array if array.shape == (size,) and np.isfinite(array).all() else None
+    if array.shape != (size,):
+        return None
+    components = array.tolist()  # plain floats: cheaper to check than with NumPy on so few
+    return (array, components) if all(map(math.isfinite, components)) else None
 
 
 def _as_number(value) -> float:
@@ -68,10 +71,13 @@ def checked_pose(position, orientation, gripper) -> PoseTarget | str:
     """
     target, turn = _as_vector(position, 3), _as_vector(orientation, 4)
     closure = _as_number(gripper)
-    norm = math.sqrt(float(np.dot(turn, turn))) if turn is not None else 0.0
+    norm = 0.0
+    if turn is not None:
+        x, y, z, w = turn[1]
+        norm = math.sqrt(x * x + y * y + z * z + w * w)
     if target is None or turn is None or not math.isfinite(closure) or norm < 1e-6:
         return (
             f"rejected command position={position!r} orientation={orientation!r} gripper={gripper!r}: "
             "need finite position (3,), non-zero finite quaternion (4,) and finite gripper; holding the last target"
         )
-    return PoseTarget(target, turn / norm, min(max(closure, 0.0), 1.0))
+    return PoseTarget(target[0], turn[0] / norm, min(max(closure, 0.0), 1.0))

@@ -263,7 +263,8 @@ class TaskEpisode:
             self._held = None
         elif self._held is None and gripper >= GRIPPER_CLOSED and state.gripper >= GRIPPER_CLOSED:
             self._grasp(state.position)
-        self.rules.observe(*self.body_poses(), self._held)
+        if self.rules.observes:
+            self.rules.observe(*self.body_poses(), self._held)
 
     def score(self) -> TaskScore:
         """The task's success measure now (objects in the gripper do not count)."""

@@ -69,6 +69,7 @@ class LaundryRules:
     task = "laundry"
     scene = SCENE
     movables = GARMENTS
+    observes = False
 
     def __init__(self) -> None:
         self._counted_drum = dataclasses.replace(

@@ -251,6 +251,7 @@ class PaintingRules:
     task = "painting"
     scene = SCENE
     movables = BRUSHES
+    observes = True
 
     def __init__(self) -> None:
         self.canvas = PaintCanvas(SHEET, list(PAINT_COLOURS.values()))

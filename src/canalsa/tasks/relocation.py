@@ -86,6 +86,7 @@ class RelocationRules:
     task = "relocation"
     scene = SCENE
     movables = CUBES
+    observes = False
 
     def start_poses(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Cubes in a random order along the row, each shifted and turned a little.

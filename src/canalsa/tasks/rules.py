@@ -33,11 +33,15 @@ class TaskRules(Protocol):
         Its fixed geometry.
     movables : tuple of Movable
         The objects the robot carries, in a fixed order (the index used by ``held``).
+    observes : bool
+        Whether :meth:`observe` does anything (painting paints). The episode reads the objects'
+        poses on every tick only for rules that observe them.
     """
 
     task: str
     scene: Scene
     movables: tuple[Movable, ...]
+    observes: bool
 
     def start_poses(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Random start layout: positions (N, 3), metres, and scalar-last quaternions (N, 4)."""
@@ -48,7 +52,7 @@ class TaskRules(Protocol):
         ...
 
     def observe(self, positions: np.ndarray, orientations: np.ndarray, held: int | None) -> None:
-        """Called on every control tick with the objects' poses and the index of the held one."""
+        """Called on every control tick with the objects' poses and the index of the held one (if ``observes``)."""
         ...
 
     def score(self, positions: np.ndarray, orientations: np.ndarray, held: int | None) -> TaskScore:

@@ -55,5 +55,5 @@ def carry_mapping(latched: MappedAxes, x_axis: ArrayLike, y_axis: ArrayLike, tan
         dot3(right, x), dot3(right, y), dot3(forward, x), dot3(forward, y), None, 1.0
     )
     if swapped:
-        return MappedAxes(y, d_x, x, d_y, latched.case)
-    return MappedAxes(x, d_x, y, d_y, latched.case)
+        return MappedAxes._of_checked(y, d_x, x, d_y, latched.case)
+    return MappedAxes._of_checked(x, d_x, y, d_y, latched.case)

@@ -234,8 +234,8 @@ class DynamicMapping:
             decision, d_x, d_y = self._horizontal(x, y, view, previous)
         self._previous = decision
         if decision.swapped:
-            return MappedAxes(y, d_x, x, d_y, decision.case)
-        return MappedAxes(x, d_x, y, d_y, decision.case)
+            return MappedAxes._of_checked(y, d_x, x, d_y, decision.case)
+        return MappedAxes._of_checked(x, d_x, y, d_y, decision.case)
 
     def _is_vertical(self, tangent_z: float, previous: _Decision | None) -> bool:
         theta = math.acos(max(-1.0, min(1.0, tangent_z)))

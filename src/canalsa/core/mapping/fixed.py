@@ -62,7 +62,7 @@ class FixedAxesMapping:
     @staticmethod
     def _assign(x_s: tuple, y_s: tuple) -> MappedAxes:
         """The stick's axes from the disk's checked unit axes ``x_s`` and ``y_s``."""
-        return MappedAxes(x_s, 1.0, y_s, 1.0, "fixed")
+        return MappedAxes._of_checked(x_s, 1.0, y_s, 1.0, "fixed")
 
     def reset(self) -> None:
         """Nothing to forget: the mapping has no state."""

@@ -25,4 +25,4 @@ class GeoSACSAxesMapping(FixedAxesMapping):
 
     @staticmethod
     def _assign(x_s: tuple, y_s: tuple) -> MappedAxes:
-        return MappedAxes(y_s, -1.0, x_s, -1.0, "fixed")
+        return MappedAxes._of_checked(y_s, -1.0, x_s, -1.0, "fixed")

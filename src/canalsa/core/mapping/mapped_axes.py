@@ -69,6 +69,23 @@ class MappedAxes:
         d_y = direction_sign(self.d_y, "d_y")
         if self.case not in MAPPING_CASES:
             raise ConfigError(f"unknown case {self.case!r}", "MappedAxes", f"Use one of {list(MAPPING_CASES)}")
+        self._store(a_x, d_x, a_y, d_y)
+
+    @classmethod
+    def _of_checked(cls, a_x: Vector3, d_x: float, a_y: Vector3, d_y: float, case: str) -> "MappedAxes":
+        """A mapping whose values are checked already: not checked again (it runs every tick).
+
+        For the mappings of this package: ``a_x`` and ``a_y`` are unit float triples (a disk's
+        axes from :func:`~canalsa.core.mapping.checks.read_disk_axes`), ``d_x`` and ``d_y``
+        are ``1.0`` or ``-1.0`` and ``case`` is one of :data:`MAPPING_CASES`.
+        """
+        axes = object.__new__(cls)
+        object.__setattr__(axes, "case", case)
+        axes._store(a_x, d_x, a_y, d_y)
+        return axes
+
+    def _store(self, a_x: Vector3, d_x: float, a_y: Vector3, d_y: float) -> None:
+        """Set the fields from checked values (the frozen dataclass's way)."""
         set_field = object.__setattr__
         set_field(self, "a_x", read_only(a_x))
         set_field(self, "a_y", read_only(a_y))

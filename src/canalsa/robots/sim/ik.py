@@ -36,6 +36,7 @@ import mujoco
 import numpy as np
 
 from ...errors import ConfigError
+from .data_views import DataViews
 from .dls import NOT_FINITE, NOT_POSITIVE_DEFINITE, dls_step, largest_gap
 from .model import RobotDescription
 
@@ -43,6 +44,9 @@ __all__ = ["IKSettings", "DifferentialIK", "IKFailure", "DLS_SOLVER"]
 
 #: The closed-form damped-least-squares solver's name in :attr:`IKSettings.solver`.
 DLS_SOLVER = "dls"
+
+#: Scalar-last to scalar-first (MuJoCo) quaternion order.
+_WXYZ = np.array([3, 0, 1, 2])
 
 #: Fraction of the distance to a joint limit one step may cover (mink's ConfigurationLimit gain).
 _LIMIT_GAIN = 0.95
@@ -152,8 +156,7 @@ class DifferentialIK:
 
     def set_target(self, position: np.ndarray, orientation: np.ndarray) -> None:
         """Commanded end-effector pose: position (3,) metres, orientation (4,) scalar-last unit."""
-        x, y, z, w = orientation
-        self._target_wxyz = np.array([w, x, y, z], dtype=float)
+        self._target_wxyz = np.asarray(orientation, dtype=float)[_WXYZ]  # fancy indexing: a copy
         self._target_position = np.array(position, dtype=float)
         if self.settings.solver != DLS_SOLVER:
             self.frame_task.set_target(mink.SE3(wxyz_xyz=np.concatenate([self._target_wxyz, self._target_position])))
@@ -180,9 +183,9 @@ class DifferentialIK:
         IKFailure
             If the damped least squares gives a non-finite step.
         """
-        data = self.configuration.data
-        if largest_gap(data.qpos, self.arm_qpos, measured_arm) > self.settings.resync_threshold:
-            q = data.qpos.copy()
+        qpos = self._views.qpos
+        if largest_gap(qpos, self.arm_qpos, measured_arm) > self.settings.resync_threshold:
+            q = qpos.copy()
             q[self.arm_qpos] = np.clip(measured_arm, self._arm_range[:, 0], self._arm_range[:, 1])
             self.configuration.update(q)
         if self.settings.solver == DLS_SOLVER:
@@ -204,6 +207,7 @@ class DifferentialIK:
     def _prepare_dls(self, model: mujoco.MjModel, description: RobotDescription, ee_site: str) -> None:
         self._model = model
         self._site = model.site(ee_site).id
+        self._views = DataViews(self.configuration.data, self._site)
         self._jac_position = np.zeros((3, model.nv))
         self._jac_rotation = np.zeros((3, model.nv))
         self._site_wxyz = np.zeros(4)
@@ -223,13 +227,13 @@ class DifferentialIK:
         damping); then limits the step ``dq`` (module docstring) and integrates ``q += dq``
         (:func:`canalsa.robots.sim.dls.dls_step`, compiled).
         """
-        model, data, site, settings = self._model, self.configuration.data, self._site, self.settings
-        mujoco.mj_jacSite(model, data, self._jac_position, self._jac_rotation, site)
-        mujoco.mju_mat2Quat(self._site_wxyz, data.site_xmat[site])
-        qpos = data.qpos
+        model, views, settings = self._model, self._views, self.settings
+        data, qpos = views.data, views.qpos
+        mujoco.mj_jacSite(model, data, self._jac_position, self._jac_rotation, self._site)
+        mujoco.mju_mat2Quat(self._site_wxyz, views.site_xmat)
         status = dls_step(
             qpos, self.arm_qpos, self.arm_dofs, self._jac_position, self._jac_rotation,
-            data.site_xpos[site], self._site_wxyz, self._target_position, self._target_wxyz,
+            views.site_xpos, self._site_wxyz, self._target_position, self._target_wxyz,
             self._weights, settings.posture_cost, settings.damping, self._home_arm,
             self._step_limits, self._low_gain, self._high_gain, _LIMIT_GAIN, self._step,
         )  # fmt: skip

@@ -26,6 +26,7 @@ from ...errors import ConfigError
 from .. import RobotState
 from ..command_checks import MAX_COMMAND_DT, checked_pose, dt_problem
 from .cameras import FRONT_VIEW, CameraView, Cameras
+from .data_views import DataViews
 from .ik import DifferentialIK, IKFailure, IKSettings
 from .model import PANDA, RobotDescription, SceneHook, build_spec, compile_model
 
@@ -96,6 +97,7 @@ class SimRobot:
         self._site = self.model.site(description.ee_site).id
         self._site_wxyz = np.zeros(4)
         self._arm_qpos = self._ik.arm_qpos
+        self._views = DataViews(self.data, self._site)
         self._arm_actuators = np.array([self.model.actuator(f"{name}_position").id for name in description.arm_joints])
         gains = self.model.actuator_gainprm[self._arm_actuators, 0]
         self._velocity_lead = -self.model.actuator_biasprm[self._arm_actuators, 2] / gains
@@ -163,18 +165,21 @@ class SimRobot:
 
     def state(self) -> RobotState:
         """The measured state now (no time passes)."""
-        data = self.data
+        views = self._views
         position, orientation = self._site_pose()
+        x, y, z = position.tolist()
+        tx, ty, tz = self._target_position.tolist()
         # angle of the rotation between two unit quaternions: 2 acos |<q_target, q>|
-        cosine = min(abs(float(self._target_orientation @ orientation)), 1.0)
-        offset = self._target_position - position
+        a, b = self._target_orientation.tolist(), orientation.tolist()
+        cosine = min(abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]), 1.0)
+        dx, dy, dz = tx - x, ty - y, tz - z
         return RobotState(
             position=position,
             orientation=orientation,
             gripper=self._measured_closure(),
-            joint_positions=data.qpos[self._arm_qpos],
-            time=data.time,
-            position_error=math.sqrt(float(offset @ offset)),
+            joint_positions=views.qpos[self._arm_qpos],
+            time=views.data.time,
+            position_error=math.sqrt(dx * dx + dy * dy + dz * dz),
             orientation_error=2.0 * math.acos(cosine),
             ok=not self._error,
             error=self._error,
@@ -263,28 +268,30 @@ class SimRobot:
         mujoco.mj_step(self.model, self.data, steps)
 
     def _control_tick(self) -> None:
+        views = self._views
         try:
-            positions, velocities = self._ik.solve(self.data.qpos[self._arm_qpos])
+            positions, velocities = self._ik.solve(views.qpos[self._arm_qpos])
         except (mink.NoSolutionFound, IKFailure) as exc:
             self._error = f"IK found no solution ({exc}); holding the previous joint targets"
         else:
             # Velocity feed-forward: kp (ctrl - q) - kv dq = kp (q* - q) + kv (v* - dq).
             ctrl = positions + self._velocity_lead * velocities
             np.maximum(ctrl, self._ctrl_range[:, 0], out=ctrl)
-            self.data.ctrl[self._arm_actuators] = np.minimum(ctrl, self._ctrl_range[:, 1], out=ctrl)
+            views.ctrl[self._arm_actuators] = np.minimum(ctrl, self._ctrl_range[:, 1], out=ctrl)
         if self.description.finger_joints:
             open_, closed = self.description.finger_open, self.description.finger_closed
-            self.data.ctrl[self._gripper_actuator] = open_ + self._gripper_target * (closed - open_)
+            views.ctrl[self._gripper_actuator] = open_ + self._gripper_target * (closed - open_)
 
     def _site_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The end-effector site's position (3,), m, and scalar-last orientation (4,): new arrays."""
         wxyz = self._site_wxyz
-        mujoco.mju_mat2Quat(wxyz, self.data.site_xmat[self._site])
-        return self.data.site_xpos[self._site].copy(), wxyz[_XYZW]  # fancy indexing: a copy
+        mujoco.mju_mat2Quat(wxyz, self._views.site_xmat)
+        return self._views.site_xpos.copy(), wxyz[_XYZW]  # fancy indexing: a copy
 
     def _measured_closure(self) -> float:
         if not self.description.finger_joints:
             return 0.0
         open_, closed = self.description.finger_open, self.description.finger_closed
-        closure = (float(self.data.qpos[self._finger_qpos[0]]) - open_) / (closed - open_)
+        closure = (float(self._views.qpos[self._finger_qpos[0]]) - open_) / (closed - open_)
         return min(max(closure, 0.0), 1.0)
+
