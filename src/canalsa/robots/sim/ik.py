@@ -120,8 +120,9 @@ class DifferentialIK:
     def __init__(self, model: mujoco.MjModel, description: RobotDescription, ee_site: str, settings: IKSettings):
         self.settings = settings
         joints = [model.joint(name) for name in description.arm_joints]
-        self.arm_qpos = np.array([model.jnt_qposadr[j.id] for j in joints])
-        self.arm_dofs = np.array([model.jnt_dofadr[j.id] for j in joints])
+        # as np.intp, not MuJoCo's int32: NumPy indexes with intp arrays several times faster
+        self.arm_qpos = np.array([model.jnt_qposadr[j.id] for j in joints], dtype=np.intp)
+        self.arm_dofs = np.array([model.jnt_dofadr[j.id] for j in joints], dtype=np.intp)
         self._arm_range = model.jnt_range[[j.id for j in joints]]
         self.configuration = mink.Configuration(model)
         self.home = model.qpos0.copy()

@@ -98,12 +98,13 @@ class SimRobot:
         self._site_wxyz = np.zeros(4)
         self._arm_qpos = self._ik.arm_qpos
         self._views = DataViews(self.data, self._site)
+        self._timestep = self.model.opt.timestep
         self._arm_actuators = np.array([self.model.actuator(f"{name}_position").id for name in description.arm_joints])
         gains = self.model.actuator_gainprm[self._arm_actuators, 0]
         self._velocity_lead = -self.model.actuator_biasprm[self._arm_actuators, 2] / gains
         self._ctrl_range = self.model.actuator_ctrlrange[self._arm_actuators]
         if description.finger_joints:
-            self._finger_qpos = np.array([self.model.joint(name).qposadr[0] for name in description.finger_joints])
+            self._finger_qpos = np.array([self.model.joint(name).qposadr[0] for name in description.finger_joints], dtype=np.intp)
             self._gripper_actuator = self.model.actuator("gripper").id
         self.reset()
 
@@ -252,7 +253,7 @@ class SimRobot:
     def _advance(self, dt: float) -> None:
         """Step the physics ``dt`` further, with an IK solve every IK period (at its start)."""
         self._end_time += dt
-        data, timestep = self.data, self.model.opt.timestep
+        data, timestep = self._views.data, self._timestep
         half = 0.5 * timestep
         while data.time < self._end_time - half:
             if data.time >= self._next_ik_time - half:
