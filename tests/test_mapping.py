@@ -445,6 +445,21 @@ def test_displacement_scales_the_two_directions_by_the_stick():
         mapped.displacements([0.0, math.inf], [0.0, 0.0])
 
 
+def test_mappings_give_the_value_the_checked_constructor_gives():
+    """The mappings build MappedAxes without checking their checked axes again: the same value."""
+    view = ViewFrame.front()
+    for mapping in (DynamicMapping(), FixedAxesMapping(), GeoSACSAxesMapping()):
+        for tangent, x_axis in ((Z, X), (X, Y), (unit((1, 0, 1)), Y), (-Y, Z)):
+            y_axis = np.cross(tangent, x_axis)
+            mapped = mapping.map((0.5, 0.0, 0.3), tangent, x_axis, y_axis, view)
+            checked = MappedAxes(mapped.a_x, mapped.d_x, mapped.a_y, mapped.d_y, mapped.case)
+            for name in ("a_x", "a_y", "right_direction", "forward_direction"):
+                np.testing.assert_array_equal(getattr(mapped, name), getattr(checked, name))
+            assert (mapped.d_x, mapped.d_y, mapped.case) == (checked.d_x, checked.d_y, checked.case)
+            assert not mapped.a_x.flags.writeable and not mapped.a_y.flags.writeable
+            assert repr(mapped) == repr(checked)
+
+
 @pytest.mark.parametrize(
     ("a_x", "d_x", "case", "message"),
     [

@@ -240,14 +240,21 @@ def test_resting_objects_sleep_and_a_grasp_wakes_and_carries_them():
 # --- determinism -------------------------------------------------------------------------------
 
 
-def test_an_episode_run_twice_gives_the_same_measures():
-    """Sleeping islands, batched steps and the compiled IK keep a seeded episode reproducible."""
+@pytest.mark.parametrize("task, condition, seconds", [("laundry", "ours", 40.0), ("relocation", "geosacs", 30.0)])
+def test_an_episode_run_twice_gives_the_same_session_log_byte_for_byte(tmp_path, task, condition, seconds):
+    """Sleeping islands, batched steps, the compiled IK and the run loop's shortcuts keep a seeded
+    episode reproducible: the same measures and the same session log, to the byte."""
     from canalsa.evaluation import StudyConfig, run_episode, study_design
 
-    config = StudyConfig(tasks=("laundry",), participants=1, time_limit=40.0)
-    spec = next(s for s in study_design(config) if s.condition == "ours")
-    first, second = run_episode(spec), run_episode(spec)
-    assert first.simulated_seconds == second.simulated_seconds == pytest.approx(40.0, abs=0.02)
+    config = StudyConfig(tasks=(task,), participants=1, time_limit=seconds)
+    spec = next(s for s in study_design(config) if s.condition == condition)
+    first = run_episode(spec, session_log=str(tmp_path / "first.jsonl"))
+    second = run_episode(spec, session_log=str(tmp_path / "second.jsonl"))
+    assert first.simulated_seconds == second.simulated_seconds == pytest.approx(seconds, abs=0.02)
     assert first.measures == second.measures
     assert first.reach_outcomes == second.reach_outcomes
-    assert first.measures.task_score > 0.0  # a garment was grasped, carried and dropped in the drum
+    log = (tmp_path / "first.jsonl").read_bytes()
+    assert log == (tmp_path / "second.jsonl").read_bytes()
+    assert log.count(b'"event": "path"') > 100  # the commanded trajectory is in it, not just a header
+    if task == "laundry":
+        assert first.measures.task_score > 0.0  # a garment was grasped, carried and dropped in the drum

@@ -190,6 +190,21 @@ def test_closing_away_from_objects_takes_nothing_and_opening_drops_what_is_held(
     assert episode.body_poses()[0][index][2] == pytest.approx(0.42, abs=0.003)  # fell back onto the table
 
 
+@pytest.mark.parametrize("task", TASKS)
+def test_the_rules_see_the_object_poses_on_every_tick_when_they_observe_them(task, episodes, monkeypatch):
+    """Painting paints on every tick; the other tasks' rules do not observe, so the poses are not read."""
+    episode = episodes[task]
+    seen = []
+    monkeypatch.setattr(episode.rules, "observe", lambda positions, orientations, held: seen.append(positions.copy()))
+    state = episode.robot.state()
+    for _ in range(3):
+        episode.step(state, 0.0)
+    assert episode.rules.observes == (task == "painting")
+    assert len(seen) == (3 if episode.rules.observes else 0)
+    for positions in seen:
+        np.testing.assert_array_equal(positions, episode.body_poses()[0])
+
+
 def test_a_robot_without_the_task_scene_is_refused(episodes):
     with pytest.raises(ConfigError, match="add_to_spec"):
         make_episode("painting").attach(episodes["relocation"].robot)

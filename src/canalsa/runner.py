@@ -166,6 +166,7 @@ class Runner:
 
     def tick(self, now: float) -> Command:
         """One control period: input, controller, robot, task, viewer."""
+        dt = self.dt
         intent = self.inputs.poll(now)
         device_connected = intent.connected
         held = self.robot.tracking_loss is not None
@@ -178,7 +179,7 @@ class Runner:
         elif not self.robot_state.ok and intent.connected:
             # A robot that reports a problem pauses the run, like a disconnected device.
             intent = dataclasses.replace(intent, connected=False)
-        command = self.controller.tick(self.dt, intent)
+        command = self.controller.tick(dt, intent)
         self._trajectory.observe(command)
         if self._events is not None:
             lost = self.robot.tracking_loss is not None
@@ -190,7 +191,7 @@ class Runner:
         observe = getattr(self.inputs, "observe", None)
         if observe is not None:
             observe(command)
-        self.robot_state = self.robot.command(command.position, command.orientation, command.gripper, self.dt)
+        self.robot_state = self.robot.command(command.position, command.orientation, command.gripper, dt)
         if not held and self.robot.tracking_loss is not None:
             self._tracking_lost()
         self.max_tracking_error = max(self.max_tracking_error, float(self.robot_state.position_error))

@@ -93,7 +93,7 @@ class GuardedRobot:
         if not state.ok:
             self.envelope.watchdog.restart()  # the robot holds its own last target meanwhile
             return state
-        loss = self.envelope.watch(state.position, state.orientation, dt)
+        loss = self.envelope.watch(state.position.tolist(), state.orientation.tolist(), dt)  # floats: cheaper
         if loss is not None:
             state = self._trip(loss, state, gripper)
         return self._with_loss(state)
