@@ -195,7 +195,7 @@ def test_the_rules_see_the_object_poses_on_every_tick_when_they_observe_them(tas
     """Painting paints on every tick; the other tasks' rules do not observe, so the poses are not read."""
     episode = episodes[task]
     seen = []
-    monkeypatch.setattr(episode.rules, "observe", lambda positions, orientations, held: seen.append(positions.copy()))
+    monkeypatch.setattr(episode.rules, "observe", lambda positions, _orientations, _held: seen.append(positions.copy()))
     state = episode.robot.state()
     for _ in range(3):
         episode.step(state, 0.0)

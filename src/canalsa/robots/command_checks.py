@@ -27,7 +27,10 @@ class PoseTarget:
 
 
 def _as_vector(values, size: int) -> tuple[np.ndarray, list[float]] | None:
-    """``values`` as a new float array of shape (size,) and its components, or None if it is not ``size`` finite numbers."""
+    """``values`` as a new float array of shape (size,) and its components as floats.
+
+    None if it is not ``size`` finite numbers.
+    """
     if isinstance(values, np.ndarray) and values.dtype.kind in "biufc":  # without NumPy's generic conversion
         if values.dtype.kind == "c":
             return None

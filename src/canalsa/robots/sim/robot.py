@@ -104,7 +104,8 @@ class SimRobot:
         self._velocity_lead = -self.model.actuator_biasprm[self._arm_actuators, 2] / gains
         self._ctrl_range = self.model.actuator_ctrlrange[self._arm_actuators]
         if description.finger_joints:
-            self._finger_qpos = np.array([self.model.joint(name).qposadr[0] for name in description.finger_joints], dtype=np.intp)
+            fingers = [self.model.joint(name).qposadr[0] for name in description.finger_joints]
+            self._finger_qpos = np.array(fingers, dtype=np.intp)
             self._gripper_actuator = self.model.actuator("gripper").id
         self.reset()
 
@@ -168,6 +169,7 @@ class SimRobot:
         """The measured state now (no time passes)."""
         views = self._views
         position, orientation = self._site_pose()
+        # in plain floats: the sums NumPy's dot products computed, in the same order
         x, y, z = position.tolist()
         tx, ty, tz = self._target_position.tolist()
         # angle of the rotation between two unit quaternions: 2 acos |<q_target, q>|
@@ -295,4 +297,3 @@ class SimRobot:
         open_, closed = self.description.finger_open, self.description.finger_closed
         closure = (float(self._views.qpos[self._finger_qpos[0]]) - open_) / (closed - open_)
         return min(max(closure, 0.0), 1.0)
-
