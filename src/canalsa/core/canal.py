@@ -160,7 +160,7 @@ class Canal:
     @property
     def length(self) -> float:
         """Arc length of the directrix, metres."""
-        return self._s_list[-1]
+        return float(self.s[-1])
 
     @property
     def spacing(self) -> float:
@@ -175,10 +175,7 @@ class Canal:
 
     def _locate(self, s: float) -> tuple[int, float]:
         """Interval index ``i`` in ``[0, N-2]`` and weight ``t`` in [0, 1] of arc length ``s``."""
-        return self._locate_clipped(self.clip_s(s))
-
-    def _locate_clipped(self, s: float) -> tuple[int, float]:
-        """:meth:`_locate` of an ``s`` already in ``[0, length]``."""
+        s = self.clip_s(s)
         i = bisect.bisect_right(self._s_list, s) - 1
         i = min(max(i, 0), self.n_disks - 2)
         s0, s1 = self._s_list[i], self._s_list[i + 1]
@@ -196,8 +193,7 @@ class Canal:
         Centre and radius are linear between stored disks; tangent, correction axes and
         orientation are slerped, then the axes are re-orthogonalised against the tangent.
         """
-        s = self.clip_s(s)
-        i, t = self._locate_clipped(s)
+        i, t = self._locate(s)
         c0, t0, x0, y0, r0, q0 = self._rows[i]
         c1, t1, x1, y1, r1, q1 = self._rows[i + 1]
         u = 1.0 - t
@@ -208,7 +204,7 @@ class Canal:
         if y_axis[0] * y0[0] + y_axis[1] * y0[1] + y_axis[2] * y0[2] < 0.0:
             y_axis = (-y_axis[0], -y_axis[1], -y_axis[2])
         return Disk(
-            s=s,
+            s=self.clip_s(s),
             index=i + 1 if t > 0.5 else i,
             center=center,
             tangent=tangent,

@@ -195,10 +195,7 @@ def read_only(values: Any, dtype: Any = float, shape: tuple[int, ...] | None = N
     ValueError
         If ``shape`` is given and the array has another shape.
     """
-    if type(values) is np.ndarray and values.dtype == dtype:
-        array = values.copy(order="K")  # np.array's copy, without its conversion machinery
-    else:
-        array = np.array(values, dtype=dtype, copy=True)
+    array = np.array(values, dtype=dtype, copy=True)
     if shape is not None and array.shape != shape:
         raise ValueError(f"expected an array of shape {shape}, got {array.shape}")
     array.setflags(write=False)

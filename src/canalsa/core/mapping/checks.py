@@ -89,13 +89,9 @@ def read_disk_axes(
     t = unit_components(tangent, "tangent", where)
     x = unit_components(x_axis, "x_axis", where)
     y = unit_components(y_axis, "y_axis", where)
-    tx = t[0] * x[0] + t[1] * x[1] + t[2] * x[2]  # the three checks of check_orthogonal, inline:
-    ty = t[0] * y[0] + t[1] * y[1] + t[2] * y[2]  # this runs on every tick
-    xy = x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
-    if not (abs(tx) <= UNIT_TOLERANCE and abs(ty) <= UNIT_TOLERANCE and abs(xy) <= UNIT_TOLERANCE):
-        check_orthogonal(t, x, "tangent and x_axis", where)
-        check_orthogonal(t, y, "tangent and y_axis", where)
-        check_orthogonal(x, y, "x_axis and y_axis", where)
+    check_orthogonal(t, x, "tangent and x_axis", where)
+    check_orthogonal(t, y, "tangent and y_axis", where)
+    check_orthogonal(x, y, "x_axis and y_axis", where)
     return t, x, y
 
 
