@@ -20,6 +20,10 @@ canals below ``--out``. Run (an episode takes 10 to 60 s of one core; ``docs/res
     nice -n 10 python benchmarks/refine_study.py --tasks painting --participants 10 --pooled --out out/refine/painting
     python benchmarks/refine_study.py --report out/refine/*/results.csv
 
+The simulated participants are the ``default`` population unless ``--population`` names
+another preset; the settings and the population's knobs are printed and saved in
+``user_model.json`` beside the results, so a number stays traceable when a preset changes.
+
 ``--pooled-only`` adds the pooled canal to an earlier run (its original logs), in ``pooled.csv``.
 ``--canal FILE --seed 1`` runs a given canal (e.g. that pooled canal) against the original on other
 participants and start layouts: does what one group taught help people it never saw?
@@ -32,6 +36,7 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
+import json
 import sys
 import time
 from pathlib import Path
@@ -43,15 +48,30 @@ from canalsa.core.canal import Canal
 from canalsa.control.executed_paths import executed_paths
 from canalsa.core.refine import DEFAULT_WINDOW, refine_canal
 from canalsa.evaluation import StudyConfig, condition_named, run_episode, study_design
+from canalsa.users import POPULATIONS
 
 FIELDS = ("task", "participant", "canal", "corrections", "correction_time", "completion_time", "completed",
           "success", "excursions", "centre_shift_mm", "trips")  # fmt: skip
 
 
-def episode_specs(task: str, participants: int, seed: int):
+def episode_specs(task: str, participants: int, seed: int, population: str = "default"):
     """The ``ours`` episodes of ``task``, each the first of its session (same practice in both runs)."""
-    config = StudyConfig(tasks=(task,), participants=participants, seed=seed)
+    config = StudyConfig(tasks=(task,), participants=participants, seed=seed, population=population)
     return [dataclasses.replace(s, order=0, session_length=1) for s in study_design(config) if s.condition == "ours"]
+
+
+def user_model_settings(args) -> dict:
+    """What the simulated participants were: the study's settings and the population's knobs.
+
+    Printed and saved as ``user_model.json`` beside ``results.csv``, so that a number can be traced
+    to the user model that made it even after a preset (e.g. ``paper-geosacs-fit``) changes.
+    """
+    config = StudyConfig(tasks=tuple(args.tasks), participants=args.participants, seed=args.seed, population=args.population)
+    population = POPULATIONS[args.population]
+    return {"population": population.name, "knobs": population.knobs(), "user_model": config.user_model,
+            "seed": config.seed, "participants": config.participants, "time_limit_s": config.time_limit,
+            "control_rate_hz": config.control_rate, "seats": config.seats, "condition": "ours",
+            "episode": "first of its session (order 0, session length 1)", "refine_window_m": args.window}  # fmt: skip
 
 
 def row(task, spec, canal_name, result, shift=0.0, trips=0) -> dict:
@@ -71,7 +91,7 @@ def run_task(task, args, writer, rows):
     folder = args.out / task
     folder.mkdir(parents=True, exist_ok=True)
     original = condition_named("ours").canal(task)
-    specs = episode_specs(task, args.participants, args.seed)
+    specs = episode_specs(task, args.participants, args.seed, args.population)
     logs = {}
 
     def record(entry):
@@ -148,6 +168,8 @@ def main(argv=None) -> int:
     parser.add_argument("--participants", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--window", type=float, default=DEFAULT_WINDOW, help="canalsa refine --window, m")
+    parser.add_argument("--population", default="default", choices=sorted(POPULATIONS),
+                        help="participants' parameter preset (the knobs are printed and saved in user_model.json)")  # fmt: skip
     parser.add_argument("--pooled", action="store_true", help="also one canal per task refined from everyone's logs")
     parser.add_argument("--pooled-only", action="store_true",
                         help="only the pooled canal, from the original logs an earlier run left in --out")  # fmt: skip
@@ -157,8 +179,14 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.report:
         print(summary([_typed(r) for path in args.report for r in csv.DictReader(open(path))]))
+        for folder in dict.fromkeys(path.parent for path in args.report):
+            if (folder / "user_model.json").exists():
+                print(f"\n{folder}: {(folder / 'user_model.json').read_text().strip()}")
         return 0
     args.out.mkdir(parents=True, exist_ok=True)
+    settings = user_model_settings(args)
+    (args.out / "user_model.json").write_text(json.dumps(settings, indent=2) + "\n")
+    print("user model: " + json.dumps(settings), file=sys.stderr, flush=True)
     started = time.perf_counter()
     rows: list[dict] = []
     with open(args.out / ("pooled.csv" if args.pooled_only else "results.csv"), "w", newline="") as args.csv_file:

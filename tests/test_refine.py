@@ -187,9 +187,35 @@ def test_a_run_that_left_the_canal_widens_it_only_locally():
     i = CANAL.index_at(S_CORRECTED)
     assert np.linalg.norm(farthest - CANAL.centers[i]) > CANAL.radii[i]  # it was outside
     assert np.linalg.norm(farthest - new.centers[i]) <= new.radii[i] + 1e-9  # now it is inside
+    # ... with the canal's margin (5 % of its radius), and no more room than that.
+    assert new.radii[i] <= np.linalg.norm(farthest - new.centers[i]) + 0.1 * CANAL.radii[i]
     rest = rest_mask()
     assert np.abs(new.radii[rest] - CANAL.radii[rest]).max() < 0.001
     assert distance_to_line(new.centers[rest], CANAL.centers).max() < 0.001
+
+
+def test_a_reach_across_the_canal_that_never_left_it_does_not_widen_it():
+    # The ratio rule carries the target to one side (0.2 m); the user then reaches across to the
+    # other side (0.6 m): a change of offset of 1.6 radii, though the target stays inside the canal.
+    # Two mirrored runs: the changes cancel, the centre stays; nothing needed more room.
+    across = [drive(ScriptedUser([(1, 0.2, (k, 0.0), 0.25), (1, 0.6, (-k, 0.0), 0.5)])) for k in (1.0, -1.0)]
+    for log in across:
+        reach = log.of_kind("correction")[1]
+        assert reach["rho_end"] < 1.0 and abs(np.cos(reach["phi_end"]) - np.cos(reach["phi_start"])) > 1.9
+    result = refine_canal(CANAL, trips_of(*across))
+    assert result.shift.max() < 1e-6
+    assert np.abs(result.radius_change).max() < 1e-9
+
+
+def test_where_no_run_left_the_canal_the_radius_grows_no_more_than_the_centre_moved(right_logs):
+    assert all(c["rho_end"] < 1.0 for log in right_logs for c in log.of_kind("correction"))
+    result = refine_canal(CANAL, trips_of(*right_logs))
+    # Only the stored demonstrations need more room: at most the shift farther away, anywhere
+    # within the radius envelope's width (it smooths the radius without lowering it).
+    near = np.abs(CANAL.s[:, None] - CANAL.s[None, :]) <= CANAL.config.radius_smoothing + 1e-9
+    nearby_shift = np.where(near, result.shift[None, :], 0.0).max(axis=1)
+    assert result.radius_change.max() > 0.0
+    assert (result.radius_change <= nearby_shift + 1e-6).all()
 
 
 def test_trips_both_ways_count_and_a_run_stopped_midway_is_left_out():

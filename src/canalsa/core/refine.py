@@ -25,14 +25,25 @@ centre line.
 record's arc length ``s``, so no DTW has to guess the correspondence): the canal's ``K`` stored
 demonstrations (:attr:`Canal.demonstrations`, aligned and resampled at the disks by the build) and
 the ``M`` trips are stacked, ``K + M`` demonstrations of equal weight. The new centre is their mean
-(the old centre plus the trips' mean displacement times ``M / (K + M)``); the new radius is the
-old one plus the change of the build's radius envelope (largest distance of a demonstration from
-the centre, :func:`canalsa.core.build.radius_envelope`) between the old and the new stack. Where
-no trip corrected, centre and radius are exactly as they were; where the trips corrected
-consistently the centre moves towards them and the radius follows the demonstrations; a trip that
-left the canal puts a demonstration outside it, so the radius grows there, and only there.
-Tangents and correction axes are recomputed from the new centres; orientations, gripper and
-orientation spread are kept disk by disk. A canal that was smoothed is smoothed again
+(the old centre plus the trips' mean displacement times ``M / (K + M)``).
+
+**The radius follows where the users went, not the displacements.** A trip's demonstration is a
+*change* of offset: after the ratio rule carried the target to one side of an end, a reach to a
+goal on the other side is a displacement of up to two radii, though the user never left the
+canal. So the trips do not enter the radius as demonstrations. The new radius is the larger of
+
+* the old radius plus the change of the build's radius envelope (largest distance of a
+  demonstration from the centre, :func:`canalsa.core.build.radius_envelope`) of the *stored*
+  demonstrations from the old centre to the new one: where the centre moved, they stay inside;
+* the envelope of the points the users drove the target to (:meth:`ExecutedPath.corrected_points`)
+  about the new centre, plus the canal's margin (the build's: ``radius_margin`` times the mean
+  of the stored envelope's extremes): where a run left the canal, the canal grows to hold it,
+  over the envelope's width (``radius_smoothing``) and no farther.
+
+Where no trip corrected, centre and radius are exactly as they were; the radius never grows
+beyond what the stored demonstrations and the reached points need, and never shrinks. Tangents
+and correction axes are recomputed from the new centres; orientations, gripper and orientation
+spread are kept disk by disk. A canal that was smoothed is smoothed again
 (:func:`canalsa.core.smoothing.smooth_canal`). ``docs/refine.md`` explains the choices.
 """
 
@@ -114,6 +125,19 @@ class ExecutedPath:
         dq = np.diff(self.q, axis=0)[by_user]
         moved = np.abs(dq).max(axis=1) > 0.0 if len(dq) else np.zeros(0, dtype=bool)
         return self.s[1:][by_user][moved], dq[moved]
+
+    def corrected_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where the user drove the target: every record that ends a step of a correction.
+
+        Returns
+        -------
+        s : ndarray, shape (P,)
+            Arc length of each point, metres.
+        q : ndarray, shape (P, 2)
+            Scaled offset there (``rho`` above 1: outside the canal).
+        """
+        by_user = self.correcting[1:] | self.correcting[:-1]
+        return self.s[1:][by_user], self.q[1:][by_user]
 
     @property
     def peak_rho(self) -> float:
@@ -228,7 +252,7 @@ def refine_canal(
     demonstrations = np.concatenate([stored, trips])
     s = arc_length(centers)
     tangents = directrix_tangents(centers, s)
-    radii = _refined_radii(canal, centers, tangents, demonstrations)
+    radii = _refined_radii(canal, centers, tangents, paths)
     x_axes, y_axes, handedness = correction_axes(tangents, canal.config.axis_window)
     refined = Canal(
         s=s,
@@ -259,13 +283,35 @@ def _trip_points(canal: Canal, path: ExecutedPath, window: float) -> np.ndarray:
     return canal.centers + offsets[:, :1] * canal.x_axes + offsets[:, 1:] * canal.y_axes
 
 
-def _refined_radii(canal: Canal, centers: np.ndarray, tangents: np.ndarray, demonstrations: np.ndarray) -> np.ndarray:
-    """The old radii (N,) plus the change of the radius envelope from the old stack to the new, m."""
+def _refined_radii(canal: Canal, centers: np.ndarray, tangents: np.ndarray, paths: tuple[ExecutedPath, ...]) -> np.ndarray:
+    """The refined radii (N,), m: room for the stored demonstrations and for where the users went.
+
+    The larger of the old radius plus the change of the stored demonstrations' envelope from the
+    old centres to the new ones, and the envelope of the reached points about the new centres plus
+    the canal's margin; at least the radius floor (module docstring).
+    """
     config = canal.config
     stored = np.asarray(canal.demonstrations)
     before = radius_envelope(demonstration_radii(canal.centers, canal.tangents, stored, config.radius_method), config)
-    after = radius_envelope(demonstration_radii(centers, tangents, demonstrations, config.radius_method), config)
-    return np.maximum(canal.radii + (after - before), config.radius_floor)
+    after = radius_envelope(demonstration_radii(centers, tangents, stored, config.radius_method), config)
+    margin = config.radius_margin * 0.5 * (before.max() + before.min())
+    reached = radius_envelope(_reached_distances(canal, centers, paths), config)
+    radii = np.maximum(canal.radii + (after - before), np.where(reached > 0.0, reached + margin, 0.0))
+    return np.maximum(radii, config.radius_floor)
+
+
+def _reached_distances(canal: Canal, centers: np.ndarray, paths: tuple[ExecutedPath, ...]) -> np.ndarray:
+    """Largest distance (N,) of a point the users drove the target to from each new centre, m (0: none)."""
+    distances = np.zeros(canal.n_disks)
+    for path in paths:
+        s, q = path.corrected_points()
+        if len(s) == 0:
+            continue
+        disks = np.abs(canal.s[None, :] - s[:, None]).argmin(axis=1)  # the nearest disk of each point
+        offsets = q * canal.radii[disks, None]
+        points = canal.centers[disks] + offsets[:, :1] * canal.x_axes[disks] + offsets[:, 1:] * canal.y_axes[disks]
+        np.maximum.at(distances, disks, np.linalg.norm(points - centers[disks], axis=1))
+    return distances
 
 
 def _provenance(canal: Canal, paths: tuple[ExecutedPath, ...], window: float) -> dict:
