@@ -48,7 +48,7 @@ from canalsa.core.canal import Canal
 from canalsa.control.executed_paths import executed_paths
 from canalsa.core.refine import DEFAULT_WINDOW, refine_canal
 from canalsa.evaluation import StudyConfig, condition_named, run_episode, study_design
-from canalsa.users import POPULATIONS
+from canalsa.users import PARAMETER_RANGES, POPULATIONS
 
 FIELDS = ("task", "participant", "canal", "corrections", "correction_time", "completion_time", "completed",
           "success", "excursions", "centre_shift_mm", "trips")  # fmt: skip
@@ -71,7 +71,8 @@ def user_model_settings(args) -> dict:
     return {"population": population.name, "knobs": population.knobs(), "user_model": config.user_model,
             "seed": config.seed, "participants": config.participants, "time_limit_s": config.time_limit,
             "control_rate_hz": config.control_rate, "seats": config.seats, "condition": "ours",
-            "episode": "first of its session (order 0, session length 1)", "refine_window_m": args.window}  # fmt: skip
+            "episode": "first of its session (order 0, session length 1)", "refine_window_m": args.window,
+            "parameter_ranges": {name: list(bounds) for name, bounds in PARAMETER_RANGES.items()}}  # fmt: skip
 
 
 def row(task, spec, canal_name, result, shift=0.0, trips=0) -> dict:
@@ -108,7 +109,8 @@ def run_task(task, args, writer, rows):
             continue
         if given is not None:  # a canal refined from other runs, on these participants and layouts
             record(row(task, spec, "original", run_episode(spec, session_log=str(log))))
-            record(row(task, spec, args.canal.stem, run_episode(spec, canal=given)))
+            result = run_episode(spec, canal=given, session_log=str(folder / f"{spec.participant_id}_{args.canal.stem}.jsonl"))
+            record(row(task, spec, args.canal.stem, result))
             continue
         record(row(task, spec, "original", run_episode(spec, session_log=str(log))))
         refined = refined_from(original, [log], args.window)
@@ -119,7 +121,7 @@ def run_task(task, args, writer, rows):
         pooled = refined_from(original, list(logs.values()), args.window)
         pooled.canal.save(folder / "pooled.npz")
         for spec in specs:
-            result = run_episode(spec, canal=pooled.canal)
+            result = run_episode(spec, canal=pooled.canal, session_log=str(folder / f"{spec.participant_id}_pooled.jsonl"))
             record(row(task, spec, "pooled", result, pooled.largest_shift[0], len(pooled.paths)))
 
 
@@ -157,6 +159,54 @@ def summary(rows) -> str:
     return "\n".join(lines)
 
 
+def trace(folder: Path, original: Canal) -> str:
+    """Where the correction time went: per canal, per end and visit, what the corrections did.
+
+    Reads the session logs ``P*_<canal>.jsonl`` in ``folder`` (and each ``P*_refined.npz`` or
+    ``pooled.npz``). A *visit* is a stay in the last :data:`END_ZONE` metres at one end (the k-th
+    at that end; the first at the start is where the run begins). For each the table gives the
+    corrections, their time, the radius there, how far from the centre the target was when each
+    correction began (where the ratio rule had carried it) and ended, and how far it moved it.
+    """
+    groups: dict[tuple, list] = {}
+    for log in sorted(folder.glob("P*_*.jsonl")):
+        participant, name = log.stem.split("_", 1)
+        file = folder / ("pooled.npz" if name == "pooled" else f"{participant}_{name}.npz")
+        canal = original if name == "original" else Canal.load(file if file.exists() else next(folder.glob("*.npz")))
+        session = SessionLog.read_jsonl(log)
+        arrivals = _arrivals(session.of_kind("path"), canal.length)
+        for c in session.of_kind("correction"):
+            end = "start" if c["s"] < 0.5 * canal.length else "far"
+            visit = sum(1 for time, at in arrivals if at == end and time <= c["start"] + 1e-9)
+            radius = float(np.interp(c["s"], canal.s, canal.radii))
+            began = radius * c["rho_start"] * np.array([np.cos(c["phi_start"]), np.sin(c["phi_start"])])
+            ended = radius * c["rho_end"] * np.array([np.cos(c["phi_end"]), np.sin(c["phi_end"])])
+            groups.setdefault((name, end, visit), []).append(
+                (c["duration"], radius, np.linalg.norm(began), np.linalg.norm(ended), np.linalg.norm(ended - began)))
+    lines = ["| canal | end | visit | corrections | time (s) | s per correction | radius (cm) | began (cm from centre) | ended (cm) | moved (cm) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for (name, end, visit), values in sorted(groups.items()):
+        v = np.array(values)
+        lines.append(f"| {name} | {end} | {visit} | {len(v)} | {v[:, 0].sum():.1f} | {v[:, 0].mean():.2f} | "
+                     f"{100 * v[:, 1].mean():.2f} | {100 * v[:, 2].mean():.2f} | {100 * v[:, 3].mean():.2f} | {100 * v[:, 4].mean():.2f} |")  # fmt: skip
+    return "\n".join(lines)
+
+
+#: How near an end the target must come for a stay there to count as a visit (trace), m.
+END_ZONE = 0.1
+
+
+def _arrivals(records, length: float) -> list[tuple[float, str]]:
+    """When the target entered each end's zone, (time, "start" or "far"), in order."""
+    arrivals, inside = [], None
+    for r in records:
+        at = "start" if r["s"] <= END_ZONE else "far" if r["s"] >= length - END_ZONE else None
+        if at is not None and at != inside:
+            arrivals.append((r["t"], at))
+        inside = at
+    return arrivals
+
+
 def _typed(entry: dict) -> dict:
     """A row read back from results.csv, with its numbers as numbers."""
     return {k: (v if k in ("task", "participant", "canal") else float(v)) for k, v in entry.items()}
@@ -176,12 +226,16 @@ def main(argv=None) -> int:
     parser.add_argument("--canal", type=Path, help="run this canal (e.g. pooled.npz of another seed) instead of refining")
     parser.add_argument("--out", type=Path, default=Path("out/refine_study"))
     parser.add_argument("--report", type=Path, nargs="+", metavar="CSV", help="only print the table of earlier results.csv files")
+    parser.add_argument("--trace", type=Path, metavar="FOLDER", help="only print where the correction time went (a task folder)")
     args = parser.parse_args(argv)
+    if args.trace:
+        print(trace(args.trace, condition_named("ours").canal(args.trace.name)))
+        return 0
     if args.report:
         print(summary([_typed(r) for path in args.report for r in csv.DictReader(open(path))]))
         for folder in dict.fromkeys(path.parent for path in args.report):
             if (folder / "user_model.json").exists():
-                print(f"\n{folder}: {(folder / 'user_model.json').read_text().strip()}")
+                print(f"\n{folder} user model: {json.dumps(json.loads((folder / 'user_model.json').read_text()))}")
         return 0
     args.out.mkdir(parents=True, exist_ok=True)
     settings = user_model_settings(args)
