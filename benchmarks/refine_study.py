@@ -159,11 +159,11 @@ def summary(rows) -> str:
     return "\n".join(lines)
 
 
-def trace(folder: Path, original: Canal) -> str:
+def trace(folder: Path, original: Canal, given: Path | None = None) -> str:
     """Where the correction time went: per canal, per end and visit, what the corrections did.
 
-    Reads the session logs ``P*_<canal>.jsonl`` in ``folder`` (and each ``P*_refined.npz`` or
-    ``pooled.npz``). A *visit* is a stay in the last :data:`END_ZONE` metres at one end (the k-th
+    Reads the session logs ``P*_<canal>.jsonl`` in ``folder`` and their canals (``P*_refined.npz``,
+    ``pooled.npz``, or ``given``, the ``--canal`` of a held-out run). A *visit* is a stay in the last :data:`END_ZONE` metres at one end (the k-th
     at that end; the first at the start is where the run begins). For each the table gives the
     corrections, their time, the radius there, how far from the centre the target was when each
     correction began (where the ratio rule had carried it) and ended, and how far it moved it.
@@ -172,7 +172,9 @@ def trace(folder: Path, original: Canal) -> str:
     for log in sorted(folder.glob("P*_*.jsonl")):
         participant, name = log.stem.split("_", 1)
         file = folder / ("pooled.npz" if name == "pooled" else f"{participant}_{name}.npz")
-        canal = original if name == "original" else Canal.load(file if file.exists() else next(folder.glob("*.npz")))
+        if given is not None and name == given.stem:
+            file = given
+        canal = original if name == "original" else Canal.load(file)
         session = SessionLog.read_jsonl(log)
         arrivals = _arrivals(session.of_kind("path"), canal.length)
         for c in session.of_kind("correction"):
@@ -226,10 +228,10 @@ def main(argv=None) -> int:
     parser.add_argument("--canal", type=Path, help="run this canal (e.g. pooled.npz of another seed) instead of refining")
     parser.add_argument("--out", type=Path, default=Path("out/refine_study"))
     parser.add_argument("--report", type=Path, nargs="+", metavar="CSV", help="only print the table of earlier results.csv files")
-    parser.add_argument("--trace", type=Path, metavar="FOLDER", help="only print where the correction time went (a task folder)")
+    parser.add_argument("--trace", type=Path, metavar="FOLDER", help="only print where the correction time went (a task folder; with --canal for a held-out run)")
     args = parser.parse_args(argv)
     if args.trace:
-        print(trace(args.trace, condition_named("ours").canal(args.trace.name)))
+        print(trace(args.trace, condition_named("ours").canal(args.trace.name), args.canal))
         return 0
     if args.report:
         print(summary([_typed(r) for path in args.report for r in csv.DictReader(open(path))]))

@@ -30,15 +30,16 @@ the ``M`` trips are stacked, ``K + M`` demonstrations of equal weight. The new c
 **The radius follows where the users went, not the displacements.** A trip's demonstration is a
 *change* of offset: after the ratio rule carried the target to one side of an end, a reach to a
 goal on the other side is a displacement of up to two radii, though the user never left the
-canal. So the trips do not enter the radius as demonstrations. The new radius is the larger of
+canal. So the trips do not enter the radius as demonstrations. The new radius is
 
 * the old radius plus the change of the build's radius envelope (largest distance of a
   demonstration from the centre, :func:`canalsa.core.build.radius_envelope`) of the *stored*
   demonstrations from the old centre to the new one: where the centre moved, they stay inside;
-* the envelope of the points the users drove the target to (:meth:`ExecutedPath.corrected_points`)
-  about the new centre, plus the canal's margin (the build's: ``radius_margin`` times the mean
-  of the stored envelope's extremes): where a run left the canal, the canal grows to hold it,
-  over the envelope's width (``radius_smoothing``) and no farther.
+* plus the envelope of how far the points the users drove the target to
+  (:meth:`ExecutedPath.corrected_points`), with the canal's margin (the build's:
+  ``radius_margin`` times the mean of the stored envelope's extremes), lie beyond that radius:
+  where a run left the canal, the canal grows to hold it, tapering to nothing over about the
+  envelope's width (``radius_smoothing``, 5 cm) on each side, and no farther.
 
 Where no trip corrected, centre and radius are exactly as they were; the radius never grows
 beyond what the stored demonstrations and the reached points need, and never shrinks. Tangents
@@ -286,18 +287,19 @@ def _trip_points(canal: Canal, path: ExecutedPath, window: float) -> np.ndarray:
 def _refined_radii(canal: Canal, centers: np.ndarray, tangents: np.ndarray, paths: tuple[ExecutedPath, ...]) -> np.ndarray:
     """The refined radii (N,), m: room for the stored demonstrations and for where the users went.
 
-    The larger of the old radius plus the change of the stored demonstrations' envelope from the
-    old centres to the new ones, and the envelope of the reached points about the new centres plus
-    the canal's margin; at least the radius floor (module docstring).
+    The old radius plus the change of the stored demonstrations' envelope from the old centres
+    to the new ones, plus the envelope of what the reached points (and the canal's margin) need
+    beyond that; at least the radius floor (module docstring).
     """
     config = canal.config
     stored = np.asarray(canal.demonstrations)
     before = radius_envelope(demonstration_radii(canal.centers, canal.tangents, stored, config.radius_method), config)
     after = radius_envelope(demonstration_radii(centers, tangents, stored, config.radius_method), config)
+    radii = np.maximum(canal.radii + (after - before), config.radius_floor)
     margin = config.radius_margin * 0.5 * (before.max() + before.min())
-    reached = radius_envelope(_reached_distances(canal, centers, paths), config)
-    radii = np.maximum(canal.radii + (after - before), np.where(reached > 0.0, reached + margin, 0.0))
-    return np.maximum(radii, config.radius_floor)
+    reached = _reached_distances(canal, centers, paths)
+    beyond = np.where(reached > 0.0, np.maximum(reached + margin - radii, 0.0), 0.0)
+    return radii + radius_envelope(beyond, config)
 
 
 def _reached_distances(canal: Canal, centers: np.ndarray, paths: tuple[ExecutedPath, ...]) -> np.ndarray:
