@@ -36,8 +36,8 @@ canal. So the trips do not enter the radius as demonstrations. The new radius is
   demonstration from the centre, :func:`canalsa.core.build.radius_envelope`) of the *stored*
   demonstrations from the old centre to the new one: where the centre moved, they stay inside;
 * plus the envelope of how far the points the users drove the target to
-  (:meth:`ExecutedPath.corrected_points`), with the canal's margin (the build's:
-  ``radius_margin`` times the mean of the stored envelope's extremes), lie beyond that radius:
+  (:meth:`ExecutedPath.corrected_points`), with a margin (``radius_margin`` times the middle of
+  the old radii's range, as the build's), lie beyond that radius:
   where a run left the canal, the canal grows to hold it, tapering to nothing over about the
   envelope's width (``radius_smoothing``, 5 cm) on each side, and no farther.
 
@@ -296,7 +296,7 @@ def _refined_radii(canal: Canal, centers: np.ndarray, tangents: np.ndarray, path
     before = radius_envelope(demonstration_radii(canal.centers, canal.tangents, stored, config.radius_method), config)
     after = radius_envelope(demonstration_radii(centers, tangents, stored, config.radius_method), config)
     radii = np.maximum(canal.radii + (after - before), config.radius_floor)
-    margin = config.radius_margin * 0.5 * (before.max() + before.min())
+    margin = config.radius_margin * 0.5 * (canal.radii.max() + canal.radii.min())
     reached = _reached_distances(canal, centers, paths)
     beyond = np.where(reached > 0.0, np.maximum(reached + margin - radii, 0.0), 0.0)
     return radii + radius_envelope(beyond, config)
