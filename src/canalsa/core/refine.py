@@ -122,7 +122,7 @@ class ExecutedPath:
         dq : ndarray, shape (C, 2)
             Change of the scaled offset.
         """
-        by_user = self.correcting[1:] | self.correcting[:-1]
+        by_user = self._by_user()
         dq = np.diff(self.q, axis=0)[by_user]
         moved = np.abs(dq).max(axis=1) > 0.0 if len(dq) else np.zeros(0, dtype=bool)
         return self.s[1:][by_user][moved], dq[moved]
@@ -137,8 +137,12 @@ class ExecutedPath:
         q : ndarray, shape (P, 2)
             Scaled offset there (``rho`` above 1: outside the canal).
         """
-        by_user = self.correcting[1:] | self.correcting[:-1]
+        by_user = self._by_user()
         return self.s[1:][by_user], self.q[1:][by_user]
+
+    def _by_user(self) -> np.ndarray:
+        """(T - 1,) bool: the step from each record to the next was the user's (either was correcting)."""
+        return self.correcting[1:] | self.correcting[:-1]
 
     @property
     def peak_rho(self) -> float:
