@@ -24,6 +24,10 @@ The simulated participants are the ``default`` population unless ``--population`
 another preset; the settings and the population's knobs are printed and saved in
 ``user_model.json`` beside the results, so a number stays traceable when a preset changes.
 
+``--trace FOLDER`` prints where the correction time went in the logs of an earlier run: per
+canal, end of the canal and visit there, the corrections' time, where they began (where the
+ratio rule had carried the target) and how far they moved it.
+
 ``--pooled-only`` adds the pooled canal to an earlier run (its original logs), in ``pooled.csv``.
 ``--canal FILE --seed 1`` runs a given canal (e.g. that pooled canal) against the original on other
 participants and start layouts: does what one group taught help people it never saw?
@@ -163,8 +167,9 @@ def trace(folder: Path, original: Canal, given: Path | None = None) -> str:
     """Where the correction time went: per canal, per end and visit, what the corrections did.
 
     Reads the session logs ``P*_<canal>.jsonl`` in ``folder`` and their canals (``P*_refined.npz``,
-    ``pooled.npz``, or ``given``, the ``--canal`` of a held-out run). A *visit* is a stay in the last :data:`END_ZONE` metres at one end (the k-th
-    at that end; the first at the start is where the run begins). For each the table gives the
+    ``pooled.npz``, or ``given``, the ``--canal`` of a held-out run). A *visit* is a stay in the
+    last :data:`END_ZONE` metres at one end (the k-th at that end; the first at the start is where
+    the run begins). For each the table gives the
     corrections, their time, the radius there, how far from the centre the target was when each
     correction began (where the ratio rule had carried it) and ended, and how far it moved it.
     """
@@ -179,7 +184,7 @@ def trace(folder: Path, original: Canal, given: Path | None = None) -> str:
         arrivals = _arrivals(session.of_kind("path"), canal.length)
         for c in session.of_kind("correction"):
             end = "start" if c["s"] < 0.5 * canal.length else "far"
-            visit = sum(1 for time, at in arrivals if at == end and time <= c["start"] + 1e-9)
+            visit = sum(1 for arrived, at in arrivals if at == end and arrived <= c["start"] + 1e-9)
             radius = float(np.interp(c["s"], canal.s, canal.radii))
             began = radius * c["rho_start"] * np.array([np.cos(c["phi_start"]), np.sin(c["phi_start"])])
             ended = radius * c["rho_end"] * np.array([np.cos(c["phi_end"]), np.sin(c["phi_end"])])
