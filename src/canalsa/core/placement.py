@@ -18,9 +18,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
-
 from .canal import Canal
+from .rotations import compose_quaternions, normalise_quaternions, quaternions_from_rotvecs, rotate_vectors, rotation_matrices
 from ..errors import ConfigError
 from ..typed_config import is_number
 
@@ -77,18 +76,23 @@ class Placement:
         return cls((x, y, z), yaw)
 
     @property
-    def rotation(self) -> Rotation:
-        """The turn about z."""
-        return Rotation.from_rotvec([0.0, 0.0, self.yaw])
+    def quaternion(self) -> np.ndarray:
+        """The turn about z, a unit scalar-last quaternion (4,)."""
+        return quaternions_from_rotvecs(np.array([0.0, 0.0, self.yaw]))[0]
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The turn about z, a rotation matrix (3, 3)."""
+        return rotation_matrices(self.quaternion)[0]
 
     def apply(self, points: np.ndarray) -> np.ndarray:
         """Placed points, shape like ``points`` (..., 3), metres."""
         points = np.asarray(points, dtype=float)
-        return points @ self.rotation.as_matrix().T + np.asarray(self.translation)
+        return points @ self.matrix.T + np.asarray(self.translation)
 
     def then(self, other: "Placement") -> "Placement":
         """This placement followed by ``other``."""
-        translation = other.rotation.apply(np.asarray(self.translation)) + np.asarray(other.translation)
+        translation = rotate_vectors(other.quaternion, np.asarray(self.translation))[0] + np.asarray(other.translation)
         return Placement(tuple(translation), self.yaw + other.yaw)
 
     def describe(self) -> str:
@@ -112,8 +116,8 @@ def place_canal(canal: Canal, placement: Placement) -> Canal:
     Canal
         Same radii, arc lengths, handedness, gripper and orientation spread.
     """
-    matrix = placement.rotation.as_matrix()
-    orientations = (placement.rotation * Rotation.from_quat(canal.orientations)).as_quat()
+    matrix = placement.matrix
+    orientations = normalise_quaternions(compose_quaternions(placement.quaternion, normalise_quaternions(canal.orientations)))
     orientations = _sign_continuous(orientations)
     earlier = canal.provenance.get("placement")
     total = placement if earlier is None else Placement(tuple(earlier["translation"]), earlier["yaw"]).then(placement)

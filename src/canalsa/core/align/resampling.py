@@ -28,7 +28,7 @@ def _sampled_arc_length(curve: Callable[[np.ndarray], np.ndarray], u: np.ndarray
     if points.ndim != 2 or len(points) != len(u):
         raise DemonstrationError(
             f"the curve returned shape {points.shape} for {len(u)} parameters, expected ({len(u)}, D)",
-            fix="Give a curve u -> points of shape (M, 3), e.g. a CubicSpline",
+            fix="Give a curve u -> points of shape (M, 3), e.g. a spline of the step filter",
         )
     check_finite_rows(points, "curve")
     return arc_length(points)
@@ -50,7 +50,7 @@ def resample_by_arc_length(
     ----------
     curve : callable
         ``curve(u)`` for u of shape (M,) in [0, 1] returns points of shape (M, D), metres;
-        e.g. the :class:`~scipy.interpolate.CubicSpline` of the mean directrix.
+        e.g. the mean of the step filter's splines (:func:`~canalsa.core.align.step_filter_spline`).
     spacing : float
         Wanted distance between consecutive points along the curve, metres, > 0.
 

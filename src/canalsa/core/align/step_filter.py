@@ -3,7 +3,9 @@
 :func:`step_filter_spline` and :func:`step_filter_rotations` keep every k-th aligned sample
 (k = L // 10 by default) and fit a not-a-knot cubic spline, or a rotation spline for
 quaternions, against a curve parameter u in [0, 1]: the normalised aligned index, or the chord
-length of :func:`chord_length_parameters`.
+length of :func:`chord_length_parameters`. The splines are the package's own
+(:mod:`.cubic_spline`, :mod:`.rotation_spline`): importing scipy's would cost ``canalsa build``
+most of its second.
 """
 
 from __future__ import annotations
@@ -11,14 +13,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.spatial.transform import Rotation, RotationSpline
-
 from ...errors import ConfigError, DemonstrationError
 from ...typed_config import is_integer
 from ..canal_config import CanalConfig
 from ..demos import check_finite_rows
 from ..geometry import make_quaternions_continuous
+from .cubic_spline import PiecewiseCubic, not_a_knot_spline
+from .rotation_spline import RotationSpline
 
 __all__ = [
     "default_step",
@@ -132,7 +133,9 @@ def chord_length_parameters(values: np.ndarray, step: int | None = None, uniform
     return u
 
 
-def step_filter_spline(values: np.ndarray, step: int | None = None, parameters: np.ndarray | None = None) -> CubicSpline:
+def step_filter_spline(
+    values: np.ndarray, step: int | None = None, parameters: np.ndarray | None = None
+) -> PiecewiseCubic:
     """Step filter plus not-a-knot cubic spline through aligned samples.
 
     Parameters
@@ -148,9 +151,11 @@ def step_filter_spline(values: np.ndarray, step: int | None = None, parameters: 
 
     Returns
     -------
-    scipy.interpolate.CubicSpline
-        ``spline(u)`` has shape (M,) or (M, D) for u of shape (M,), u in [0, 1], 0 at the first
-        sample and 1 at the last. It passes exactly through the kept samples.
+    PiecewiseCubic
+        The not-a-knot spline (:func:`~.cubic_spline.not_a_knot_spline`, equal to scipy's
+        ``CubicSpline``) through the kept samples. ``spline(u)`` has shape (M,) or (M, D) for u
+        of shape (M,), u in [0, 1], 0 at the first sample and 1 at the last. It passes exactly
+        through the kept samples.
 
     Raises
     ------
@@ -167,7 +172,7 @@ def step_filter_spline(values: np.ndarray, step: int | None = None, parameters: 
     check_finite_rows(values.reshape(len(values), -1), "aligned values")
     kept = step_filter_indices(len(values), step)
     u = _knot_parameters(kept, len(values), parameters)
-    return CubicSpline(u, values[kept], axis=0, bc_type="not-a-knot")
+    return not_a_knot_spline(u, values[kept])
 
 
 
@@ -177,8 +182,9 @@ class RotationCurve:
 
     Parameters
     ----------
-    spline : scipy.spatial.transform.RotationSpline
-        Rotation spline through the step-filtered orientations, over u in [0, 1].
+    spline : RotationSpline
+        Rotation spline (:class:`~.rotation_spline.RotationSpline`) through the step-filtered
+        orientations, over u in [0, 1].
     """
 
     spline: RotationSpline
@@ -206,7 +212,7 @@ class RotationCurve:
             raise ConfigError(
                 "orientation curve parameter u must be a 1-D array of values in [0, 1]", fix="Clip u to [0, 1]"
             )
-        return make_quaternions_continuous(self.spline(u).as_quat())
+        return make_quaternions_continuous(self.spline(u))
 
 
 def step_filter_rotations(
@@ -215,7 +221,7 @@ def step_filter_rotations(
     """Step filter plus rotation spline through aligned orientations.
 
     The kept samples are the same as :func:`step_filter_spline` keeps for ``L`` samples, and a
-    :class:`scipy.spatial.transform.RotationSpline` (C2-continuous angular rate) is fitted
+    :class:`~.rotation_spline.RotationSpline` (C2-continuous angular rate, as scipy's) is fitted
     through them against u = i / (L - 1).
 
     Parameters
@@ -254,5 +260,5 @@ def step_filter_rotations(
             "A quaternion must describe a rotation; check the column order (x, y, z, w)",
         )
     kept = step_filter_indices(len(quaternions), step)
-    rotations = Rotation.from_quat(quaternions[kept] / norms[kept, None])
-    return RotationCurve(RotationSpline(_knot_parameters(kept, len(quaternions), parameters), rotations))
+    knots = quaternions[kept] / norms[kept, None]
+    return RotationCurve(RotationSpline(_knot_parameters(kept, len(quaternions), parameters), knots))

@@ -12,10 +12,9 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy.spatial.transform import Rotation
-
 from ..frames import initial_normal
 from ..geometry import normalize
+from ..rotations import quaternions_from_rotvecs, rotate_vectors
 from .crossings import PARALLEL_SINE
 from .smoothing_config import SmoothingConfig
 
@@ -189,7 +188,7 @@ def reference_tangents(
     masks = end_masks(len(s), counts)
     for end, turn, mask, weight in zip(ends, turns, masks, transition_weights(s, counts, bands)):
         blend = (weight > 0.0) & ~mask
-        reference[blend] = Rotation.from_rotvec(weight[blend, None] * turn).apply(reference[blend])
+        reference[blend] = rotate_vectors(quaternions_from_rotvecs(weight[blend, None] * turn), reference[blend])
         reference[mask] = np.array(end.tangent)
         fixed |= mask
     return reference, fixed, counts, bands
