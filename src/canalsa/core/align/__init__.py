@@ -3,8 +3,9 @@
 A canal is built from demonstrations recorded at different speeds. This package brings them onto
 one time axis and turns the aligned samples into smooth curves:
 
-1. :func:`dtw` warps one point sequence onto another with dynamic time warping (own numba
-   kernel, Euclidean or squared Euclidean local cost, optional Sakoe-Chiba band). Sequences
+1. :func:`dtw` warps one point sequence onto another with dynamic time warping (numpy by
+   anti-diagonals, a numba kernel for large alignments, both exact and equal; Euclidean or
+   squared Euclidean local cost, optional Sakoe-Chiba band). Sequences
    longer than :data:`COARSE_SAMPLES` are aligned coarse to fine, so that memory and time grow
    linearly with the recording rate instead of with its square.
 2. :func:`align_demonstrations` picks the reference demonstration (least total DTW cost to the
@@ -16,7 +17,8 @@ one time axis and turns the aligned samples into smooth curves:
 4. :func:`resample_by_arc_length` finds parameters u of a curve that are equally spaced in arc
    length, where the canal's disks are placed.
 
-Modules, in that order: :mod:`.kernel` (the DTW recursion and the Sakoe-Chiba band),
+Modules, in that order: :mod:`.band` (the Sakoe-Chiba band), :mod:`.wavefront` (the DTW
+recursion in numpy, and the choice of it or :mod:`.kernel`, the numba one),
 :mod:`.coarse` (the coarse-to-fine window), :mod:`.dtw` (:func:`dtw`), :mod:`.alignment`
 (:class:`Alignment`), :mod:`.step_filter` (step filter and splines) and :mod:`.resampling`
 (arc length). Every name below is importable from ``canalsa.core.align``.

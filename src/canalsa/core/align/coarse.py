@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..canal_config import CanalConfig
-from .kernel import band_limits, dtw_kernel, overflow_error
+from .band import band_limits, overflow_error
+from .wavefront import dtw_cells
 
 __all__ = ["COARSE_SAMPLES", "COARSE_RADIUS", "coarse_to_fine_limits"]
 
@@ -77,7 +78,7 @@ def coarse_to_fine_limits(
     Returns
     -------
     lo, hi : ndarray of int64, shape (N,)
-        First and last column of each row for :func:`~canalsa.core.align.kernel.dtw_kernel`.
+        First and last column of each row for :func:`~canalsa.core.align.wavefront.dtw_cells`.
 
     Raises
     ------
@@ -87,7 +88,7 @@ def coarse_to_fine_limits(
     blocks = (-(-len(a) // coarse_samples), -(-len(b) // coarse_samples))  # ceil
     coarse_a, coarse_b = block_means(a, blocks[0]), block_means(b, blocks[1])
     full = band_limits(len(coarse_a), len(coarse_b), None)
-    cost, path = dtw_kernel(coarse_a, coarse_b, full[0], full[1], squared)
+    cost, path = dtw_cells(coarse_a, coarse_b, full[0], full[1], squared)
     if not np.isfinite(cost):
         raise overflow_error(cost)
     return window_limits(len(a), len(b), blocks, path, COARSE_RADIUS)

@@ -1,6 +1,6 @@
 """Dynamic time warping between two point sequences: :func:`dtw` and its checks.
 
-Euclidean or squared Euclidean local cost, optional Sakoe-Chiba band (:mod:`.kernel`); sequences
+Euclidean or squared Euclidean local cost, optional Sakoe-Chiba band (:mod:`.band`, :mod:`.wavefront`); sequences
 longer than :data:`~canalsa.core.align.coarse.COARSE_SAMPLES` are aligned coarse to fine
 (:mod:`.coarse`).
 """
@@ -16,7 +16,8 @@ from ...typed_config import is_integer, is_real
 from ..demos import check_finite_rows
 from ..geometry import read_only
 from .coarse import COARSE_SAMPLES, coarse_to_fine_limits
-from .kernel import band_limits, dtw_kernel, overflow_error
+from .band import band_limits, overflow_error
+from .wavefront import dtw_cells
 
 __all__ = ["DTWResult", "dtw"]
 
@@ -87,7 +88,7 @@ def dtw_checked(
         lo, hi = coarse_to_fine_limits(a, b, squared, coarse_samples)
     else:
         lo, hi = band_limits(len(a), len(b), band)
-    cost, path = dtw_kernel(a, b, lo, hi, squared)
+    cost, path = dtw_cells(a, b, lo, hi, squared)
     if not np.isfinite(cost):
         raise overflow_error(cost)
     return DTWResult(cost=float(cost), path=read_only(path, np.int64))

@@ -1,8 +1,12 @@
-"""The DTW recursion (numba kernel) over a band of cells, and the Sakoe-Chiba band's limits.
+"""The DTW recursion as a numba kernel, over a band of cells: for alignments too large for numpy.
 
 The kernel visits, in row ``i`` of the N x M cost matrix, only the columns ``lo[i] <= j <= hi[i]``;
-:func:`band_limits` gives those limits for a Sakoe-Chiba band (or every cell), and
-:mod:`canalsa.core.align.coarse` gives them around a coarse path.
+:func:`~canalsa.core.align.band.band_limits` gives those limits for a Sakoe-Chiba band (or every
+cell), and :mod:`canalsa.core.align.coarse` gives them around a coarse path.
+:func:`~canalsa.core.align.wavefront.dtw_cells` calls it beyond
+:data:`~canalsa.core.align.wavefront.WAVEFRONT_CELLS` cells, and the numpy recursion of
+:mod:`~canalsa.core.align.wavefront`, which gives the same result, below: importing numba costs a
+fresh process about half a second.
 """
 
 from __future__ import annotations
@@ -10,9 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ...errors import DemonstrationError
-
-__all__ = ["dtw_kernel", "band_limits"]
+__all__ = ["dtw_kernel"]
 
 # Step codes of the DTW kernel: which neighbour a cell's cheapest path came from.
 _DIAGONAL = 0  # (i - 1, j - 1)
@@ -37,7 +39,8 @@ def dtw_kernel(a, b, lo, hi, squared):
         Second sequence.
     lo, hi : ndarray of int64, shape (N,)
         First and last column visited in each row, non-decreasing, ``lo[0] = 0``,
-        ``hi[N - 1] = M - 1``, neighbouring rows overlapping (:func:`band_limits`).
+        ``hi[N - 1] = M - 1``, neighbouring rows overlapping
+        (:func:`~canalsa.core.align.band.band_limits`).
     squared : bool
         Squared Euclidean local cost instead of Euclidean.
 
@@ -102,43 +105,3 @@ def dtw_kernel(a, b, lo, hi, squared):
         if step != _UP:
             j -= 1
     return cost, path[:length][::-1].copy()
-
-
-def band_limits(n: int, m: int, band: float | None) -> tuple[np.ndarray, np.ndarray]:
-    """First and last allowed column of every row of the N x M cost matrix.
-
-    Cell ``(i, j)`` is allowed when ``|i / (N - 1) - j / (M - 1)| * max(N - 1, M - 1) <= w``:
-    its distance to the straight line from ``(0, 0)`` to ``(N - 1, M - 1)``, counted in
-    samples of the longer sequence, is at most the half-width ``w``. ``w`` is raised to at
-    least half the length ratio ``max(N - 1, M - 1) / min(N - 1, M - 1)``, which makes the rows'
-    column ranges touch, so a path to the corner always exists.
-
-    Parameters
-    ----------
-    n, m : int
-        Lengths of the two sequences.
-    band : float or None
-        Half-width ``w`` in samples; None allows every cell.
-
-    Returns
-    -------
-    lo, hi : ndarray of int64, shape (n,)
-        First and last allowed column of each row.
-    """
-    if band is None or n == 1 or m == 1:
-        return np.zeros(n, np.int64), np.full(n, m - 1, np.int64)
-    longer, shorter = max(n, m) - 1, min(n, m) - 1
-    half_width = max(band, 0.5 * longer / shorter)
-    centre = np.arange(n) * ((m - 1) / (n - 1))
-    reach = half_width * (m - 1) / longer + 1e-9
-    lo = np.clip(np.ceil(centre - reach), 0, m - 1).astype(np.int64)
-    hi = np.clip(np.floor(centre + reach), 0, m - 1).astype(np.int64)
-    return lo, hi
-
-
-def overflow_error(cost: float) -> DemonstrationError:
-    """The error for a DTW whose accumulated cost overflowed (the kernel then returns no path)."""
-    return DemonstrationError(
-        f"the DTW cost overflowed to {cost}",
-        fix="Positions must be in metres; check the units of the input",
-    )
