@@ -14,7 +14,8 @@ continuous, since the ratio rule carries ``(rho, phi)`` in these axes from disk 
 
 from __future__ import annotations
 
-import numba
+import math
+
 import numpy as np
 
 from .canal_config import CanalConfig
@@ -22,34 +23,35 @@ from .frames import initial_normal
 
 __all__ = ["correction_axes"]
 
+# The axes are carried from disk to disk, one disk after the other: plain floats in Python, a few
+# microseconds per disk (numpy's call overhead on 3-vectors would be larger than the arithmetic).
+Vector = tuple[float, float, float]
 
-@numba.njit(cache=True)
-def _unit(v):
-    return v / np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
 
-
-@numba.njit(cache=True)
-def _dot(a, b):
+def _dot(a: Vector, b: Vector) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@numba.njit(cache=True)
-def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+def _unit(v: Vector) -> Vector:
+    norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / norm, v[1] / norm, v[2] / norm)
 
 
-@numba.njit(cache=True)
-def _slerp(a, b, t):
-    cos_omega = min(1.0, max(-1.0, _dot(a, b)))
-    omega = np.arccos(cos_omega)
+def _minus_along(v: Vector, amount: float, direction: Vector) -> Vector:
+    """``v - amount * direction``."""
+    return (v[0] - amount * direction[0], v[1] - amount * direction[1], v[2] - amount * direction[2])
+
+
+def _slerp(a: Vector, b: Vector, t: float) -> Vector:
+    omega = math.acos(min(1.0, max(-1.0, _dot(a, b))))
     if omega < 1e-9:
-        return a.copy()
-    s = np.sin(omega)
-    return _unit((np.sin((1.0 - t) * omega) / s) * a + (np.sin(t * omega) / s) * b)
+        return a
+    s = math.sin(omega)
+    wa, wb = math.sin((1.0 - t) * omega) / s, math.sin(t * omega) / s
+    return _unit((wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2]))
 
 
-@numba.njit(cache=True)
-def _carry(vector, t0, t1):
+def _carry(vector: Vector, t0: Vector, t1: Vector) -> Vector:
     """``vector`` (unit, orthogonal to ``t0``) turned by the smallest rotation taking t0 to t1.
 
     Two reflections, across the planes orthogonal to ``t0`` and to ``t0 + t1``, compose to the
@@ -57,57 +59,48 @@ def _carry(vector, t0, t1):
     nothing twists about it. It depends on the disks alone, so it stays right when smoothing
     tilts disks away from the directrix's chords.
     """
-    c = t0 + t1
+    c = (t0[0] + t1[0], t0[1] + t1[1], t0[2] + t1[2])
     c_sq = _dot(c, c)
     if c_sq < 1e-12:  # opposite tangents: no unique smallest rotation; keep the vector
-        carried = vector.copy()
+        carried = vector
     else:
-        reflected = vector - 2.0 * _dot(vector, t0) * t0
-        carried = reflected - (2.0 / c_sq) * _dot(reflected, c) * c
-    carried = carried - _dot(carried, t1) * t1
-    return _unit(carried)
+        reflected = _minus_along(vector, 2.0 * _dot(vector, t0), t0)
+        carried = _minus_along(reflected, (2.0 / c_sq) * _dot(reflected, c), c)
+    return _unit(_minus_along(carried, _dot(carried, t1), t1))
 
 
-@numba.njit(cache=True)
-def _global_x_axes(tangents, x0):
-    n = tangents.shape[0]
-    x_axes = np.empty((n, 3))
-    x_axes[0] = x0
-    world_x = np.array([1.0, 0.0, 0.0])
-    for i in range(1, n):
+def _global_x_axes(tangents: list, x0: Vector) -> list:
+    world_x = (1.0, 0.0, 0.0)
+    x_axes = [x0]
+    for i in range(1, len(tangents)):
         # The previous x_s carried onto this disk without twist (always unit and in the disk).
         carried = _carry(x_axes[i - 1], tangents[i - 1], tangents[i])
         t_i = tangents[i]
-        projection = world_x - _dot(world_x, t_i) * t_i
-        length = np.sqrt(_dot(projection, projection))
+        projection = _minus_along(world_x, _dot(world_x, t_i), t_i)
+        length = math.sqrt(_dot(projection, projection))
         if length < 1e-9:
-            x_axes[i] = carried
+            x_axes.append(carried)
             continue
-        projection = projection / length
+        projection = (projection[0] / length, projection[1] / length, projection[2] / length)
         if _dot(projection, carried) < 0.0:
-            projection = -projection
-        weight = np.arccos(min(1.0, length)) / (0.5 * np.pi)
+            projection = (-projection[0], -projection[1], -projection[2])
+        weight = math.acos(min(1.0, length)) / (0.5 * math.pi)
         x = _slerp(projection, carried, weight)
-        x = x - _dot(x, t_i) * t_i
-        x_axes[i] = _unit(x)
+        x_axes.append(_unit(_minus_along(x, _dot(x, t_i), t_i)))
     return x_axes
 
 
-@numba.njit(cache=True)
-def _windowed_y_axes(tangents, x_axes, window):
-    n = tangents.shape[0]
-    y_axes = np.empty((n, 3))
-    for i in range(n):
-        y = _cross(tangents[i], x_axes[i])
-        y = _unit(y)
+def _windowed_y_axes(tangents: list, x_axes: list, window: int) -> list:
+    y_axes = []
+    for i, (t, x) in enumerate(zip(tangents, x_axes)):
+        y = _unit((t[1] * x[2] - t[2] * x[1], t[2] * x[0] - t[0] * x[2], t[0] * x[1] - t[1] * x[0]))
         if i > 0:
-            start = max(0, i - window)
-            mean = np.zeros(3)
-            for j in range(start, i):
-                mean += y_axes[j]
-            if _dot(y, mean) < 0.0:
-                y = -y
-        y_axes[i] = y
+            m0 = m1 = m2 = 0.0
+            for previous in y_axes[max(0, i - window) : i]:
+                m0, m1, m2 = m0 + previous[0], m1 + previous[1], m2 + previous[2]
+            if _dot(y, (m0, m1, m2)) < 0.0:
+                y = (-y[0], -y[1], -y[2])
+        y_axes.append(y)
     return y_axes
 
 
@@ -131,8 +124,9 @@ def correction_axes(tangents: np.ndarray, window: int = CanalConfig.axis_window)
         window flipped ``y_s``.
     """
     tangents = np.ascontiguousarray(tangents, dtype=float)
-    x0 = initial_normal(tangents[0])
-    x_axes = _global_x_axes(tangents, x0)
-    y_axes = _windowed_y_axes(tangents, x_axes, int(window))
+    rows = [tuple(t) for t in tangents.tolist()]
+    x_list = _global_x_axes(rows, tuple(initial_normal(tangents[0]).tolist()))
+    x_axes = np.array(x_list, dtype=float).reshape(-1, 3)
+    y_axes = np.array(_windowed_y_axes(rows, x_list, int(window)), dtype=float).reshape(-1, 3)
     handedness = np.sign(np.einsum("ij,ij->i", np.cross(x_axes, y_axes), tangents)).astype(np.int8)
     return x_axes, y_axes, handedness

@@ -9,8 +9,8 @@
 * :func:`read_only`: the read-only array copy that frozen values (canals, demonstrations,
   robot states) store.
 
-The numba kernels (:mod:`canalsa.core.axes`, :mod:`canalsa.core.frames`) keep their own inline
-arithmetic: compiled code cannot call these Python functions.
+The disk-by-disk loops of :mod:`canalsa.core.axes` and :mod:`canalsa.core.frames` keep their own
+inline arithmetic on tuples, in the order of operations their results are tested against.
 """
 
 from __future__ import annotations

@@ -7,9 +7,6 @@ can (:func:`reach_pairs`). :func:`disk_intersections` counts the crossing pairs 
 
 from __future__ import annotations
 
-import math
-
-import numba
 import numpy as np
 
 from ..canal import Canal
@@ -68,38 +65,34 @@ def disks_intersect(
     count = len(ca)
     pairs = np.column_stack([np.arange(count), np.arange(count, 2 * count)])
     centers, normals, radii = np.vstack([ca, cb]), np.vstack([na, nb]), np.concatenate([ra, rb])
-    return _pairs_intersect_kernel(pairs, centers, normals, radii).reshape(shape)
+    return _pairs_intersect(pairs, centers, normals, radii).reshape(shape)
 
 
-@numba.njit(cache=True, inline="always")
-def _disk_pair_intersects(ca, na, ra, cb, nb, rb) -> bool:
-    """:func:`disks_intersect` of one pair: centres and unit normals (3,), radii (floats)."""
-    d0, d1, d2 = cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]
-    u0 = na[1] * nb[2] - na[2] * nb[1]
-    u1 = na[2] * nb[0] - na[0] * nb[2]
-    u2 = na[0] * nb[1] - na[1] * nb[0]
-    sine = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-    along_nb = d0 * nb[0] + d1 * nb[1] + d2 * nb[2]  # S * (distance of c_a to L, signed)
-    along_na = d0 * na[0] + d1 * na[1] + d2 * na[2]
-    if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) > ra + rb:
-        return False
-    if sine < PARALLEL_SINE:
-        return abs(along_na) <= PARALLEL_SINE * max(ra, rb)
+def _pairs_intersect(pairs: np.ndarray, centers: np.ndarray, normals: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """:func:`disks_intersect` of index pairs (P, 2) of disks: bool (P,).
+
+    Vectorised over the pairs, every quantity computed as one pair's scalar test would
+    (component by component, in the same order), so the verdicts do not depend on it.
+    """
+    i, j = pairs[:, 0], pairs[:, 1]
+    ca, na, ra = centers[i], normals[i], radii[i]
+    cb, nb, rb = centers[j], normals[j], radii[j]
+    d0, d1, d2 = cb[:, 0] - ca[:, 0], cb[:, 1] - ca[:, 1], cb[:, 2] - ca[:, 2]
+    u0 = na[:, 1] * nb[:, 2] - na[:, 2] * nb[:, 1]
+    u1 = na[:, 2] * nb[:, 0] - na[:, 0] * nb[:, 2]
+    u2 = na[:, 0] * nb[:, 1] - na[:, 1] * nb[:, 0]
+    sine = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+    along_nb = d0 * nb[:, 0] + d1 * nb[:, 1] + d2 * nb[:, 2]  # S * (distance of c_a to L, signed)
+    along_na = d0 * na[:, 0] + d1 * na[:, 1] + d2 * na[:, 2]
+    near = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) <= ra + rb
+    parallel = sine < PARALLEL_SINE
+    coplanar = np.abs(along_na) <= PARALLEL_SINE * np.maximum(ra, rb)
     reach_a = (ra * sine) ** 2 - along_nb * along_nb
     reach_b = (rb * sine) ** 2 - along_na * along_na
-    if reach_a < 0.0 or reach_b < 0.0:
-        return False
-    return abs(d0 * u0 + d1 * u1 + d2 * u2) <= math.sqrt(reach_a) + math.sqrt(reach_b)
-
-
-@numba.njit(cache=True)
-def _pairs_intersect_kernel(pairs, centers, normals, radii):
-    """:func:`disks_intersect` of index pairs (P, 2) of disks, without gathering them first."""
-    hit = np.empty(pairs.shape[0], np.bool_)
-    for p in range(pairs.shape[0]):
-        i, j = pairs[p, 0], pairs[p, 1]
-        hit[p] = _disk_pair_intersects(centers[i], normals[i], radii[i], centers[j], normals[j], radii[j])
-    return hit
+    reaching = (reach_a >= 0.0) & (reach_b >= 0.0)
+    with np.errstate(invalid="ignore"):  # the square roots of pairs that do not reach L are unused
+        overlap = np.abs(d0 * u0 + d1 * u1 + d2 * u2) <= np.sqrt(reach_a) + np.sqrt(reach_b)
+    return near & np.where(parallel, coplanar, reaching & overlap)
 
 
 def reach_pairs(s: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -158,4 +151,4 @@ def disk_intersections(canal: Canal) -> int:
 def crossing_pairs_of(s, centers, tangents, radii) -> np.ndarray:
     pairs = reach_pairs(s, radii)
     arrays = (np.ascontiguousarray(v, dtype=float) for v in (centers, tangents, radii))
-    return pairs[_pairs_intersect_kernel(pairs, *arrays)]
+    return pairs[_pairs_intersect(pairs, *arrays)]
