@@ -482,7 +482,7 @@ def test_optimiser_normal_equations_match_finite_differences():
 
 
 def test_banded_cholesky_solves_like_a_dense_solver():
-    from canalsa.core.smoothing.least_squares import solve_banded_cholesky
+    from canalsa.core.smoothing.banded_cholesky import solve_banded_cholesky
 
     rng = np.random.default_rng(3)
     n, width = 40, 6

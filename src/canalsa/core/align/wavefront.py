@@ -13,6 +13,7 @@ and the numba kernel, which is faster per cell and needs 1 byte per cell instead
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 from numpy.lib.stride_tricks import as_strided
@@ -26,11 +27,11 @@ WAVEFRONT_CELLS = 2_000_000
 def dtw_cells(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, squared: bool) -> tuple[float, np.ndarray]:
     """The DTW of ``a`` (N, D) and ``b`` (M, D) over the cells ``lo[i] <= j <= hi[i]`` of each row.
 
-    :func:`dtw_wavefront` for up to :data:`WAVEFRONT_CELLS` cells, the numba kernel beyond (both
-    give the same result; arguments and result as
+    :func:`dtw_wavefront` for up to :data:`WAVEFRONT_CELLS` cells, the numba kernel beyond, or
+    where numba is imported already (both give the same result; arguments and result as
     :func:`~canalsa.core.align.kernel.dtw_kernel`).
     """
-    if len(a) * len(b) <= WAVEFRONT_CELLS:
+    if len(a) * len(b) <= WAVEFRONT_CELLS and "numba" not in sys.modules:
         return dtw_wavefront(a, b, lo, hi, squared)
     from .kernel import dtw_kernel  # numba: imported only for the large alignments that need it
 

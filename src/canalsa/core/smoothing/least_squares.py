@@ -6,14 +6,13 @@ not canals. :mod:`canalsa.core.smoothing.tangent_problem` uses it to turn crossi
 
 from __future__ import annotations
 
-import math
 from typing import Any, Callable
 
-import numba
 import numpy as np
 
+from .banded_cholesky import solve_banded_cholesky
 
-__all__ = ["solve_banded_cholesky", "levenberg_marquardt"]
+__all__ = ["levenberg_marquardt"]
 
 
 # An optimisation round stops when its last _STALL_STEPS accepted steps together lowered the
@@ -23,63 +22,17 @@ _RELATIVE_TOLERANCE = 1e-3
 _STALL_STEPS = 5
 
 
-@numba.njit(cache=True)
-def solve_banded_cholesky(band, rhs):
-    """Solve ``A x = rhs`` for symmetric positive definite ``A`` in row band storage
-    (``band[i, W - i + k] = A[i, k]`` for ``i - W <= k <= i``, (n, W + 1)); ``band`` is
-    overwritten by the Cholesky factor.
-
-    Returns ``(x, True)``, or ``(rhs, False)`` when ``A`` is not positive definite (or not
-    finite). A profile (skyline) factorisation: row i of the factor is zero left of row i's first
-    non-zero ``f_i``, so only ``sum_i (i - f_i)^2 / 2`` multiply-adds are needed over contiguous
-    rows. Few rows reach far (the band's width comes from a handful of distant pairs), so this
-    is about 7 times fewer than the full band's ``n W^2 / 2``; single-threaded, it is also
-    faster for a few hundred unknowns than a threaded LAPACK call, whose threads compete for a
-    busy machine's cores.
-    """
-    n, width = band.shape[0], band.shape[1] - 1
-    first = np.empty(n, np.int64)
-    for i in range(n):
-        first[i] = i
-        for c in range(width + 1):
-            if band[i, c] != 0.0:
-                first[i] = max(i - width + c, 0)
-                break
-    for i in range(n):
-        row_i, offset_i = band[i], width - i
-        for k in range(first[i], i + 1):
-            row_k, offset_k = band[k], width - k
-            total = row_i[offset_i + k]
-            for m in range(max(first[i], first[k]), k):
-                total -= row_i[offset_i + m] * row_k[offset_k + m]
-            if k < i:
-                row_i[offset_i + k] = total / row_k[width]
-            elif total > 0.0:
-                row_i[width] = math.sqrt(total)
-            else:
-                return rhs, False
-    x = rhs.copy()
-    for i in range(n):  # L y = rhs
-        for k in range(first[i], i):
-            x[i] -= band[i, width - i + k] * x[k]
-        x[i] /= band[i, width]
-    for i in range(n - 1, -1, -1):  # L^T x = y, one row of L at a time
-        x[i] /= band[i, width]
-        for k in range(first[i], i):
-            x[k] -= band[i, width - i + k] * x[i]
-    return x, True
-
-
 def levenberg_marquardt(
     evaluate: Callable[[np.ndarray], tuple[np.ndarray, Any]],
     linearise: Callable[[np.ndarray, Any], tuple[np.ndarray, np.ndarray]],
     x0: np.ndarray,
     max_evaluations: int,
+    solve: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, bool]] = solve_banded_cholesky,
 ) -> tuple[np.ndarray, Any, int]:
     """Minimise ``|r(x)|^2`` from ``x0``.
 
     Levenberg-Marquardt with Nielsen's damping update and a banded Cholesky solve
-    (:func:`solve_banded_cholesky`) of the normal equations, for problems whose ``J^T J`` is
+    (:func:`~canalsa.core.smoothing.banded_cholesky.solve_banded_cholesky`) of the normal equations, for problems whose ``J^T J`` is
     banded: one factorisation per step is then cheap, and unlike an iterative solver it is
     unaffected by stiff residuals. It stops at a vanishing gradient, when no step can lower the
     cost, when the last few accepted steps together gained less than 0.1 %, or after
@@ -98,6 +51,9 @@ def levenberg_marquardt(
         Start.
     max_evaluations : int
         Largest number of calls of ``evaluate``.
+    solve : callable
+        ``solve(band, rhs) -> (x, solved)`` for a damped normal matrix in the same storage;
+        default :func:`~canalsa.core.smoothing.banded_cholesky.solve_banded_cholesky`.
 
     Returns
     -------
@@ -121,7 +77,7 @@ def levenberg_marquardt(
             damping = 1e-3 * normal[:, -1].max()
         damped = normal.copy()
         damped[:, -1] += damping
-        step, solved = solve_banded_cholesky(damped, -gradient)
+        step, solved = solve(damped, -gradient)
         if not solved:  # an overflowing damping: no step can be taken
             break
         trial_residuals, trial_state = evaluate(x + step)

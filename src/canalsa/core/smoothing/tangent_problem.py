@@ -9,17 +9,18 @@ of disks apart with a soft hinge on their separation. The snapped end disks are 
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+import sys
+from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
 from ..canal import Canal
 from ..geometry import normalize
+from .banded_cholesky import solve_banded_cholesky
 from .crossings import crossing_pairs_of, reach_pairs
 from .least_squares import levenberg_marquardt
 from .smoothing_config import SmoothingConfig
+from .tangent_arrays import SINE_ROUNDING, NormalLayout, normal_matrix, tangents_and_residuals
 
 __all__ = ["TangentProblem", "make_problem", "evaluate", "normal_equations", "optimise_tangents"]
 
@@ -31,7 +32,15 @@ _OFFSETS = np.unique(np.round(np.geomspace(1, 4096, 40)).astype(int))
 # The sine of the angle between two disks is rounded off by this much, sqrt(sin^2 + e^2), so the
 # clearance stays smooth where the disks turn parallel (only pairs far from parallel ever meet
 # their margin: a disk of radius r clears a neighbour d away until sin ~ d / r).
-_SINE_ROUNDING = 1e-3
+_SINE_ROUNDING = SINE_ROUNDING
+
+#: Residual evaluations of one smoothing computed with numpy (:mod:`.tangent_arrays`); a longer
+#: optimisation (a canal with many crossings) continues with the numba kernels
+#: (:mod:`.tangent_kernels`), which give the same results, several times faster per evaluation,
+#: once their import is paid (about 0.5 s in a fresh process: more than ``canalsa build`` of
+#: the bundled demonstrations takes in all). Where numba is already imported, they run from the
+#: start.
+NUMPY_EVALUATIONS = 40
 
 # Crossing weight of the successive optimisation rounds, as multiples of the configured one.
 _WEIGHT_SCHEDULE = (0.01, 0.1, 1.0, 10.0)
@@ -59,6 +68,11 @@ class TangentProblem:
     margin: np.ndarray  # (P,) required separation, metres
     smoothness: float  # (smoothness length / spacing)^2
     crossing: float  # weight divided by the spacing
+    layout: NormalLayout = field(repr=False, compare=False, default=None)  # fixed part of J^T J's structure
+
+    def __post_init__(self):
+        if self.layout is None:
+            object.__setattr__(self, "layout", NormalLayout(self.free, self.column, self.triples))
 
 
 def make_problem(
@@ -126,48 +140,13 @@ def _plane_basis(normals: np.ndarray) -> np.ndarray:
     return np.stack([first, np.cross(normals, first)], axis=2)
 
 
-def evaluate(problem: TangentProblem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]:
-    """Tangents (N, 3) for unknowns ``x`` (2F,), ``dn/da`` (N, 3, 2) (zero if fixed), and their
-    residuals and separation pieces ``(slope, dM/dn_i, dM/dn_j)`` (:func:`_residuals_kernel`)."""
-    return _evaluate_kernel(
-        x, problem.start, problem.basis, problem.free, problem.reference, problem.triples, problem.pairs,
-        problem.chords, problem.chord_lengths, problem.radii, problem.margin, problem.smoothness, problem.crossing,
-    )  # fmt: skip
+def evaluate(
+    problem: TangentProblem, x: np.ndarray, compiled: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]:
+    """Tangents, their derivatives and the residuals at unknowns ``x`` (2F,).
 
-
-@numba.njit(cache=True)
-def _evaluate_kernel(x, start, basis, free, reference, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
-    tangents, derivative = _tangents_kernel(x, start, basis, free)
-    residuals, slope, grad_i, grad_j = _residuals_kernel(
-        tangents, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing
-    )
-    return tangents, derivative, residuals, (slope, grad_i, grad_j)
-
-
-@numba.njit(cache=True, inline="always")
-def _tangents_kernel(x, start, basis, free):
-    tangents = start.copy()
-    derivative = np.zeros((start.shape[0], 3, 2))
-    for f in range(free.shape[0]):
-        disk = free[f]
-        for k in range(3):
-            tangents[disk, k] = start[disk, k] + basis[f, k, 0] * x[2 * f] + basis[f, k, 1] * x[2 * f + 1]
-        norm = math.sqrt(tangents[disk, 0] ** 2 + tangents[disk, 1] ** 2 + tangents[disk, 2] ** 2)
-        for k in range(3):
-            tangents[disk, k] /= norm
-        for c in range(2):
-            along = 0.0
-            for k in range(3):
-                along += tangents[disk, k] * basis[f, k, c]
-            for k in range(3):
-                derivative[disk, k, c] = (basis[f, k, c] - tangents[disk, k] * along) / norm
-    return tangents, derivative
-
-
-@numba.njit(cache=True, inline="always")
-def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
-    """Residuals: fidelity (3F), smoothness (3M), separation (P); and the separation's pieces.
-
+    The residuals are fidelity (3F: ``n - reference`` of every free disk), smoothness (3M: the
+    second differences of the tangents, times ``smoothness``) and separation (P, one per pair).
     Disk j lies in front of the plane of disk i with a clearance ``G_a = a - r_j sin``, with
     ``a = D . n_i``, ``D = c_j - c_i`` and ``sin`` the sine of the angle between the disks
     (rounded off by :data:`_SINE_ROUNDING`, ``sqrt(1 - cos^2 + e^2)``, so that it stays smooth
@@ -180,151 +159,56 @@ def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii
     up to ``m``, then ``t - m / 2`` (C1, so pairs that meet the margin contribute nothing and the
     Gauss-Newton model stays good at the corner).
 
-    Returns ``residuals`` (3F + 3M + P,) and the separation's pieces: the hinge's slope ``h'``
-    (P,), ``dM / dn_i`` and ``dM / dn_j`` (P, 3).
+    Parameters
+    ----------
+    problem : TangentProblem
+    x : ndarray, shape (2F,)
+    compiled : bool
+        Compute with the numba kernels (:mod:`.tangent_kernels`) instead of numpy
+        (:mod:`.tangent_arrays`); the results are identical.
+
+    Returns
+    -------
+    tangents : ndarray, shape (N, 3)
+    derivative : ndarray, shape (N, 3, 2)
+        ``dn/da``, zero for the fixed disks.
+    residuals : ndarray, shape (3F + 3M + P,)
+    separation : tuple
+        The hinge's slope ``h'`` (P,), ``dM / dn_i`` and ``dM / dn_j`` (P, 3).
     """
-    n_free, n_triples, n_pairs = free.shape[0], triples.shape[0], pairs.shape[0]
-    residuals = np.empty(3 * n_free + 3 * n_triples + n_pairs)
-    for f in range(n_free):
-        for k in range(3):
-            residuals[3 * f + k] = n[free[f], k] - reference[free[f], k]
-    row = 3 * n_free
-    for m in range(n_triples):
-        middle = triples[m]
-        for k in range(3):
-            residuals[row + 3 * m + k] = smoothness * (n[middle - 1, k] - 2.0 * n[middle, k] + n[middle + 1, k])
-    row += 3 * n_triples
-    slope = np.empty(n_pairs)
-    grad_i = np.empty((n_pairs, 3))
-    grad_j = np.empty((n_pairs, 3))
-    for p in range(n_pairs):
-        i, j = pairs[p, 0], pairs[p, 1]
-        a = b = cos = 0.0
-        for k in range(3):
-            a += chords[p, k] * n[i, k]
-            b += chords[p, k] * n[j, k]
-            cos += n[i, k] * n[j, k]
-        sine = math.sqrt(max(1.0 - cos * cos, 0.0) + _SINE_ROUNDING * _SINE_ROUNDING)
-        g_a = a - radii[j] * sine
-        g_b = b - radii[i] * sine
-        half = 0.5 * (g_a - g_b)
-        tau = 0.5 * margin[p]
-        root = math.sqrt(half * half + tau * tau)
-        weight_a = 0.5 * (1.0 + half / root)
-        weight_b = 1.0 - weight_a
-        tilt = (weight_a * radii[j] + weight_b * radii[i]) * cos / sine
-        for k in range(3):
-            grad_i[p, k] = weight_a * chords[p, k] + tilt * n[j, k]
-            grad_j[p, k] = weight_b * chords[p, k] + tilt * n[i, k]
-        t = margin[p] - (0.5 * (g_a + g_b) + root - tau)
-        inside = min(max(t / margin[p], 0.0), 1.0)
-        value = t - 0.5 * margin[p] if t >= margin[p] else 0.5 * margin[p] * inside * inside
-        residuals[row + p] = crossing * value
-        slope[p] = inside
-    return residuals, slope, grad_i, grad_j
+    arguments = (
+        x, problem.start, problem.basis, problem.free, problem.reference, problem.triples, problem.pairs,
+        problem.chords, problem.chord_lengths, problem.radii, problem.margin, problem.smoothness, problem.crossing,
+    )  # fmt: skip
+    if compiled:
+        from .tangent_kernels import evaluate_kernel
+
+        return evaluate_kernel(*arguments)
+    return tangents_and_residuals(*arguments)
 
 
 def normal_equations(
-    problem: TangentProblem, derivative: np.ndarray, residuals: np.ndarray, separation: tuple
+    problem: TangentProblem, derivative: np.ndarray, residuals: np.ndarray, separation: tuple, compiled: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Newton normal matrix ``J^T J`` (lower band, (2F, W + 1)) and gradient ``J^T r`` (2F,).
 
-    ``J`` (R, 2F) is the Jacobian of :func:`_residuals_kernel` from ``dn/da`` (N, 3, 2). It is never
-    formed: each residual depends on the unknowns of one (fidelity), three (smoothness) or two
-    disks (separation), so ``J^T J`` is summed block by block, straight into row band storage
-    (``band[r, W - r + c] = (J^T J)[r, c]`` for ``c <= r``; the diagonal is the last column).
-    Separation rows with no slope are empty; the bandwidth ``W`` follows the farthest coupled
-    disks, mostly a few neighbours.
+    ``J`` (R, 2F) is the Jacobian of the residuals of :func:`evaluate` from ``dn/da`` (N, 3, 2).
+    It is never formed: each residual depends on the unknowns of one (fidelity), three
+    (smoothness) or two disks (separation), so ``J^T J`` is summed block by block, straight into
+    row band storage (``band[r, W - r + c] = (J^T J)[r, c]`` for ``c <= r``; the diagonal is the
+    last column). Separation rows with no slope are empty; the bandwidth ``W`` follows the
+    farthest coupled disks, mostly a few neighbours. ``compiled`` as in :func:`evaluate`.
     """
     slope, grad_i, grad_j = separation
-    return _normal_kernel(
+    arguments = (
         derivative, residuals, slope, grad_i, grad_j, problem.free, problem.column, problem.triples,
         problem.pairs, problem.smoothness, problem.crossing,
     )  # fmt: skip
+    if compiled:
+        from .tangent_kernels import normal_kernel
 
-
-@numba.njit(cache=True, inline="always")
-def _add_outer(band, c1, v1, c2, v2):
-    """Add the 2 x 2 block ``v1 v2^T`` at columns ``c1``, ``c2`` to the lower band of ``J^T J``."""
-    width = band.shape[1] - 1
-    for p in range(2):
-        for q in range(2):
-            if c1 + p >= c2 + q:
-                band[c1 + p, width - c1 - p + c2 + q] += v1[p] * v2[q]
-
-
-@numba.njit(cache=True, inline="always")
-def _add_rows(band, gradient, columns, rows, residual):
-    """Add one residual row to ``J^T J`` and ``J^T r``: its 1 x 2 blocks ``rows`` (K, 2) at the
-    unknowns of K disks, first columns ``columns`` (K,) (-1 for a fixed disk)."""
-    for e1 in range(columns.shape[0]):
-        if columns[e1] < 0:
-            continue
-        for c in range(2):
-            gradient[columns[e1] + c] += rows[e1, c] * residual
-        for e2 in range(columns.shape[0]):
-            if columns[e2] >= 0:
-                _add_outer(band, columns[e1], rows[e1], columns[e2], rows[e2])
-
-
-@numba.njit(cache=True, inline="always")
-def _band_width(column, triples, pairs, slope):
-    """Largest distance between coupled unknowns plus one (the lower bandwidth of ``J^T J``)."""
-    width = 1
-    for m in range(triples.shape[0]):
-        for o1 in range(-1, 2):
-            for o2 in range(-1, 2):
-                c1, c2 = column[triples[m] + o1], column[triples[m] + o2]
-                if c1 >= 0 and c2 >= 0:
-                    width = max(width, abs(c1 - c2) + 1)
-    for p in range(pairs.shape[0]):
-        c1, c2 = column[pairs[p, 0]], column[pairs[p, 1]]
-        if slope[p] > 0.0 and c1 >= 0 and c2 >= 0:
-            width = max(width, abs(c1 - c2) + 1)
-    return width
-
-
-@numba.njit(cache=True)
-def _normal_kernel(derivative, residuals, slope, grad_i, grad_j, free, column, triples, pairs, smoothness, crossing):
-    n_free, n_triples = free.shape[0], triples.shape[0]
-    band = np.zeros((2 * n_free, _band_width(column, triples, pairs, slope) + 1))
-    gradient = np.zeros(2 * n_free)
-    one = np.empty(1, np.int64)
-    rows1 = np.empty((1, 2))
-    for f in range(n_free):  # fidelity: three rows per free disk
-        one[0] = column[free[f]]
-        for h in range(3):
-            rows1[0, 0], rows1[0, 1] = derivative[free[f], h, 0], derivative[free[f], h, 1]
-            _add_rows(band, gradient, one, rows1, residuals[3 * f + h])
-    row = 3 * n_free
-    three = np.empty(3, np.int64)
-    rows3 = np.empty((3, 2))
-    coefficients = np.array([1.0, -2.0, 1.0])
-    for m in range(n_triples):  # smoothness: three rows per triple, three disks each
-        for e in range(3):
-            three[e] = column[triples[m] + e - 1]
-        for h in range(3):
-            for e in range(3):
-                for c in range(2):
-                    rows3[e, c] = smoothness * coefficients[e] * derivative[triples[m] + e - 1, h, c]
-            _add_rows(band, gradient, three, rows3, residuals[row + 3 * m + h])
-    row += 3 * n_triples
-    two = np.empty(2, np.int64)
-    rows2 = np.empty((2, 2))
-    for p in range(pairs.shape[0]):  # separation: one row per active pair, two disks
-        if slope[p] <= 0.0:
-            continue
-        scale = -crossing * slope[p]
-        for e in range(2):
-            disk = pairs[p, e]
-            two[e] = column[disk]
-            for c in range(2):
-                total = 0.0
-                for k in range(3):
-                    total += (grad_i[p, k] if e == 0 else grad_j[p, k]) * derivative[disk, k, c]
-                rows2[e, c] = scale * total
-        _add_rows(band, gradient, two, rows2, residuals[row + p])
-    return band, gradient
+        return normal_kernel(*arguments)
+    return normal_matrix(problem.layout, *arguments)
 
 
 def optimise_tangents(
@@ -338,33 +222,48 @@ def optimise_tangents(
     pairs at :data:`_OFFSETS` only) before the next, heavier round.
     """
     tangents = reference.copy()
-    evaluations = 0
     if fixed.all():
-        return tangents, evaluations
+        return tangents, 0
     extra = np.empty((0, 2), dtype=int)
     candidates = _candidate_pairs(canal.s, radii)
+    counter = _Evaluations()
     for factor in _WEIGHT_SCHEDULE:
         weight = factor * config.crossing_weight
         problem = make_problem(canal, radii, reference, tangents, fixed, config, weight, extra, candidates)
-        tangents, used = _solve(problem, config.max_iterations)
-        evaluations += used
+        tangents = _solve(problem, config.max_iterations, counter)
         if factor >= 1.0:
             crossing = crossing_pairs_of(canal.s, canal.centers, tangents, radii)
             if len(crossing) == 0:
                 break
             extra = _unique_pairs(np.vstack([extra, crossing]), canal.n_disks)
-    return tangents, evaluations
+    return tangents, counter.total
 
 
-def _solve(problem: TangentProblem, max_evaluations: int) -> tuple[np.ndarray, int]:
-    """Tangents (N, 3) minimising the problem's residuals from its start, and the evaluations used."""
+class _Evaluations:
+    """The residual evaluations of one smoothing so far, and whether to use the numba kernels."""
+
+    def __init__(self):
+        self.total = 0
+
+    @property
+    def compiled(self) -> bool:
+        return self.total >= NUMPY_EVALUATIONS or "numba" in sys.modules
+
+
+def _solve(problem: TangentProblem, max_evaluations: int, counter: _Evaluations) -> np.ndarray:
+    """Tangents (N, 3) minimising the problem's residuals from its start; ``counter`` counts the
+    evaluations."""
 
     def evaluate_at(x: np.ndarray) -> tuple[np.ndarray, tuple]:
-        tangents, derivative, residuals, separation = evaluate(problem, x)
+        tangents, derivative, residuals, separation = evaluate(problem, x, counter.compiled)
+        counter.total += 1
         return residuals, (tangents, derivative, separation)
 
     def linearise(residuals: np.ndarray, state: tuple) -> tuple[np.ndarray, np.ndarray]:
-        return normal_equations(problem, state[1], residuals, state[2])
+        return normal_equations(problem, state[1], residuals, state[2], counter.compiled)
 
-    _, state, evaluations = levenberg_marquardt(evaluate_at, linearise, np.zeros(2 * len(problem.free)), max_evaluations)
-    return state[0], evaluations
+    def solve(band: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, bool]:
+        return solve_banded_cholesky(band, rhs, counter.compiled)
+
+    _, state, _ = levenberg_marquardt(evaluate_at, linearise, np.zeros(2 * len(problem.free)), max_evaluations, solve)
+    return state[0]
