@@ -2,15 +2,17 @@
 
 A newcomer's first impression is how fast the command answers. Goals (issue 12): ``--help`` and
 ``--version`` in at most 0.3 s, ``build`` of the bundled demonstrations in at most 1 s, end to
-end, in a fresh process (numba kernels cached on disk after the first run).
+end, in a fresh process.
 
 Reported, each the median of fresh processes:
 
-* ``python_startup_s``, ``help_s``, ``version_s``, ``build_s`` (numba cache warm): wall and CPU;
-* ``build_cold_cache_s``: ``build`` with an empty numba cache (``NUMBA_CACHE_DIR``), so every
-  kernel is compiled: what the very first build after installing costs;
-* ``numba_first_load_s``: in one process, the first call of the cached DTW kernel (numba's
-  target set-up plus loading the cached machine code), against a later call;
+* ``python_startup_s``, ``help_s``, ``version_s``, ``build_s``: wall and CPU;
+* ``build_cold_cache_s``: ``build`` with an empty numba cache (``NUMBA_CACHE_DIR``): the very
+  first build after installing. The build of the bundled demonstrations imports neither numba
+  nor scipy (``tests/test_build_imports.py``), so it costs what a later build does;
+* ``numba_first_load_s``: in one process, the first call of the cached numba DTW kernel (numba's
+  import, its target set-up and loading the cached machine code), against a later call: what
+  an alignment beyond ``WAVEFRONT_CELLS`` cells, or a long smoothing, pays once;
 * ``subcommand_help_s``: ``canalsa SUBCOMMAND --help`` for each subcommand (must stay light);
 * ``subcommand_import_s``: the import of the modules each subcommand loads when it runs.
 
@@ -84,11 +86,15 @@ def _import_seconds(modules: list[str], repeats: int) -> float:
 
 _FIRST_LOAD = """
 import time
+import numpy as np
 from canalsa.tasks import bundled_demonstrations
-from canalsa.core.align import dtw
-a, b = (d.positions for d in bundled_demonstrations("relocation"))
-t = time.perf_counter(); dtw(a, b); first = time.perf_counter() - t
-t = time.perf_counter(); dtw(a, b); later = time.perf_counter() - t
+from canalsa.core.align.band import band_limits
+a, b = (np.ascontiguousarray(d.positions) for d in bundled_demonstrations("relocation"))
+lo, hi = band_limits(len(a), len(b), None)
+t = time.perf_counter()
+from canalsa.core.align.kernel import dtw_kernel
+dtw_kernel(a, b, lo, hi, False); first = time.perf_counter() - t
+t = time.perf_counter(); dtw_kernel(a, b, lo, hi, False); later = time.perf_counter() - t
 print(first, later)
 """
 
@@ -109,7 +115,7 @@ def run(repeats: int = 5) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         output = str(Path(folder) / "canal.npz")
         build = [*canalsa, "build", *demos, "-o", output, "--force"]
-        subprocess.run(build, check=True, capture_output=True)  # fills the numba cache
+        subprocess.run(build, check=True, capture_output=True)  # a first run writes the bytecode caches
         results = {
             "python_startup_s": _timed([sys.executable, "-c", "pass"], repeats),
             "help_s": _timed([*canalsa, "--help"], repeats),

@@ -588,3 +588,64 @@ def test_resampling_refuses_more_points_than_a_canal_can_have_before_allocating_
     line = CubicSpline([0.0, 1.0], [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0]])  # a kilometre
     with pytest.raises(DemonstrationError, match=f"more than {MAX_RESAMPLED_POINTS}"):
         resample_by_arc_length(line, 0.005)
+
+
+# --------------------------------------------------------------------------------------------
+# The numpy recursion (anti-diagonals) against the numba kernel
+# --------------------------------------------------------------------------------------------
+
+
+def _both_recursions(a, b, band, squared):
+    from canalsa.core.align.band import band_limits
+    from canalsa.core.align.kernel import dtw_kernel
+    from canalsa.core.align.wavefront import dtw_wavefront
+
+    a, b = np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float)
+    lo, hi = band_limits(len(a), len(b), band)
+    return dtw_wavefront(a, b, lo, hi, squared), dtw_kernel(a, b, lo, hi, squared)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(1, 70),
+    m=st.integers(1, 70),
+    dims=st.integers(1, 4),
+    band=st.one_of(st.none(), st.floats(0.0, 20.0)),
+    squared=st.booleans(),
+    rounded=st.booleans(),
+)
+def test_numpy_recursion_equals_the_numba_kernel_to_the_last_bit(seed, n, m, dims, band, squared, rounded):
+    """Same cost bits and path; rounded walks make many ties, which both break alike."""
+    rng = np.random.default_rng(seed)
+    a, b = np.cumsum(rng.normal(size=(n, dims)), axis=0), np.cumsum(rng.normal(size=(m, dims)), axis=0)
+    if rounded:
+        a, b = np.round(a), np.round(b)
+    (cost, path), (kernel_cost, kernel_path) = _both_recursions(a, b, band, squared)
+    assert np.float64(cost).tobytes() == np.float64(kernel_cost).tobytes()
+    np.testing.assert_array_equal(path, kernel_path)
+
+
+def test_numpy_recursion_equals_the_numba_kernel_on_the_bundled_demonstrations_and_overflow():
+    from canalsa.tasks import bundled_demonstrations
+
+    for task in ("relocation", "painting", "laundry"):
+        a, b = (d.positions for d in bundled_demonstrations(task))
+        (cost, path), (kernel_cost, kernel_path) = _both_recursions(a, b, None, False)
+        assert cost == kernel_cost and np.array_equal(path, kernel_path)
+    (cost, path), (kernel_cost, kernel_path) = _both_recursions(np.full((3, 3), 1e300), np.zeros((4, 3)), None, True)
+    assert math.isinf(cost) and math.isinf(kernel_cost) and path.shape == kernel_path.shape == (0, 2)
+
+
+def test_dtw_uses_numpy_up_to_its_cell_limit_and_numba_beyond(monkeypatch):
+    from canalsa.core import compiled
+    from canalsa.core.align import wavefront
+
+    calls = []
+    monkeypatch.setattr(compiled, "numba_imported", lambda: False)
+    monkeypatch.setattr(wavefront, "dtw_wavefront", lambda *args: calls.append("numpy") or (0.0, np.zeros((1, 2), int)))
+    a = np.zeros((30, 3))
+    wavefront.dtw_cells(a, a, *np.zeros((2, 30), np.int64), False)
+    monkeypatch.setattr(wavefront, "WAVEFRONT_CELLS", 899)
+    cost, path = wavefront.dtw_cells(a, a, np.zeros(30, np.int64), np.full(30, 29, np.int64), False)
+    assert calls == ["numpy"] and cost == 0.0 and len(path) == 30  # the kernel's diagonal

@@ -481,6 +481,77 @@ def test_optimiser_normal_equations_match_finite_differences():
     assert np.abs(gradient - numeric.T @ residuals).max() < 1e-5 * np.abs(gradient).max()
 
 
+def _pressed_corner_problem():
+    """A tangent problem on a tight corner, and unknowns at which many separations are active."""
+    from canalsa.core.smoothing import tangent_problem
+    from canalsa.core.smoothing.ends import reference_tangents
+
+    points = rounded_corner(radius=0.01, leg=0.08)
+    canal = canal_from_directrix(points, np.linspace(0.03, 0.05, len(points)))
+    config = SmoothingConfig()
+    window = config.end_window
+    ends = tuple(classify_end(canal.tangents[k], canal.centers[k]) for k in (slice(window), slice(-window, None)))
+    reference, fixed, _, _ = reference_tangents(canal.tangents, canal.s, canal.spacing, ends, config)
+    rng = np.random.default_rng(1)
+    start = normalize(reference + 0.2 * rng.normal(size=reference.shape))
+    start[fixed] = reference[fixed]
+    problem = tangent_problem.make_problem(canal, canal.radii, reference, start, fixed, config, 30.0, np.empty((0, 2), int))
+    return problem, 0.2 * rng.normal(size=2 * len(problem.free))
+
+
+def test_numpy_residuals_and_normal_equations_equal_the_numba_kernels_to_the_last_bit():
+    from canalsa.core.smoothing import tangent_problem
+    from canalsa.core.smoothing.tangent_arrays import SINE_ROUNDING
+
+    assert tangent_problem._SINE_ROUNDING == SINE_ROUNDING
+    problem, x = _pressed_corner_problem()
+    arrays = tangent_problem.evaluate(problem, x, compiled=False)
+    kernels = tangent_problem.evaluate(problem, x, compiled=True)
+    assert np.count_nonzero(arrays[3][0] > 0.0) > 10  # active separations
+    for mine, theirs in zip((*arrays[:3], *arrays[3]), (*kernels[:3], *kernels[3])):
+        assert mine.tobytes() == theirs.tobytes()
+    normal = tangent_problem.normal_equations(problem, arrays[1], arrays[2], arrays[3], compiled=False)
+    kernel_normal = tangent_problem.normal_equations(problem, arrays[1], arrays[2], arrays[3], compiled=True)
+    assert normal[0].shape == kernel_normal[0].shape and normal[0].shape[1] > 3
+    assert normal[0].tobytes() == kernel_normal[0].tobytes() and normal[1].tobytes() == kernel_normal[1].tobytes()
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 60), width=st.integers(0, 12), reach=st.integers(0, 4))
+def test_python_banded_cholesky_equals_the_numba_kernel_to_the_last_bit(seed, n, width, reach):
+    """Random profiles: a band of ``width`` with a few rows reaching ``reach`` times further."""
+    from canalsa.core.smoothing.banded_cholesky import solve_banded_cholesky
+
+    rng = np.random.default_rng(seed)
+    full = width * (1 + reach)
+    lower = np.tril(np.triu(rng.normal(size=(n, n)), -width))
+    for row in rng.choice(n, size=min(n, 3), replace=False):
+        lower[row, max(0, row - full) : row + 1] = rng.normal(size=row + 1 - max(0, row - full))
+    matrix = lower @ lower.T + (n if rng.random() < 0.9 else -n) * np.eye(n)  # sometimes not positive definite
+    band = np.array([[matrix[i, k] if k >= 0 else 0.0 for k in range(i - 2 * full, i + 1)] for i in range(n)])
+    rhs = rng.normal(size=n)
+    x, solved = solve_banded_cholesky(band, rhs)
+    kernel_x, kernel_solved = solve_banded_cholesky(band, rhs, compiled=True)
+    assert solved == kernel_solved and x.tobytes() == kernel_x.tobytes()
+
+
+@pytest.mark.parametrize("task", ["relocation", "painting"])
+def test_smoothing_in_numpy_equals_smoothing_with_the_numba_kernels(task, monkeypatch):
+    """Bit for bit, whichever code the optimiser runs (painting's canal has crossings to remove)."""
+    from canalsa.core import compiled
+    from canalsa.core.smoothing import tangent_problem
+
+    canal = build_canal(bundled_demonstrations(task))
+    results = {}
+    for use_numba in (False, True):
+        monkeypatch.setattr(compiled, "numba_imported", lambda: use_numba)
+        monkeypatch.setattr(tangent_problem, "NUMPY_EVALUATIONS", 0 if use_numba else 10**9)
+        results[use_numba] = smooth_canal(canal)
+    assert results[False].evaluations == results[True].evaluations > 0
+    for name in ("tangents", "radii", "x_axes", "y_axes", "handedness"):
+        assert getattr(results[False].canal, name).tobytes() == getattr(results[True].canal, name).tobytes(), name
+
+
 def test_banded_cholesky_solves_like_a_dense_solver():
     from canalsa.core.smoothing.banded_cholesky import solve_banded_cholesky
 

@@ -128,9 +128,9 @@ def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
 
 
 def rotate_vectors(quaternions: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """Vectors (N, 3) turned by unit quaternions (N, 4) (or one of either), row by row."""
+    """Vectors (N, 3) turned by unit quaternions (N, 4), row by row, or all by one quaternion."""
     matrices = rotation_matrices(quaternions)
     vectors = np.asarray(vectors, dtype=float).reshape(-1, 3)
-    if len(matrices) == 1 and len(vectors) > 1:
-        matrices = np.broadcast_to(matrices, (len(vectors), 3, 3))
-    return np.einsum("ijk,ik->ij", matrices, np.broadcast_to(vectors, (len(matrices), 3)))
+    if len(matrices) == 1:  # scipy's einsum reduces to this product for a single rotation
+        return vectors @ matrices[0].T
+    return np.einsum("ijk,ik->ij", matrices, vectors)

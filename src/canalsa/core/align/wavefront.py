@@ -13,10 +13,11 @@ and the numba kernel, which is faster per cell and needs 1 byte per cell instead
 from __future__ import annotations
 
 import math
-import sys
 
 import numpy as np
 from numpy.lib.stride_tricks import as_strided
+
+from .. import compiled as _compiled
 
 __all__ = ["WAVEFRONT_CELLS", "dtw_cells", "dtw_wavefront"]
 
@@ -31,7 +32,7 @@ def dtw_cells(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, squa
     where numba is imported already (both give the same result; arguments and result as
     :func:`~canalsa.core.align.kernel.dtw_kernel`).
     """
-    if len(a) * len(b) <= WAVEFRONT_CELLS and "numba" not in sys.modules:
+    if len(a) * len(b) <= WAVEFRONT_CELLS and not _compiled.numba_imported():
         return dtw_wavefront(a, b, lo, hi, squared)
     from .kernel import dtw_kernel  # numba: imported only for the large alignments that need it
 
@@ -47,14 +48,15 @@ def _skewed_local_costs(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.nda
     buffer = np.full(n * (n + m), math.inf)
     itemsize = buffer.itemsize
     local = as_strided(buffer, (n, m), ((n + m + 1) * itemsize, itemsize), writeable=True)
-    np.subtract(a[:, None, 0], b[None, :, 0], out=local)
-    np.square(local, out=local)
-    if a.shape[1] > 1:
-        term = np.empty((n, m))
-        for k in range(1, a.shape[1]):
-            np.subtract(a[:, None, k], b[None, :, k], out=term)
-            np.square(term, out=term)
-            local += term
+    with np.errstate(over="ignore"):  # an overflow gives inf, as in the kernel: the caller reports it
+        np.subtract(a[:, None, 0], b[None, :, 0], out=local)
+        np.square(local, out=local)
+        if a.shape[1] > 1:
+            term = np.empty((n, m))
+            for k in range(1, a.shape[1]):
+                np.subtract(a[:, None, k], b[None, :, k], out=term)
+                np.square(term, out=term)
+                local += term
     if not squared:
         np.sqrt(local, out=local)
     if lo.any() or (hi < m - 1).any():

@@ -9,11 +9,11 @@ of disks apart with a soft hinge on their separation. The snapped end disks are 
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import compiled as _compiled
 from ..canal import Canal
 from ..geometry import normalize
 from .banded_cholesky import solve_banded_cholesky
@@ -247,7 +247,7 @@ class _Evaluations:
 
     @property
     def compiled(self) -> bool:
-        return self.total >= NUMPY_EVALUATIONS or "numba" in sys.modules
+        return self.total >= NUMPY_EVALUATIONS or _compiled.numba_imported()
 
 
 def _solve(problem: TangentProblem, max_evaluations: int, counter: _Evaluations) -> np.ndarray:
