@@ -3,7 +3,9 @@
 Two demonstrations of the same motion recorded with 1k, 10k and 100k samples (100 s at 1 kHz)
 each: median build time, and the peak resident memory of a fresh process that builds once
 (issue budget: 2 x 100k in <= 5 s and <= 500 MB). The 1k pair is also timed in this process
-after warm-up (the 10 ms budget).
+after warm-up, with numba loaded (the 10 ms budget: the compiled DTW, as in a process that has
+numba already), and as a fresh ``canalsa build`` runs it, in numpy without importing numba
+(``build_1000_samples_numpy_ms``; the same canal).
 
 Run ``python benchmarks/bench_build.py``; prints one JSON object.
 """
@@ -82,12 +84,22 @@ def run() -> dict:
     """Measure the canal build; returns a JSON-ready dictionary."""
     results = {f"build_2x{n}_samples": _measure_in_fresh_process(n, 3 if n > 10_000 else 5) for n in SAMPLE_COUNTS}
     demos = human_like_pair(1000)
+    import canalsa.core.align.kernel  # noqa: F401  (numba loaded: the core takes its kernels)
+    from canalsa.core import compiled
+
+    numba_imported = compiled.numba_imported
+    compiled.numba_imported = lambda: False
+    try:
+        numpy_seconds = _median_seconds(lambda: build_canal(demos), 30)
+    finally:
+        compiled.numba_imported = numba_imported
     seconds = _median_seconds(lambda: build_canal(demos), 30)
     tracemalloc.start()
     build_canal(demos)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     results["build_1000_samples_median_ms"] = round(seconds * 1000, 3)
+    results["build_1000_samples_numpy_ms"] = round(numpy_seconds * 1000, 3)
     results["build_1000_samples_python_allocations_mb"] = round(peak / 2**20, 2)
     results["build_budget_ms"] = 10.0
     results["build_within_budget"] = seconds * 1000 <= 10.0

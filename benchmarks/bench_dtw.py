@@ -1,8 +1,12 @@
-"""Benchmark of canalsa's DTW kernel on 3-D random walks.
+"""Benchmark of canalsa's DTW on 3-D random walks: the numba kernel, and the numpy recursion.
 
 Run ``python benchmarks/bench_dtw.py``; it prints one JSON object. Times are medians after a
-warm-up call (which loads or compiles the numba kernel). Memory is the process's peak resident
-set size after each case, in MiB; the kernel itself needs about N * M bytes for its step matrix.
+warm-up call (which loads or compiles the numba kernel). Numba is imported first, so :func:`dtw`
+takes the kernel in every case, as in a process that has numba already (the simulator); the
+``_numpy`` case times the anti-diagonal recursion a fresh ``canalsa build`` runs instead, up to
+``WAVEFRONT_CELLS`` cells (the same result). Memory is the process's peak resident set size
+after each case, in MiB; the kernel needs about N * M bytes for its step matrix, the numpy
+recursion 16 bytes per cell.
 """
 
 from __future__ import annotations
@@ -15,6 +19,9 @@ import time
 import numpy as np
 
 from canalsa.core.align import dtw
+from canalsa.core.align.band import band_limits
+from canalsa.core.align.kernel import dtw_kernel  # noqa: F401  (numba loaded: dtw() takes the kernel)
+from canalsa.core.align.wavefront import dtw_wavefront
 
 #: (name, N, M, band, repeats)
 CASES = [
@@ -66,6 +73,18 @@ def run() -> dict:
             "repeats": repeats,
             "peak_rss_mib": round(_peak_rss_mib(), 1),
         }
+    a, b = _random_walk(rng, 1000), _random_walk(rng, 1000)
+    lo, hi = band_limits(1000, 1000, None)
+    times = []
+    for _ in range(9):
+        start = time.perf_counter()
+        dtw_wavefront(a, b, lo, hi, False)
+        times.append(time.perf_counter() - start)
+    results["dtw_1000x1000_numpy"] = {
+        "median_ms": round(1000.0 * statistics.median(times), 3),
+        "repeats": 9,
+        "peak_rss_mib": round(_peak_rss_mib(), 1),
+    }
     return results
 
 

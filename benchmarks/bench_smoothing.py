@@ -7,7 +7,10 @@ where absent. Each is built twice: with the spacing scaled to its extent (1/200)
 real recordings are in metres; e.g. needle threading gives 345 disks). The synthetic set, in
 arbitrary units beyond an arm's reach, is halved. Both the wall-clock and the process CPU time
 are given: on a busy machine the CPU time is the steadier of the two. Budget: 40 ms for ~365
-disks (issue 12; 0.37 s before the numba kernels).
+disks (issue 12; 0.37 s before the numba kernels). Numba is imported first, so the optimiser runs
+its numba kernels, as in a process that has numba already; ``median_cpu_ms_numpy`` is the CPU
+time of the numpy code a fresh ``canalsa build`` runs instead (the same result), for the
+bundled canals.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import numpy as np
 import scipy.io
 
 from canalsa import Demonstration
+from canalsa.core import compiled
 from canalsa.core.build import build_canal
 from canalsa.core.canal_config import CanalConfig
 from canalsa.core.smoothing import smooth_canal
@@ -43,6 +47,22 @@ def _tlgc_canals() -> dict:
         canals[f"tlgc/{path.stem}"] = build_canal(demos, CanalConfig(spacing=extent / 200, radius_floor=extent / 500))
         canals[f"tlgc_5mm/{path.stem}"] = build_canal(demos)
     return canals
+
+
+def _cpu_ms_without_numba(canal, repeats: int) -> float:
+    """Median CPU milliseconds of smoothing as a process without numba does it."""
+    numba_imported = compiled.numba_imported
+    compiled.numba_imported = lambda: False
+    try:
+        smooth_canal(canal)
+        cpu_times = []
+        for _ in range(repeats):
+            cpu_started = time.process_time()
+            smooth_canal(canal)
+            cpu_times.append(time.process_time() - cpu_started)
+    finally:
+        compiled.numba_imported = numba_imported
+    return round(statistics.median(cpu_times) * 1000, 2)
 
 
 def _measure(canal, repeats: int) -> dict:
@@ -70,9 +90,13 @@ def _measure(canal, repeats: int) -> dict:
 
 def run(repeats: int = 5) -> dict:
     """Smooth every bundled task canal and every TLGC canal; returns a JSON-ready dictionary."""
+    import canalsa.core.smoothing.cholesky_kernel  # noqa: F401  (numba loaded: the kernels run)
+
     canals = {f"task/{task}": build_canal(bundled_demonstrations(task)) for task in TASKS}
     canals.update(_tlgc_canals())
     results = {name: _measure(canal, repeats) for name, canal in canals.items()}
+    for task in TASKS:
+        results[f"task/{task}"]["median_cpu_ms_numpy"] = _cpu_ms_without_numba(canals[f"task/{task}"], repeats)
     results["budget_ms_per_365_disks"] = BUDGET_MS
     results["all_within_budget"] = all(
         r["median_cpu_ms"] <= BUDGET_MS * max(1.0, r["disks"] / 365) for r in results.values() if isinstance(r, dict)
