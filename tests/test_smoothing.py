@@ -535,6 +535,31 @@ def test_python_banded_cholesky_equals_the_numba_kernel_to_the_last_bit(seed, n,
     assert solved == kernel_solved and x.tobytes() == kernel_x.tobytes()
 
 
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), parallel=st.booleans())
+def test_numpy_crossing_test_equals_the_numba_kernel(seed, parallel):
+    from canalsa.core.smoothing import crossing_kernel, crossings
+
+    assert crossing_kernel.PARALLEL_SINE == crossings.PARALLEL_SINE
+    rng = np.random.default_rng(seed)
+    n = 300
+    centers = rng.normal(scale=0.04, size=(n, 3))
+    normals = normalize(rng.normal(size=(n, 3)))
+    if parallel:  # every other disk parallel to the previous one, some of them coplanar
+        normals[1::2] = normals[::2]
+        centers[1::4] = centers[::4] + 0.01 * np.cross(normals[::4], [0.0, 0.0, 1.0])
+    radii = rng.uniform(0.005, 0.05, n)
+    pairs = np.column_stack([np.arange(n - 1), np.arange(1, n)])
+    pairs = np.vstack([pairs, rng.integers(0, n, size=(2000, 2))])
+    from canalsa.core import compiled
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(compiled, "numba_imported", lambda: False)  # the numpy test, even with numba loaded
+        verdicts = crossings._pairs_intersect(pairs, centers, normals, radii)
+    assert 0 < verdicts.sum() < len(pairs)
+    np.testing.assert_array_equal(verdicts, crossing_kernel.pairs_intersect_kernel(pairs, centers, normals, radii))
+
+
 @pytest.mark.parametrize("task", ["relocation", "painting"])
 def test_smoothing_in_numpy_equals_smoothing_with_the_numba_kernels(task, monkeypatch):
     """Bit for bit, whichever code the optimiser runs (painting's canal has crossings to remove)."""

@@ -96,10 +96,12 @@ def solve_banded_cholesky(band: np.ndarray, rhs: np.ndarray, compiled: bool = Fa
         The solution, or ``rhs`` when ``A`` is not positive definite (or not finite).
     solved : bool
     """
-    width = band.shape[1] - 1
-    rows = np.asarray(band, dtype=float).tolist()
-    starts = _profile_starts(rows, width)
-    if compiled or sum((i - f) * (i - f + 1) for i, f in enumerate(starts)) > 2 * PYTHON_OPERATIONS:
+    if not compiled:
+        width = band.shape[1] - 1
+        rows = np.asarray(band, dtype=float).tolist()
+        starts = _profile_starts(rows, width)
+        compiled = sum((i - f) * (i - f + 1) for i, f in enumerate(starts)) > 2 * PYTHON_OPERATIONS
+    if compiled:
         from .cholesky_kernel import cholesky_kernel
 
         return cholesky_kernel(np.array(band, dtype=float), np.asarray(rhs, dtype=float))

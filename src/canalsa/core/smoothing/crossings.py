@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import compiled as _compiled
 from ..canal import Canal
 
 __all__ = [
@@ -72,8 +73,13 @@ def _pairs_intersect(pairs: np.ndarray, centers: np.ndarray, normals: np.ndarray
     """:func:`disks_intersect` of index pairs (P, 2) of disks: bool (P,).
 
     Vectorised over the pairs, every quantity computed as one pair's scalar test would
-    (component by component, in the same order), so the verdicts do not depend on it.
+    (component by component, in the same order), so the verdicts equal those of the numba
+    kernel (:mod:`.crossing_kernel`), which runs instead where numba is imported already.
     """
+    if _compiled.numba_imported():
+        from .crossing_kernel import pairs_intersect_kernel
+
+        return pairs_intersect_kernel(pairs, centers, normals, radii)
     i, j = pairs[:, 0], pairs[:, 1]
     ca, na, ra = centers[i], normals[i], radii[i]
     cb, nb, rb = centers[j], normals[j], radii[j]

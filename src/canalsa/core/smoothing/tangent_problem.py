@@ -9,7 +9,8 @@ of disks apart with a soft hinge on their separation. The snapped end disks are 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import functools
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -68,11 +69,11 @@ class TangentProblem:
     margin: np.ndarray  # (P,) required separation, metres
     smoothness: float  # (smoothness length / spacing)^2
     crossing: float  # weight divided by the spacing
-    layout: NormalLayout = field(repr=False, compare=False, default=None)  # fixed part of J^T J's structure
 
-    def __post_init__(self):
-        if self.layout is None:
-            object.__setattr__(self, "layout", NormalLayout(self.free, self.column, self.triples))
+    @functools.cached_property
+    def layout(self) -> NormalLayout:
+        """The fixed part of the structure of ``J^T J`` (numpy's normal equations only)."""
+        return NormalLayout(self.free, self.column, self.triples)
 
 
 def make_problem(
