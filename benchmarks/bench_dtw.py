@@ -6,7 +6,7 @@ takes the kernel in every case, as in a process that has numba already (the simu
 ``_numpy`` case times the anti-diagonal recursion a fresh ``canalsa build`` runs instead, up to
 ``WAVEFRONT_CELLS`` cells (the same result). Memory is the process's peak resident set size
 after each case, in MiB; the kernel needs about N * M bytes for its step matrix, the numpy
-recursion 16 bytes per cell.
+recursion about 40 bytes per cell.
 """
 
 from __future__ import annotations

@@ -6,8 +6,9 @@ additions and minima as the numba kernel (:func:`~canalsa.core.align.kernel.dtw_
 same order, so cost and path are identical to the last bit (``tests/test_align.py`` checks it).
 It needs no compilation, and ``import numba`` plus loading its cached kernels costs a fresh
 ``canalsa build`` about half a second, more than the alignment itself: :func:`dtw_cells` uses
-this for up to :data:`WAVEFRONT_CELLS` cells (the bundled demonstrations have about 0.7 million)
-and the numba kernel, which is faster per cell and needs 1 byte per cell instead of 16, beyond.
+this for up to :data:`WAVEFRONT_CELLS` cells (the bundled demonstrations have 0.5 to 0.9 million)
+and the numba kernel, which is faster per cell and needs 1 byte per cell instead of about 40,
+beyond.
 """
 
 from __future__ import annotations
@@ -21,8 +22,9 @@ from .. import compiled as _compiled
 
 __all__ = ["WAVEFRONT_CELLS", "dtw_cells", "dtw_wavefront"]
 
-#: Largest N x M for which :func:`dtw_cells` uses the numpy recursion (about 32 MB of work arrays).
-WAVEFRONT_CELLS = 2_000_000
+#: Largest N x M for which :func:`dtw_cells` uses the numpy recursion: its work arrays take about
+#: 40 bytes per cell (60 MB here; the numba kernel's, 1 byte).
+WAVEFRONT_CELLS = 1_500_000
 
 
 def dtw_cells(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, squared: bool) -> tuple[float, np.ndarray]:

@@ -20,6 +20,7 @@ __all__ = ["evaluate_kernel", "normal_kernel"]
 
 @numba.njit(cache=True)
 def evaluate_kernel(x, start, basis, free, reference, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
+    """:func:`~canalsa.core.smoothing.tangent_problem.evaluate` (tangents, ``dn/da``, residuals, separation)."""
     tangents, derivative = _tangents_kernel(x, start, basis, free)
     residuals, slope, grad_i, grad_j = _residuals_kernel(
         tangents, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing
@@ -150,6 +151,7 @@ def _band_width(column, triples, pairs, slope):
 
 @numba.njit(cache=True)
 def normal_kernel(derivative, residuals, slope, grad_i, grad_j, free, column, triples, pairs, smoothness, crossing):
+    """:func:`~canalsa.core.smoothing.tangent_problem.normal_equations`: the band and the gradient."""
     n_free, n_triples = free.shape[0], triples.shape[0]
     band = np.zeros((2 * n_free, _band_width(column, triples, pairs, slope) + 1))
     gradient = np.zeros(2 * n_free)
