@@ -16,6 +16,10 @@ Reported, each the median of fresh processes:
 * ``subcommand_help_s``: ``canalsa SUBCOMMAND --help`` for each subcommand (must stay light);
 * ``subcommand_import_s``: the import of the modules each subcommand loads when it runs.
 
+The child processes run with bytecode caching on (``PYTHONDONTWRITEBYTECODE`` removed), as an
+installed package has its ``.pyc`` files: otherwise every run compiles canalsa's modules again
+(about 0.07 s of CPU time).
+
 Run ``python benchmarks/bench_cli.py`` (``--repeats N``); prints one JSON object.
 """
 
@@ -59,9 +63,14 @@ def _seconds(command: list[str], repeats: int, env: dict | None = None, before=N
     return _timed(command, repeats, env, before)["wall"]
 
 
+#: The children's environment: this one with bytecode caching on.
+CHILD_ENV = {name: value for name, value in os.environ.items() if name != "PYTHONDONTWRITEBYTECODE"}
+
+
 def _timed(command: list[str], repeats: int, env: dict | None = None, before=None) -> dict[str, float]:
     """Median wall and CPU (user + system) seconds of ``command``; CPU time is what a busy machine
     inflates least (on 2 shared cores the wall time can be several times the CPU time)."""
+    env = CHILD_ENV if env is None else env
     walls, cpus = [], []
     for _ in range(repeats):
         if before is not None:
@@ -79,7 +88,7 @@ def _import_seconds(modules: list[str], repeats: int) -> float:
     code = f"import time; t = time.perf_counter(); import {', '.join(modules)}; print(time.perf_counter() - t)"
     values = []
     for _ in range(repeats):
-        output = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+        output = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True, env=CHILD_ENV)
         values.append(float(output.stdout.strip()))
     return statistics.median(values)
 
@@ -102,7 +111,7 @@ print(first, later)
 def _numba_first_load(repeats: int) -> dict:
     firsts, laters = [], []
     for _ in range(repeats):
-        output = subprocess.run([sys.executable, "-c", _FIRST_LOAD], check=True, capture_output=True, text=True)
+        output = subprocess.run([sys.executable, "-c", _FIRST_LOAD], check=True, capture_output=True, text=True, env=CHILD_ENV)
         first, later = map(float, output.stdout.split())
         firsts.append(first)
         laters.append(later)
@@ -115,7 +124,7 @@ def run(repeats: int = 5) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         output = str(Path(folder) / "canal.npz")
         build = [*canalsa, "build", *demos, "-o", output, "--force"]
-        subprocess.run(build, check=True, capture_output=True)  # a first run writes the bytecode caches
+        subprocess.run(build, check=True, capture_output=True, env=CHILD_ENV)  # writes the bytecode caches
         results = {
             "python_startup_s": _timed([sys.executable, "-c", "pass"], repeats),
             "help_s": _timed([*canalsa, "--help"], repeats),
@@ -127,7 +136,7 @@ def run(repeats: int = 5) -> dict:
         def empty_cache() -> None:
             subprocess.run(["rm", "-rf", str(cold)], check=True)
 
-        env = dict(os.environ, NUMBA_CACHE_DIR=str(cold))
+        env = dict(CHILD_ENV, NUMBA_CACHE_DIR=str(cold))
         results["build_cold_cache_s"] = _timed(build, max(1, repeats // 2), env=env, before=empty_cache)
     results["numba_first_load_s"] = _numba_first_load(3)
     results["subcommand_help_s"] = {name: _seconds([*canalsa, *name.split(), "--help"], 3) for name in SUBCOMMANDS}
