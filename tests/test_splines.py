@@ -92,3 +92,34 @@ def test_rotation_helpers_equal_scipy_to_the_last_bit(seed, count):
     same(rotations.rotation_matrices(q.as_quat()), q.as_matrix())
     same(rotations.rotate_vectors(q.as_quat(), vectors), q.apply(vectors))
     same(rotations.rotate_vectors(q.as_quat()[:1], vectors), q[:1].apply(vectors))
+
+
+class _ScipyRotationSpline:
+    """scipy's RotationSpline behind this package's interface (quaternions in and out)."""
+
+    def __init__(self, times, quaternions):
+        self._spline = ScipyRotationSpline(times, Rotation.from_quat(quaternions))
+
+    def __call__(self, times):
+        return self._spline(np.atleast_1d(times)).as_quat()
+
+
+def test_bundled_canals_equal_those_built_with_scipys_splines(monkeypatch):
+    """What changed when the build stopped importing scipy: positions, tangents, radii and axes
+    not at all; orientations and their spread by round-off only (the rotation spline's solve)."""
+    from canalsa.core.align import step_filter
+    from canalsa.core.build import build_canal
+    from canalsa.core.smoothing import smooth_canal
+    from canalsa.tasks import bundled_demonstrations
+
+    for task in ("relocation", "painting", "laundry"):
+        demos = bundled_demonstrations(task)
+        ours = smooth_canal(build_canal(demos)).canal
+        with monkeypatch.context() as patch:
+            patch.setattr(step_filter, "not_a_knot_spline", lambda x, y: CubicSpline(x, y, axis=0, bc_type="not-a-knot"))
+            patch.setattr(step_filter, "RotationSpline", _ScipyRotationSpline)
+            scipys = smooth_canal(build_canal(demos)).canal
+        for name in ("s", "centers", "tangents", "radii", "x_axes", "y_axes", "handedness", "gripper", "demonstrations"):
+            assert getattr(ours, name).tobytes() == getattr(scipys, name).tobytes(), (task, name)
+        assert np.abs(ours.orientations - scipys.orientations).max() <= 1e-12
+        assert np.abs(ours.orientation_spread - scipys.orientation_spread).max() <= 1e-12
