@@ -501,9 +501,6 @@ def _pressed_corner_problem():
 
 def test_numpy_residuals_and_normal_equations_equal_the_numba_kernels_to_the_last_bit():
     from canalsa.core.smoothing import tangent_problem
-    from canalsa.core.smoothing.tangent_arrays import SINE_ROUNDING
-
-    assert tangent_problem._SINE_ROUNDING == SINE_ROUNDING
     problem, x = _pressed_corner_problem()
     arrays = tangent_problem.evaluate(problem, x, compiled=False)
     kernels = tangent_problem.evaluate(problem, x, compiled=True)
@@ -540,7 +537,6 @@ def test_python_banded_cholesky_equals_the_numba_kernel_to_the_last_bit(seed, n,
 def test_numpy_crossing_test_equals_the_numba_kernel(seed, parallel):
     from canalsa.core.smoothing import crossing_kernel, crossings
 
-    assert crossing_kernel.PARALLEL_SINE == crossings.PARALLEL_SINE
     rng = np.random.default_rng(seed)
     n = 300
     centers = rng.normal(scale=0.04, size=(n, 3))

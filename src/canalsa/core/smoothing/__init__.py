@@ -16,7 +16,8 @@
    that takes the first free disk's tangent onto the aligned one, over ``transition_fraction``
    of the length or longer where that turn needs it (at most ``max_transition_turn`` per disk).
 3. **Remove crossings by optimisation.** The tangents of every disk outside the aligned ends are
-   optimised (Levenberg-Marquardt with analytic, banded normal equations; numba kernels):
+   optimised (Levenberg-Marquardt with analytic, banded normal equations; numpy, or numba
+   kernels with the same results where numba is loaded already):
    stay close to the reference, keep the tangents smooth (second differences), and
    keep every pair of disks within reach of each other *separated*: one of the two lies
    entirely on its own side of the other's plane, by a clearance of ``crossing_margin`` times
@@ -34,8 +35,11 @@ horizontal disks both are horizontal. The snap is faded into the transition by r
 about the tangent, so they stay continuous. See ``docs/smoothing.md`` for the derivations.
 
 Modules, in the order of the steps: :mod:`.ends` (classify and snap the ends),
-:mod:`.crossings` (which disks cross), :mod:`.tangent_problem` (the crossing removal as least
-squares) solved by :mod:`.least_squares` (a generic banded Levenberg-Marquardt),
+:mod:`.crossings` (which disks cross; :mod:`.crossing_kernel`, its numba twin),
+:mod:`.tangent_problem` (the crossing removal as least squares; its residuals and normal
+equations in :mod:`.tangent_arrays`, numpy, and :mod:`.tangent_kernels`, numba) solved by
+:mod:`.least_squares` (a generic banded Levenberg-Marquardt) with :mod:`.banded_cholesky`
+(:mod:`.cholesky_kernel`, numba),
 :mod:`.margin` (how far apart the disks stay), :mod:`.radius_fallback` (the last resort), :mod:`.axis_snapping` (the new correction axes),
 :mod:`.smooth` (:func:`smooth_canal`) and :mod:`.smoothing_config`.
 """

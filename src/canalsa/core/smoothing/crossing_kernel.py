@@ -12,7 +12,7 @@ import math
 import numba
 import numpy as np
 
-PARALLEL_SINE = 1e-12  # must equal crossings.PARALLEL_SINE (a test checks it)
+from .crossings import PARALLEL_SINE
 
 __all__ = ["pairs_intersect_kernel"]
 

@@ -15,7 +15,8 @@ import numpy as np
 
 __all__ = ["tangents_and_residuals", "NormalLayout", "normal_matrix"]
 
-# Must equal tangent_problem._SINE_ROUNDING (a test checks it); not imported, to avoid a cycle.
+#: The sine of the angle between two disks is rounded off by this much, ``sqrt(sin^2 + e^2)``
+#: (:func:`.tangent_problem.evaluate` says why).
 SINE_ROUNDING = 1e-3
 
 
