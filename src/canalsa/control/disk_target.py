@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 from ..core.canal import Disk
-from ..core.geometry import dot3, scale3
+from ..core.geometry import dot3
 from ..core.mapping import MappedAxes
 from .correction import elastic_step, shrink_back_excess
 from .session_log import SessionLog
@@ -38,8 +38,7 @@ def _plane_matrix(axes: MappedAxes, disk: Disk) -> tuple[float, float, float, fl
     ``(m_ax jx + m_ay jy, m_bx jx + m_by jy)`` times the correction speed, the mapped world
     directions projected on the disk.
     """
-    right = scale3(axes.a_x.tolist(), axes.d_x)
-    forward = scale3(axes.a_y.tolist(), axes.d_y)
+    right, forward = axes.right_components, axes.forward_components
     x, y = disk.x_axis, disk.y_axis
     return dot3(right, x), dot3(forward, x), dot3(right, y), dot3(forward, y)
 

@@ -26,7 +26,17 @@ from .canal_config import CanalConfig
 from .canal_file import CANAL_ARRAYS, CANAL_SCHEMA_VERSION, READABLE_SCHEMA_VERSIONS, read_canal, write_canal
 from .demos import MAX_COORDINATE
 from .disk import Disk, coordinates_on_disk, point_on_disk
-from .geometry import cross3, in_plane3, read_only, slerp3, slerp_quaternion, unit3
+from .geometry import (
+    cross3,
+    dot3,
+    in_plane3,
+    quaternion_dot,
+    read_only,
+    slerp3_on_arc,
+    slerp_arc,
+    slerp_quaternion_on_arc,
+    unit3,
+)
 
 __all__ = ["Canal", "Disk", "CANAL_SCHEMA_VERSION", "READABLE_SCHEMA_VERSIONS"]
 
@@ -92,6 +102,7 @@ class Canal:
         # Plain-Python copies for the controller's per-tick queries (numpy is slow on 3-vectors).
         set_(self, "_s_list", self.s.tolist())
         set_(self, "_rows", self._row_tuples())
+        set_(self, "_arcs", self._interval_arcs())
 
     # ----------------------------------------------------------------- construction checks
     def _check_shapes(self) -> None:
@@ -151,6 +162,14 @@ class Canal:
             )
         ]
 
+    def _interval_arcs(self) -> list[tuple[tuple[float, float], ...]]:
+        """Per interval, the slerp arcs of its tangents, x axes and orientations (fixed by the disks)."""
+        rows = self._rows
+        return [
+            (slerp_arc(dot3(t0, t1)), slerp_arc(dot3(x0, x1)), slerp_arc(quaternion_dot(q0, q1)))
+            for (_, t0, x0, _, _, q0), (_, t1, x1, _, _, q1) in zip(rows[:-1], rows[1:])
+        ]
+
     # ----------------------------------------------------------------------- basic facts
     @property
     def n_disks(self) -> int:
@@ -171,19 +190,19 @@ class Canal:
         """``s`` limited to ``[0, length]``; NaN maps to 0."""
         if not s == s:  # NaN
             return 0.0
-        return min(max(float(s), 0.0), self.length)
+        return min(max(float(s), 0.0), self._s_list[-1])
 
     def _locate(self, s: float) -> tuple[int, float]:
-        """Interval index ``i`` in ``[0, N-2]`` and weight ``t`` in [0, 1] of arc length ``s``."""
-        s = self.clip_s(s)
-        i = bisect.bisect_right(self._s_list, s) - 1
-        i = min(max(i, 0), self.n_disks - 2)
-        s0, s1 = self._s_list[i], self._s_list[i + 1]
+        """Interval index ``i`` in ``[0, N-2]`` and weight ``t`` in [0, 1] of ``s`` (:meth:`clip_s` applied)."""
+        s_list = self._s_list
+        i = bisect.bisect_right(s_list, s) - 1
+        i = min(max(i, 0), len(s_list) - 2)
+        s0, s1 = s_list[i], s_list[i + 1]
         return i, (s - s0) / (s1 - s0)
 
     def index_at(self, s: float) -> int:
         """Index of the stored disk nearest to arc length ``s`` (clipped to the canal)."""
-        i, t = self._locate(s)
+        i, t = self._locate(self.clip_s(s))
         return i + 1 if t > 0.5 else i
 
     # ------------------------------------------------------------------- interpolation
@@ -193,25 +212,27 @@ class Canal:
         Centre and radius are linear between stored disks; tangent, correction axes and
         orientation are slerped, then the axes are re-orthogonalised against the tangent.
         """
+        s = self.clip_s(s)
         i, t = self._locate(s)
         c0, t0, x0, y0, r0, q0 = self._rows[i]
         c1, t1, x1, y1, r1, q1 = self._rows[i + 1]
+        tangent_arc, x_arc, orientation_arc = self._arcs[i]
         u = 1.0 - t
         center = (u * c0[0] + t * c1[0], u * c0[1] + t * c1[1], u * c0[2] + t * c1[2])
-        tangent = slerp3(t0, t1, t)
-        x_axis = unit3(in_plane3(slerp3(x0, x1, t), tangent))
+        tangent = slerp3_on_arc(t0, t1, t, tangent_arc)
+        x_axis = unit3(in_plane3(slerp3_on_arc(x0, x1, t, x_arc), tangent))
         y_axis = cross3(tangent, x_axis)
         if y_axis[0] * y0[0] + y_axis[1] * y0[1] + y_axis[2] * y0[2] < 0.0:
             y_axis = (-y_axis[0], -y_axis[1], -y_axis[2])
         return Disk(
-            s=self.clip_s(s),
+            s=s,
             index=i + 1 if t > 0.5 else i,
             center=center,
             tangent=tangent,
             x_axis=x_axis,
             y_axis=y_axis,
             radius=u * r0 + t * r1,
-            orientation=slerp_quaternion(q0, q1, t),
+            orientation=slerp_quaternion_on_arc(q0, q1, t, orientation_arc),
         )
 
     def point(self, s: float, rho: float, phi: float) -> np.ndarray:

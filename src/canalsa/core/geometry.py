@@ -41,8 +41,12 @@ __all__ = [
     "unit3",
     "in_plane3",
     "any_perpendicular3",
+    "slerp_arc",
     "slerp3",
+    "slerp3_on_arc",
+    "quaternion_dot",
     "slerp_quaternion",
+    "slerp_quaternion_on_arc",
 ]
 
 WORLD_X = np.array([1.0, 0.0, 0.0])
@@ -238,12 +242,27 @@ def any_perpendicular3(normal: Vector3) -> Vector3:
     return tuple(any_perpendicular(np.array(normal, dtype=float)).tolist())
 
 
+def slerp_arc(dot: float) -> tuple[float, float]:
+    """The arc of a slerp between unit vectors whose dot product is ``dot``.
+
+    Returns ``(omega, sin(omega))``, ``omega`` the angle between them in ``[0, pi]``, radians:
+    what :func:`slerp3` and :func:`slerp_quaternion` compute first, so that a caller
+    interpolating the same pair many times (the canal, every tick) computes it once.
+    """
+    omega = math.acos(max(-1.0, min(1.0, dot)))
+    return omega, math.sin(omega)
+
+
 def slerp3(a: Vector3, b: Vector3, t: float) -> Vector3:
     """Spherical linear interpolation between unit 3-vectors (``a`` itself when they coincide)."""
-    omega = math.acos(max(-1.0, min(1.0, dot3(a, b))))
+    return slerp3_on_arc(a, b, t, slerp_arc(dot3(a, b)))
+
+
+def slerp3_on_arc(a: Vector3, b: Vector3, t: float, arc: tuple[float, float]) -> Vector3:
+    """:func:`slerp3` with the pair's ``arc`` (:func:`slerp_arc`) known."""
+    omega, sin_omega = arc
     if omega < 1e-9:
         return a
-    sin_omega = math.sin(omega)
     wa = math.sin((1.0 - t) * omega) / sin_omega
     wb = math.sin(t * omega) / sin_omega
     x, y, z = wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2]
@@ -251,13 +270,23 @@ def slerp3(a: Vector3, b: Vector3, t: float) -> Vector3:
     return (x / norm, y / norm, z / norm)
 
 
+def quaternion_dot(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    """Dot product of two quaternions ``(x, y, z, w)``."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+
+
 def slerp_quaternion(a: tuple[float, ...], b: tuple[float, ...], t: float) -> tuple[float, float, float, float]:
     """Slerp of unit quaternions ``(x, y, z, w)`` in the same hemisphere, in plain floats."""
-    dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
-    omega = math.acos(max(-1.0, min(1.0, dot)))
+    return slerp_quaternion_on_arc(a, b, t, slerp_arc(quaternion_dot(a, b)))
+
+
+def slerp_quaternion_on_arc(
+    a: tuple[float, ...], b: tuple[float, ...], t: float, arc: tuple[float, float]
+) -> tuple[float, float, float, float]:
+    """:func:`slerp_quaternion` with the pair's ``arc`` (:func:`slerp_arc`) known."""
+    omega, sin_omega = arc
     if omega < 1e-9:
         return a
-    sin_omega = math.sin(omega)
     wa = math.sin((1.0 - t) * omega) / sin_omega
     wb = math.sin(t * omega) / sin_omega
     q = (wa * a[0] + wb * b[0], wa * a[1] + wb * b[1], wa * a[2] + wb * b[2], wa * a[3] + wb * b[3])

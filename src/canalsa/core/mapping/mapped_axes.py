@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import FrozenInstanceError
 from typing import ClassVar, Protocol
 
 import numpy as np
@@ -27,7 +27,6 @@ MAPPING_CASES = ("fixed", "horizontal", "vertical-facing", "vertical-sideways", 
 VIEW_ALIGNED_MIN_ANGLE = math.radians(15.0)
 
 
-@dataclass(frozen=True, eq=False)
 class MappedAxes:
     """The world directions driven by the two stick axes on one disk.
 
@@ -39,10 +38,12 @@ class MappedAxes:
     lie in the disk plane but need not be orthogonal (they are at least
     :data:`VIEW_ALIGNED_MIN_ANGLE` apart).
 
+    Immutable: setting an attribute raises :class:`dataclasses.FrozenInstanceError`.
+
     Parameters
     ----------
     a_x, a_y : array_like, shape (3,)
-        Unit directions in world coordinates, stored as read-only arrays.
+        Unit directions in world coordinates, read back as read-only arrays.
     d_x, d_y : float
         Signs, +1 or -1.
     case : str
@@ -52,24 +53,23 @@ class MappedAxes:
     ------
     ConfigError
         For a non-unit or non-finite direction, a sign other than +-1, or an unknown case.
+
+    Notes
+    -----
+    The controller maps every tick and reads the arrays rarely (for display), so the
+    directions are kept as float triples and :attr:`a_x`, :attr:`a_y` are built on first use.
     """
 
-    a_x: np.ndarray
-    d_x: float
-    a_y: np.ndarray
-    d_y: float
-    case: str
-    _right: Vector3 = field(init=False, repr=False)
-    _forward: Vector3 = field(init=False, repr=False)
+    __slots__ = ("case", "d_x", "d_y", "_x", "_y", "_right", "_forward", "_arrays")
 
-    def __post_init__(self) -> None:
-        a_x = unit_components(self.a_x, "a_x", "MappedAxes")
-        a_y = unit_components(self.a_y, "a_y", "MappedAxes")
-        d_x = direction_sign(self.d_x, "d_x")
-        d_y = direction_sign(self.d_y, "d_y")
-        if self.case not in MAPPING_CASES:
-            raise ConfigError(f"unknown case {self.case!r}", "MappedAxes", f"Use one of {list(MAPPING_CASES)}")
-        self._store(a_x, d_x, a_y, d_y)
+    def __init__(self, a_x: ArrayLike, d_x: float, a_y: ArrayLike, d_y: float, case: str) -> None:
+        x = unit_components(a_x, "a_x", "MappedAxes")
+        y = unit_components(a_y, "a_y", "MappedAxes")
+        d_x = direction_sign(d_x, "d_x")
+        d_y = direction_sign(d_y, "d_y")
+        if case not in MAPPING_CASES:
+            raise ConfigError(f"unknown case {case!r}", "MappedAxes", f"Use one of {list(MAPPING_CASES)}")
+        self._store(x, d_x, y, d_y, case)
 
     @classmethod
     def _of_checked(cls, a_x: Vector3, d_x: float, a_y: Vector3, d_y: float, case: str) -> "MappedAxes":
@@ -80,19 +80,54 @@ class MappedAxes:
         are ``1.0`` or ``-1.0`` and ``case`` is one of :data:`MAPPING_CASES`.
         """
         axes = object.__new__(cls)
-        object.__setattr__(axes, "case", case)
-        axes._store(a_x, d_x, a_y, d_y)
+        axes._store(a_x, d_x, a_y, d_y, case)
         return axes
 
-    def _store(self, a_x: Vector3, d_x: float, a_y: Vector3, d_y: float) -> None:
-        """Set the fields from checked values (the frozen dataclass's way)."""
+    def _store(self, a_x: Vector3, d_x: float, a_y: Vector3, d_y: float, case: str) -> None:
+        """Set the attributes from checked values (bypassing :meth:`__setattr__`)."""
         set_field = object.__setattr__
-        set_field(self, "a_x", read_only(a_x))
-        set_field(self, "a_y", read_only(a_y))
+        set_field(self, "case", case)
         set_field(self, "d_x", d_x)
         set_field(self, "d_y", d_y)
+        set_field(self, "_x", a_x)
+        set_field(self, "_y", a_y)
         set_field(self, "_right", scale3(a_x, d_x))
         set_field(self, "_forward", scale3(a_y, d_y))
+        set_field(self, "_arrays", None)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise FrozenInstanceError(f"cannot assign to field {name!r}")
+
+    def __delattr__(self, name: str) -> None:
+        raise FrozenInstanceError(f"cannot delete field {name!r}")
+
+    def __repr__(self) -> str:
+        return f"MappedAxes(a_x={self.a_x!r}, d_x={self.d_x!r}, a_y={self.a_y!r}, d_y={self.d_y!r}, case={self.case!r})"
+
+    def _read_only_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._arrays is None:
+            object.__setattr__(self, "_arrays", (read_only(self._x), read_only(self._y)))
+        return self._arrays
+
+    @property
+    def a_x(self) -> np.ndarray:
+        """Direction driven by stick right (before the sign ``d_x``), read-only, shape (3,)."""
+        return self._read_only_arrays()[0]
+
+    @property
+    def a_y(self) -> np.ndarray:
+        """Direction driven by stick forward (before the sign ``d_y``), read-only, shape (3,)."""
+        return self._read_only_arrays()[1]
+
+    @property
+    def right_components(self) -> Vector3:
+        """:attr:`right_direction` as a float triple (no array is built)."""
+        return self._right
+
+    @property
+    def forward_components(self) -> Vector3:
+        """:attr:`forward_direction` as a float triple (no array is built)."""
+        return self._forward
 
     @property
     def right_direction(self) -> np.ndarray:
