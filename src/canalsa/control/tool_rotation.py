@@ -29,10 +29,20 @@ class ToolRotation:
     def __init__(self, log: SessionLog, rate: float) -> None:
         self._log = log
         self._rate = rate
-        #: The offset, rad.
-        self.angle = 0.0
+        self._set_angle(0.0)
         self._total = 0.0
         self._hold: tuple[float, float] | None = None  # (start time, total angle at the start)
+
+    @property
+    def angle(self) -> float:
+        """The offset, rad."""
+        return self._angle
+
+    def _set_angle(self, angle: float) -> None:
+        """Set the offset and the sine and cosine of its half (read every tick, changed only here)."""
+        self._angle = angle
+        half = 0.5 * angle
+        self._half_sin, self._half_cos = math.sin(half), math.cos(half)
 
     def turn(self, turn: int, dt: float, t: float) -> None:
         """Turn by ``turn`` (+1 clockwise, -1 counter-clockwise, 0 none) for ``dt`` s up to time ``t``.
@@ -44,7 +54,7 @@ class ToolRotation:
                 self._hold = (t, self._total)
             step = turn * self._rate * dt
             self._total += step
-            self.angle = math.remainder(self.angle + step, math.tau)
+            self._set_angle(math.remainder(self.angle + step, math.tau))
         elif self._hold is not None:
             start, total = self._hold
             self._log.record("rotation", t, start=start, duration=t - start, angle=self._total - total)
@@ -53,6 +63,5 @@ class ToolRotation:
     def orientation(self, quaternion: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
         """``quaternion`` (x, y, z, w) turned by the offset about its own ``z`` axis."""
         qx, qy, qz, qw = quaternion
-        half = 0.5 * self.angle
-        sz, cz = math.sin(half), math.cos(half)
+        sz, cz = self._half_sin, self._half_cos
         return (qx * cz + qy * sz, qy * cz - qx * sz, qw * sz + qz * cz, qw * cz - qz * sz)

@@ -149,6 +149,11 @@ class _Decision(NamedTuple):
     left: bool | None
 
 
+#: The decisions without a side, by ``swapped``: made once, not on every tick.
+_HORIZONTAL = (_Decision("horizontal", False, None), _Decision("horizontal", True, None))
+_FACING = (_Decision("vertical-facing", False, None), _Decision("vertical-facing", True, None))
+
+
 class DynamicMapping:
     """The paper's Dynamic Input Mapping (Algorithm 1), made stable.
 
@@ -256,7 +261,7 @@ class DynamicMapping:
             was_swapped,
             self._pairing_ratio,
         )
-        return _Decision("horizontal", swapped, None), d_x, d_y
+        return _HORIZONTAL[swapped], d_x, d_y
 
     def _vertical(
         self, c: Vector3, x: Vector3, y: Vector3, view: ViewFrame, previous: _Decision | None
@@ -276,7 +281,7 @@ class DynamicMapping:
         was_facing = previous.case == "vertical-facing" if was_vertical else None
         facing_margin = _band_margin(was_facing, config.angle_hysteresis)
         if _inside_band(angle_to_forward, config.facing_band, facing_margin):
-            return _Decision("vertical-facing", swapped, None), sign_of(along_right), d_y
+            return _FACING[swapped], sign_of(along_right), d_y
         ox, oy = (0.0, 0.0) if config.reference == "base" else view._origin[:2]
         side = rx * (c[0] - ox) + ry * (c[1] - oy)
         was_left = previous.left if previous is not None and previous.case == "vertical-sideways" else None
