@@ -454,40 +454,41 @@ class SharedController:
 
     # ------------------------------------------------------------------------ command
     def _command(self, dt: float) -> Command:
-        disk = self._disk
-        target = self._on_disk.point(disk)
+        disk, on_disk, progress, tilt = self._disk, self._on_disk, self._progress, self._tilt
+        target = on_disk.point(disk)
         limiter = self._limiter
         previous = limiter.position
         position, clamped = clamp_to_disk(
-            limiter.step(target, dt), disk.center, disk.tangent, disk.radius + self._on_disk.excess_limit
+            limiter.step(target, dt), disk.center, disk.tangent, disk.radius + on_disk.excess_limit
         )
         if clamped:
             self._distance_clamped += 1
             limiter.correct(position, dt, previous)
         axes = self._latched if self._latched is not None else self._current_axes()
+        rho = on_disk.rho
         return Command(
             position=position,
-            orientation=self._tilt.orientation(self._tool.orientation(disk.orientation)),
+            orientation=tilt.orientation(self._tool.orientation(disk.orientation)),
             gripper=self._gripper,
             state=self._state,
-            s=self._progress.s,
+            s=progress.s,
             disk_index=disk.index,
-            rho=self._on_disk.rho,
-            phi=self._on_disk.phi,
-            out_of_canal=self._on_disk.rho > 1.0,
+            rho=rho,
+            phi=on_disk.phi,
+            out_of_canal=rho > 1.0,
             mapping_case=axes.case,
             mapped_axes=axes,
-            speed_level=self._progress.level,
+            speed_level=progress.level,
             speed=self._speed,
-            direction=self._progress.direction,
+            direction=progress.direction,
             target=target,
             rotation_offset=self._tool.angle,
             demonstrated_gripper=None if self._grippers is None else self._grippers[disk.index],
             time=self._time,
-            reaching=self._on_disk.reaching,
+            reaching=on_disk.reaching,
             mode=self._mode,
-            tilt_offset=self._tilt.offset,
-            tilt=self._tilt.angle,
+            tilt_offset=tilt.offset,
+            tilt=tilt.angle,
         )
 
     # ------------------------------------------------------------------------ helpers
