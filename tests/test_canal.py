@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 from canalsa.core.build import canal_from_directrix
 from canalsa.core.canal import Canal
+from canalsa.core.geometry import slerp3, slerp_quaternion
 from canalsa.errors import CanalFileError
 from canalsa.core.ratio import carry_point
 
@@ -46,6 +47,19 @@ def test_interpolated_disk_frame_is_orthonormal(s):
     np.testing.assert_allclose(frame @ frame.T, np.eye(3), atol=1e-9)
     assert abs(np.linalg.norm(disk.orientation) - 1) < 1e-12
     assert ARCH.radii.min() - 1e-12 <= disk.radius <= ARCH.radii.max() + 1e-12
+
+
+@settings(max_examples=100)
+@given(s_values)
+def test_interpolation_with_the_stored_arcs_is_the_plain_slerp(s):
+    """The per-interval slerp arcs computed once give each disk to the bit (``slerp3`` on the pair)."""
+    disk = ARCH.disk_at(s)
+    i = min(max(int(np.searchsorted(ARCH.s, disk.s, side="right")) - 1, 0), ARCH.n_disks - 2)
+    t = (disk.s - ARCH.s[i]) / (ARCH.s[i + 1] - ARCH.s[i])
+    tangents = [tuple(v) for v in ARCH.tangents[i : i + 2].tolist()]
+    orientations = [tuple(v) for v in ARCH.orientations[i : i + 2].tolist()]
+    assert disk.tangent == slerp3(tangents[0], tangents[1], t)
+    assert disk.orientation == slerp_quaternion(orientations[0], orientations[1], t)
 
 
 def test_disk_at_stored_arc_length_returns_the_stored_disk():

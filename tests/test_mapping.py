@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -458,6 +459,18 @@ def test_mappings_give_the_value_the_checked_constructor_gives():
             assert (mapped.d_x, mapped.d_y, mapped.case) == (checked.d_x, checked.d_y, checked.case)
             assert not mapped.a_x.flags.writeable and not mapped.a_y.flags.writeable
             assert repr(mapped) == repr(checked)
+
+
+def test_mapped_axes_are_immutable_and_their_arrays_read_only():
+    mapped = DynamicMapping().map((0.5, 0.0, 0.3), Z, X, Y, ViewFrame.front())
+    for name, value in (("case", "fixed"), ("d_x", -mapped.d_x), ("a_x", Y), ("_right", (0.0, 1.0, 0.0))):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(mapped, name, value)
+    with pytest.raises(ValueError):
+        mapped.a_x[0] = 1.0
+    assert mapped.a_x is mapped.a_x  # built once
+    np.testing.assert_array_equal(mapped.right_components, mapped.right_direction)
+    np.testing.assert_array_equal(mapped.forward_components, mapped.forward_direction)
 
 
 @pytest.mark.parametrize(
