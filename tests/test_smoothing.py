@@ -447,7 +447,9 @@ def test_end_fraction_is_configurable():
     assert np.abs(result.canal.tangents[inside, 2]).max() < 0.999
 
 
-def test_optimiser_normal_equations_match_finite_differences():
+def _pressed_corner_problem(seed: int = 1):
+    """A tangent problem on a tight corner, and unknowns (drawn with ``seed``) at which many
+    separations are active."""
     from canalsa.core.smoothing import tangent_problem
     from canalsa.core.smoothing.ends import reference_tangents
 
@@ -457,11 +459,17 @@ def test_optimiser_normal_equations_match_finite_differences():
     window = config.end_window
     ends = tuple(classify_end(canal.tangents[k], canal.centers[k]) for k in (slice(window), slice(-window, None)))
     reference, fixed, _, _ = reference_tangents(canal.tangents, canal.s, canal.spacing, ends, config)
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(seed)
     start = normalize(reference + 0.2 * rng.normal(size=reference.shape))
     start[fixed] = reference[fixed]
     problem = tangent_problem.make_problem(canal, canal.radii, reference, start, fixed, config, 30.0, np.empty((0, 2), int))
-    x = 0.2 * rng.normal(size=2 * len(problem.free))
+    return problem, 0.2 * rng.normal(size=2 * len(problem.free))
+
+
+def test_optimiser_normal_equations_match_finite_differences():
+    from canalsa.core.smoothing import tangent_problem
+
+    problem, x = _pressed_corner_problem(seed=0)
     _, derivative, residuals, separation = tangent_problem.evaluate(problem, x)
     assert np.count_nonzero(residuals[-len(problem.pairs):]) > 10  # separation terms are active
     band, gradient = tangent_problem.normal_equations(problem, derivative, residuals, separation)
@@ -481,26 +489,9 @@ def test_optimiser_normal_equations_match_finite_differences():
     assert np.abs(gradient - numeric.T @ residuals).max() < 1e-5 * np.abs(gradient).max()
 
 
-def _pressed_corner_problem():
-    """A tangent problem on a tight corner, and unknowns at which many separations are active."""
-    from canalsa.core.smoothing import tangent_problem
-    from canalsa.core.smoothing.ends import reference_tangents
-
-    points = rounded_corner(radius=0.01, leg=0.08)
-    canal = canal_from_directrix(points, np.linspace(0.03, 0.05, len(points)))
-    config = SmoothingConfig()
-    window = config.end_window
-    ends = tuple(classify_end(canal.tangents[k], canal.centers[k]) for k in (slice(window), slice(-window, None)))
-    reference, fixed, _, _ = reference_tangents(canal.tangents, canal.s, canal.spacing, ends, config)
-    rng = np.random.default_rng(1)
-    start = normalize(reference + 0.2 * rng.normal(size=reference.shape))
-    start[fixed] = reference[fixed]
-    problem = tangent_problem.make_problem(canal, canal.radii, reference, start, fixed, config, 30.0, np.empty((0, 2), int))
-    return problem, 0.2 * rng.normal(size=2 * len(problem.free))
-
-
 def test_numpy_residuals_and_normal_equations_equal_the_numba_kernels_to_the_last_bit():
     from canalsa.core.smoothing import tangent_problem
+
     problem, x = _pressed_corner_problem()
     arrays = tangent_problem.evaluate(problem, x, compiled=False)
     kernels = tangent_problem.evaluate(problem, x, compiled=True)

@@ -52,17 +52,8 @@ def _tangents_kernel(x, start, basis, free):
 def _residuals_kernel(n, reference, free, triples, pairs, chords, lengths, radii, margin, smoothness, crossing):
     """Residuals: fidelity (3F), smoothness (3M), separation (P); and the separation's pieces.
 
-    Disk j lies in front of the plane of disk i with a clearance ``G_a = a - r_j sin``, with
-    ``a = D . n_i``, ``D = c_j - c_i`` and ``sin`` the sine of the angle between the disks
-    (rounded off by :data:`SINE_ROUNDING`, ``sqrt(1 - cos^2 + e^2)``, so that it stays smooth
-    where the disks turn parallel); disk i lies behind the plane of j with a clearance
-    ``G_b = b - r_i sin``, ``b = D . n_j``. Either being positive keeps the pair apart; the
-    separation is a smooth maximum that never exceeds the larger,
-    ``M = (G_a + G_b)/2 + sqrt(((G_a - G_b)/2)^2 + tau^2) - tau``, with ``tau`` half the pair's
-    margin ``m`` (metres, ``crossing_margin`` times their distance along the canal). Its
-    residual is ``crossing * h(m - M)``, ``h`` the soft hinge: zero below 0, ``t^2 / (2 m)``
-    up to ``m``, then ``t - m / 2`` (C1, so pairs that meet the margin contribute nothing and the
-    Gauss-Newton model stays good at the corner).
+    The terms are those of :func:`~canalsa.core.smoothing.tangent_problem.evaluate` (its
+    docstring gives the clearances, the smooth maximum and the soft hinge).
 
     Returns ``residuals`` (3F + 3M + P,) and the separation's pieces: the hinge's slope ``h'``
     (P,), ``dM / dn_i`` and ``dM / dn_j`` (P, 3).
