@@ -39,6 +39,7 @@ from canalsa.users import (
     sample_participants,
     task_plan,
 )
+from canalsa.users.motor import SMALLEST_PUSH
 from canalsa.users.goals import intended_drawing, intended_labels, laundry_plan, painting_plan, relocation_plan
 
 VIEW = ViewFrame.front()
@@ -361,3 +362,71 @@ def test_populations_stretch_the_same_people():
         Population("bad", reaction=0.0)
     with pytest.raises(ConfigError, match="unknown population"):
         sample_participants(1, population="martians")
+
+
+# --- care: the careful approach and the gentle re-aim ------------------------------------------
+def _correction_time(user) -> float:
+    """Time the participant spent correcting towards the targets, s."""
+    return sum(reach.end - reach.start for reach in user.reaches)
+
+
+def test_care_lengthens_the_corrections_monotonically_and_still_reaches(straight_canal):
+    from canalsa.users import Population
+
+    base = sample_participant(2, 0)
+    times = []
+    for care in (1.0, 2.0, 4.0):
+        participant = Population("careful", care=care).apply(base)
+        assert participant.approach_radius == pytest.approx(care * base.approach_radius)
+        assert participant.reaim_push == pytest.approx(min(1.0, 1.0 / care))
+        user, _ = reach_targets(straight_canal, mapping_from_name("view-aligned"), "adaptive", participant, limit=120.0)
+        assert user.finished and all(r.how == "reached" for r in user.reaches)
+        times.append(_correction_time(user))
+    assert times[0] < times[1] < times[2]
+    assert times[2] > 1.5 * times[0]  # a real slow-down, not noise
+
+
+def test_after_noticing_a_wrong_direction_the_participant_re_aims_gently(straight_canal):
+    participant = dataclasses.replace(sample_participant(0, 0), reaim_push=0.1, magnitude_noise=0.0, think_time=0.2)
+    controller = SharedController(straight_canal, Rotated90(), VIEW)
+    user = SimulatedUser(participant, make_model("expectation", participant),
+                         Perception(straight_canal, VIEW, participant.reaction_time), reach_plan(TARGETS))  # fmt: skip
+    # the largest stick a push of size reaim_push gives (Hand.push, without magnitude noise)
+    size = SMALLEST_PUSH + (1.0 - SMALLEST_PUSH) * participant.reaim_push
+    dz = participant.deadzone
+    gentle = ((dz + (participant.max_deflection - dz) * size) - dz) / (1.0 - dz)
+    after_notice, before_notice, notices = [], [], 0
+    for _ in range(6_000):
+        intent = user.poll(controller.time)
+        magnitude = math.hypot(*intent.stick)
+        if magnitude > 0.0:
+            (after_notice if notices and len(after_notice) < 10 * notices else before_notice).append(magnitude)
+        user.observe(controller.tick(0.01, intent))
+        notices = user.notices
+        if user.finished:
+            break
+    assert user.finished and notices > 0
+    assert max(after_notice) <= gentle + 1e-9  # the first pushes after each notice: gentle
+    assert max(before_notice) > 2.0 * gentle  # the others may be firm
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-math.pi, math.pi), st.floats(-1.0, 3.0), st.floats(0.0, 1.0), st.integers(0, 30),
+       st.sampled_from([1.0, 2.5]), st.sampled_from([0.5, 1.0, 6.0]))  # fmt: skip
+def test_pushes_stay_in_the_unit_disk_and_finite(angle, size, dt, number, spread, care):
+    from canalsa.users import Population
+
+    participant = Population("extreme", noise=3.0, spread=spread, care=care).apply(sample_participant(number, 3))
+    hand = Hand(participant, participant.rng(4))
+    for _ in range(5):
+        stick = hand.push(np.array([math.cos(angle), math.sin(angle)]), size, dt)
+        assert all(math.isfinite(v) for v in stick)
+        assert math.hypot(*stick) <= 1.0 + 1e-12
+
+
+def test_spread_never_makes_a_participant_give_up_a_goal_within_a_second():
+    from canalsa.users import Population
+
+    wide = sample_participants(40, seed=0, population=Population("wide", spread=2.5))
+    assert min(p.stall_time for p in wide) >= 1.0
+    assert max(p.stall_time for p in wide) > PARAMETER_RANGES["stall_time"][1]  # still wider upwards

@@ -1,8 +1,8 @@
 """Calibrate, then predict: fit the simulated participants on the paper's GeoSACS column.
 
 The honest test of the simulation is to fit it on one column of the paper's Table I and judge it
-on the other. :func:`calibrate` searches the six knobs of a :class:`~canalsa.users.Population`
-(reaction, noise, trial and error, learning, pause, spread) so that the ``geosacs`` condition of a small study
+on the other. :func:`calibrate` searches the seven knobs of a :class:`~canalsa.users.Population`
+(reaction, noise, trial and error, learning, pause, spread, care) so that the ``geosacs`` condition of a small study
 matches the paper's GeoSACS column (:data:`~canalsa.evaluation.paper.PAPER_TABLE_I`): means and
 SDs of completion and correction time, objects placed and laundry score. :func:`predict` then
 runs ``ours`` with the same participants (same seed, same population) and compares it with the
@@ -62,6 +62,7 @@ KNOB_BOUNDS: dict[str, tuple[float, float]] = {
     "learning": (0.25, 4.0),
     "pause": (0.5, 12.0),
     "spread": (0.5, 2.5),
+    "care": (0.5, 6.0),
 }
 
 #: Search methods of :func:`calibrate` (a grid is chosen by giving candidates).

@@ -136,8 +136,12 @@ def calibrate_command(
     ),
     force: bool = force_option("Write into --output even if it holds files, replacing them (instead of a new OUTPUT-2)."),
     candidates: str = typer.Option(
-        "", help="A grid instead of a search: populations as reaction/noise/trial_and_error/learning/pause/spread, "
-        "comma-separated, e.g. '1/1/1/1/1/1,0.6/0.6/0.5/2/3/1.5'."
+        "", help="A grid instead of a search: populations as reaction/noise/trial_and_error/learning/pause/spread/care, "
+        "comma-separated, e.g. '1/1/1/1/1/1/1,0.6/0.6/0.5/2/3/1.5/2'."
+    ),
+    start: str = typer.Option(
+        "", help="Start the search at a preset (e.g. paper-geosacs-fit) or at knobs as in --candidates; "
+        "default: all knobs 1."
     ),
 ) -> None:
     """Fit the simulated participants on the paper's GeoSACS column, then predict its 'ours' column."""
@@ -158,15 +162,23 @@ def calibrate_command(
         console.print(f"loss {evaluation.loss:8.3f}  ({knobs})  after {time.perf_counter() - started:.0f} s")
 
     grid = [_population_of(text, f"candidate {k}") for k, text in enumerate(names_of([candidates.replace(";", ",")]), 1)]
+    first = _start_of(start) if start else None
     fit = calibrate(config, evaluations=evaluations, jobs=jobs, name="calibrated", on_evaluation=show,
-                    candidates=grid or None, method=method)  # fmt: skip
+                    candidates=grid or None, method=method, start=first)  # fmt: skip
     prediction = predict(config, fit.population, jobs=jobs, fitted=fit.best.results)
     path = write_calibration(fit, prediction, out, time.perf_counter() - started)
     console.print(f"wrote [bold]{path}[/bold]")
 
 
+def _start_of(text: str):
+    """``--start``: a preset's name (:data:`~canalsa.users.POPULATIONS`), else knobs as ``--candidates``."""
+    from ..users import POPULATIONS
+
+    return POPULATIONS[text] if text in POPULATIONS else _population_of(text, "--start")
+
+
 def _population_of(text: str, name: str):
-    """``"0.6/0.6/0.5/2/3/1.5"`` -> the population with those knobs (:data:`~canalsa.users.KNOB_NAMES`)."""
+    """``"0.6/0.6/0.5/2/3/1.5/2"`` -> the population with those knobs (:data:`~canalsa.users.KNOB_NAMES`)."""
     from ..users import Population
     from .calibration import KNOBS
 
@@ -176,5 +188,5 @@ def _population_of(text: str, name: str):
     except ValueError:
         values = []
     if len(values) != len(KNOBS):
-        raise ConfigError(f"candidate {text!r}", "--candidates", f"Give {'/'.join(KNOBS)}, e.g. 1/1/1/1/1/1")
+        raise ConfigError(f"candidate {text!r}", name, f"Give {'/'.join(KNOBS)}, e.g. 1/1/1/1/1/1/1")
     return Population(name, **dict(zip(KNOBS, values)))

@@ -7,9 +7,9 @@ remember what worked. :func:`sample_participants` draws them: participant ``k`` 
 always the same person, whatever the number of participants drawn (its generator is
 ``numpy.random.default_rng([s, k])``).
 
-A :class:`Population` scales the ranges the parameters are drawn from with six knobs (how slow,
+A :class:`Population` scales the ranges the parameters are drawn from with seven knobs (how slow,
 how noisy, how much trial and error, how fast they learn, how long they stop to think before a
-step, how different the people are from each other); :data:`POPULATIONS` holds the named
+step, how different the people are from each other, how carefully they approach a goal); :data:`POPULATIONS` holds the named
 presets, among them the one calibrated on the paper's GeoSACS column (``docs/evaluation.md``).
 The same seed gives the same people in every population: only the ranges stretch.
 
@@ -69,6 +69,7 @@ _HARD_LIMITS: dict[str, tuple[float, float]] = {
     "forgetting": (0.5, 0.995),
     "practice": (0.0, 0.6),
     "notice_angle": (math.radians(20.0), math.radians(120.0)),
+    "stall_time": (1.0, math.inf),
 }
 
 
@@ -125,6 +126,10 @@ class Participant:
     think_time : float
         Pause before each correction at an end of the canal (grasp, release, stroke): the
         participant looks at the scene and plans what to do next, s.
+    reaim_push : float
+        After noticing a wrong direction, the participant re-aims with pushes no harder than
+        this (the push size of :meth:`canalsa.users.motor.Hand.push`, in (0, 1]) until they see
+        the robot go the right way for a while; 1 (default): no gentler than usual.
     """
 
     number: int
@@ -148,6 +153,7 @@ class Participant:
     guess_sign: float = 1.0
     hesitation: float = 0.5
     think_time: float = 1.0
+    reaim_push: float = 1.0
 
     def __post_init__(self) -> None:
         where = f"Participant {self.number}"
@@ -171,6 +177,7 @@ class Participant:
             (self.guess_sign in (1.0, -1.0), "guess_sign", "+1 or -1"),
             (self.hesitation >= 0.0, "hesitation", ">= 0"),
             (self.think_time >= 0.0, "think_time", ">= 0"),
+            (0.0 < self.reaim_push <= 1.0, "reaim_push", "in (0, 1]"),
         ]
         for ok, name, allowed in checks:
             if not ok:
@@ -187,7 +194,7 @@ class Participant:
 
 @dataclass(frozen=True)
 class Population:
-    """How the participants' parameter ranges are stretched: six knobs, 1 = the default ranges.
+    """How the participants' parameter ranges are stretched: seven knobs, 1 = the default ranges.
 
     Attributes
     ----------
@@ -211,6 +218,11 @@ class Population:
         of its range (:data:`PARAMETER_RANGES`) is multiplied by it before the other knobs act
         (kept positive and within the parameter's hard limits), in [0.1, 2.5]. 1 keeps the ranges;
         2 doubles their widths around the same middles.
+    care : float
+        How carefully the participants approach a goal: multiplies ``approach_radius`` (the
+        distance below which their pushes get gentler, so a larger one is a longer, slower final
+        approach of small nudges) and sets ``reaim_push`` to ``min(1, 1 / care)`` (after the robot
+        went the wrong way, they re-aim with gentler pushes until the new direction works).
     description : str
     """
 
@@ -221,6 +233,7 @@ class Population:
     learning: float = 1.0
     pause: float = 1.0
     spread: float = 1.0
+    care: float = 1.0
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -232,7 +245,7 @@ class Population:
             object.__setattr__(self, knob, float(value))
 
     def knobs(self) -> dict[str, float]:
-        """The six knobs by name (:data:`KNOB_NAMES`)."""
+        """The seven knobs by name (:data:`KNOB_NAMES`)."""
         return {k: getattr(self, k) for k in KNOB_NAMES}
 
     def apply(self, participant: Participant) -> Participant:
@@ -251,11 +264,13 @@ class Population:
             practice=min(p.practice * self.learning, 0.6),
             memory_time=p.memory_time / self.learning,
             think_time=p.think_time * self.pause,
+            approach_radius=p.approach_radius * self.care,
+            reaim_push=min(1.0, 1.0 / self.care),
         )
 
 
 #: The knobs of a :class:`Population`, in order.
-KNOB_NAMES = ("reaction", "noise", "trial_and_error", "learning", "pause", "spread")
+KNOB_NAMES = ("reaction", "noise", "trial_and_error", "learning", "pause", "spread", "care")
 
 
 def _spread(participant: Participant, factor: float) -> Participant:

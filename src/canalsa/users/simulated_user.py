@@ -17,7 +17,8 @@ presses stop (the end of the task time), with human limits:
   direction do not count, but neither do they restart the clock;
 * it compares the motion it sees with the motion it wanted: when the robot keeps moving more
   than its ``notice_angle`` away (for :data:`NOTICE_TIME`), it **notices**, stops for its
-  ``hesitation`` (half a decision time by default), and tells its internal model
+  ``hesitation`` (half a decision time by default), **re-aims** with pushes no harder than its
+  ``reaim_push`` until it has seen the robot go the right way for :data:`CONFIRM_TIME`, and tells its internal model
   (:class:`~canalsa.users.ExpectationModel` tries another stick hypothesis, :class:`~canalsa.users.AdaptiveModel` stops trusting its fit). Every
   push it sees the result of is also a learning sample for the model.
 
@@ -181,6 +182,7 @@ class SimulatedUser:
         self._epoch = 0
         self._wrong_time = 0.0
         self._good_time = 0.0
+        self._reaiming = False
         self._behaviour = self._run()
 
     # --- the input-source interface -----------------------------------------------------------
@@ -372,6 +374,7 @@ class SimulatedUser:
                     self.model.noticed_wrong(percept.context, now)
                     self._close_segment(now)
                     self._epoch += 1
+                    self._reaiming = True
                     stick = (0.0, 0.0)
                     paused = self.now
                     yield from self._idle(p.hesitation * self.decision_time)
@@ -379,13 +382,19 @@ class SimulatedUser:
                     next_update = last_update = self.now
                     continue
                 direction = self.model.stick_direction(percept.context, error / distance, percept.normal, now)
-                stick = self.hand.push(direction, distance / p.approach_radius, now - last_update)
+                stick = self.hand.push(direction, self._push_size(distance), now - last_update)
                 self._start_segment(now, stick, error / distance, percept.context)
                 last_update, next_update = now, now + MOTOR_PERIOD
                 yield Intent(stick=stick)
         finally:
             self._close_segment(self.now)
             self.wanted = None
+
+    def _push_size(self, distance: float) -> float:
+        """How hard to push (:meth:`Hand.push`'s size) with ``distance`` metres left: in
+        proportion within ``approach_radius``, and no harder than ``reaim_push`` while re-aiming."""
+        size = distance / self.participant.approach_radius
+        return min(size, self.participant.reaim_push) if self._reaiming else size
 
     def _outcome(self, goal: Goal, started: float, distance: float, how: str) -> None:
         self.reaches.append(ReachOutcome(goal.name, started, self.now, distance, how))
@@ -438,6 +447,7 @@ class SimulatedUser:
             elif self._good_time >= CONFIRM_TIME - 1e-9:
                 self.model.confirmed(segment.context, now)
                 self._good_time = 0.0
+                self._reaiming = False
         return noticed
 
 
