@@ -22,19 +22,19 @@ def test_loss_is_zero_on_the_papers_numbers_and_counts_in_paper_sds():
     # two participants whose mean and SD (ddof 1) are the paper's relocation GeoSACS numbers
     half = 71.05 / 2**0.5  # the SD (ddof 1) of (m - h, m + h) is h sqrt(2)
     exact = [
-        _result("relocation", "geosacs", completion_time=259.02 - half, correction_time=69.29 - 52.94 / 2**0.5,
+        _result("relocation", "geosacs", completion_time=259.02 - half, polled_correction_time=69.29 - 52.94 / 2**0.5,
                 success=2.55 - 0.58 / 2**0.5),
-        _result("relocation", "geosacs", completion_time=259.02 + half, correction_time=69.29 + 52.94 / 2**0.5,
+        _result("relocation", "geosacs", completion_time=259.02 + half, polled_correction_time=69.29 + 52.94 / 2**0.5,
                 success=2.55 + 0.58 / 2**0.5),
     ]  # fmt: skip
     assert calibration_loss(exact) == pytest.approx(0.0, abs=1e-18)
     shifted = [_result("relocation", "geosacs", completion_time=r.measures.completion_time + 71.05,
-                       correction_time=r.measures.correction_time, success=r.measures.success) for r in exact]  # fmt: skip
+                       polled_correction_time=r.measures.polled_correction_time, success=r.measures.success) for r in exact]  # fmt: skip
     assert calibration_loss(shifted) == pytest.approx(1.0)  # one paper SD off on one measure
     errors = prediction_errors(shifted, "geosacs")
     assert errors["relocation", "completion_time"]["z"] == pytest.approx(1.0)
     assert errors["relocation", "completion_time"]["relative_error"] == pytest.approx(71.05 / 259.02)
-    constant = [_result("relocation", "ours", completion_time=220.45, correction_time=54.70, success=3.0)] * 2
+    constant = [_result("relocation", "ours", completion_time=220.45, polled_correction_time=54.70, success=3.0)] * 2
     assert calibration_loss(constant, "ours") == pytest.approx(SD_WEIGHT * ((36.60 / 36.60) ** 2 + 1.0))
     with pytest.raises(ConfigError, match="relocation or laundry"):
         calibration_loss([_result("painting", "geosacs", completion_time=1.0)])
@@ -72,7 +72,7 @@ def test_calibrate_searches_within_its_budget_and_predicts_with_the_same_partici
 def test_statistics_loss_matches_the_loss_of_the_results_and_skips_tasks_not_simulated():
     from canalsa.evaluation.calibration import paper_statistics, statistics_loss
 
-    results = [_result("relocation", "geosacs", completion_time=t, correction_time=c, success=s)
+    results = [_result("relocation", "geosacs", completion_time=t, polled_correction_time=c, success=s)
                for t, c, s in ((200.0, 50.0, 2.0), (300.0, 90.0, 3.0))]  # fmt: skip
     statistics = paper_statistics(results)
     assert statistics.shape == (12,) and np.isnan(statistics[6:]).all()

@@ -94,10 +94,10 @@ def _result(task, condition, **measures):
 
 def test_paper_table_prints_the_paper_beside_the_simulation_with_errors():
     results = [
-        _result("relocation", "geosacs", completion_time=250.0, correction_time=70.0, success=2.0),
-        _result("relocation", "geosacs", completion_time=270.0, correction_time=60.0, success=3.0),
-        _result("relocation", "ours", completion_time=200.0, correction_time=50.0, success=3.0),
-        _result("relocation", "ours", completion_time=220.0, correction_time=50.0, success=3.0),
+        _result("relocation", "geosacs", completion_time=250.0, polled_correction_time=70.0, success=2.0),
+        _result("relocation", "geosacs", completion_time=270.0, polled_correction_time=60.0, success=3.0),
+        _result("relocation", "ours", completion_time=200.0, polled_correction_time=50.0, success=3.0),
+        _result("relocation", "ours", completion_time=220.0, polled_correction_time=50.0, success=3.0),
     ]
     text = paper_table(results, ("geosacs", "ours"))
     lines = text.splitlines()
@@ -105,6 +105,8 @@ def test_paper_table_prints_the_paper_beside_the_simulation_with_errors():
     assert lines[2] == ("| relocation | completion time (s) | 259.02 ± 71.05 | 260.00 ± 14.14 | +0.98 (+0 %) "
                         "| 220.45 ± 36.60 | 210.00 ± 14.14 | -10.45 (-5 %) |")  # fmt: skip
     assert "| objects placed (of 3) | 2.55 ± 0.58 | 2.50 ± 0.71 |" in lines[4]
+    # the paper's correction time is compared with the simulation's, polled as the authors' node did
+    assert lines[3].startswith("| relocation | correction time (s, polled as GeoSACS) | 69.29 ± 52.94 | 65.00 ± 7.07 |")
     assert paper_table(results, ("view-aligned", "ours")).count("paper geosacs") == 0
     assert paper_table([_result("painting", "ours", completion_time=1.0)], ("geosacs", "ours")) == ""
     assert math.isclose(PAPER_TABLE_I["laundry", "success"]["ours"].mean, 9.26)

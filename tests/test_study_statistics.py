@@ -514,3 +514,35 @@ def test_tlx_and_use_commands_take_the_papers_tests(tmp_path):
     assert "paired t-test" in use_md and "Wilcoxon signed-rank |" not in use_md
     bad = invoke("use", use, "--test", "anova", "--output", tmp_path / "u")
     assert bad.exit_code != 0 and "unknown test 'anova'" in str(bad.exception) + bad.output
+
+
+def test_polled_correction_time_counts_as_the_authors_correction_loop():
+    from canalsa.study.correction_polling import polled_correction_time
+
+    assert polled_correction_time([]) == 0.0
+    # held 1.0 s: five polls while held, then the sleep after which no stick message had come
+    assert polled_correction_time([(2.0, 3.0)]) == pytest.approx(1.2)
+    assert polled_correction_time([(2.0, 3.05)]) == pytest.approx(1.4)  # a sixth poll saw the stick
+    assert polled_correction_time([(2.0, 2.01)]) == pytest.approx(0.4)  # a tap still costs two sleeps
+    # let go for less than a poll: one correction; for longer: two
+    assert polled_correction_time([(0.0, 1.0), (1.1, 2.0)]) == pytest.approx(2.2)
+    assert polled_correction_time([(0.0, 1.0), (1.5, 2.5)]) == pytest.approx(2.4)
+    held = [(k * 1.3, k * 1.3 + 0.05 * (k % 7)) for k in range(40)]
+    polled = polled_correction_time(held)
+    assert sum(b - a for a, b in held) < polled <= sum(b - a for a, b in held) + 40 * 0.4 + 1e-9
+    with pytest.raises(ValueError, match="period"):
+        polled_correction_time(held, period=0.0)
+    with pytest.raises(ValueError, match="interval"):
+        polled_correction_time([(1.0, 2.0), (1.5, 3.0)])
+
+
+def test_session_summary_reports_the_polled_correction_time_beside_the_held_one():
+    log = SessionLog()
+    log.record("start", 0.0, s=0.0)
+    for start, end in ((1.0, 2.0), (2.1, 2.5), (4.0, 4.3)):
+        log.record("correction", end, start=start, end=end, duration=end - start, distance=0.01, s=0.0,
+                   rho_start=0.0, phi_start=0.0, rho_end=0.1, phi_end=0.0, mapping_case="fixed")  # fmt: skip
+    log.record("stop", 5.0, s=0.0)
+    summary = summarize_session(log)
+    assert summary.correction_time == pytest.approx(1.7)
+    assert summary.polled_correction_time == pytest.approx(1.8 + 0.6)

@@ -430,3 +430,30 @@ def test_spread_never_makes_a_participant_give_up_a_goal_within_a_second():
     wide = sample_participants(40, seed=0, population=Population("wide", spread=2.5))
     assert min(p.stall_time for p in wide) >= 1.0
     assert max(p.stall_time for p in wide) > PARAMETER_RANGES["stall_time"][1]  # still wider upwards
+
+
+def test_on_the_way_back_the_participant_lines_up_with_the_next_cycles_object(straight_canal):
+    # Carry on to the far end, come back, and grasp the next object: the participant lines the
+    # tool up over it before the robot arrives at the start (where, in the laundry basket,
+    # the tool comes down among the standing garments), so the last correction is short.
+    from canalsa.users import Goal, Reach, TaskPlan
+
+    beside = (0.45, 0.03, 0.30)
+    start = (Press(("start", "reverse")),)
+    there_and_back = (Press(("reverse",)), Travel("far"), Press(("reverse",)), Travel("start"))
+    plan = TaskPlan("back", (start, there_and_back, (Reach((Goal("next", target=beside),)),)))
+    participant = dataclasses.replace(sample_participant(0, 0), prepare_distance=0.05)
+    controller = SharedController(straight_canal, mapping_from_name("view-aligned"), VIEW)
+    user = SimulatedUser(participant, make_model("adaptive", participant),
+                         Perception(straight_canal, VIEW, participant.reaction_time), plan)  # fmt: skip
+    for _ in range(8_000):
+        command = controller.tick(0.01, user.poll(controller.time))
+        user.observe(command)
+        if user.finished:
+            break
+    assert user.finished
+    lining_up, final = user.reaches
+    assert lining_up.goal == final.goal == "next"
+    assert lining_up.how in ("reached", "arrived") and lining_up.end <= final.start
+    assert final.how == "reached" and final.end - final.start < 1.0
+    assert np.linalg.norm(np.asarray(command.position)[:2] - np.asarray(beside)[:2]) < participant.tolerance + 0.003

@@ -17,7 +17,7 @@ from .simulated_study import EpisodeResult
 
 __all__ = ["errors_markdown", "write_calibration"]
 
-_NAMES = {"completion_time": "completion time (s)", "correction_time": "correction time (s)"}
+_NAMES = {"completion_time": "completion time (s)", "correction_time": "correction time (s, polled as GeoSACS)"}
 _SUCCESS = {"relocation": "objects placed (of 3)", "laundry": "laundry score (of 10)"}
 
 

@@ -19,7 +19,9 @@ measure                    definition
 ``excursions``             times a correction took the tool out of the canal
 =========================  ====================================================================
 
-Also recorded: ``first_arrival_s`` (``start`` to the first arrival at the far end of the canal,
+Also recorded: ``polled_correction_time`` (the correction time as the GeoSACS authors' node
+counted it, with its 0.2 s correction loop, :mod:`canalsa.study.correction_polling`: what the
+paper's Table I reports, and what :mod:`canalsa.evaluation.paper` compares it with), ``first_arrival_s`` (``start`` to the first arrival at the far end of the canal,
 the time limit if never), ``task_score`` (the task's own score; painting: colours on the sheet),
 ``corrections``, ``notices`` (times the participant noticed a wrong direction), ``presses``,
 ``failed_grasps``.
@@ -56,7 +58,7 @@ MEASURES = (
 )
 
 #: Further per-episode counts written to the results.
-RECORDED = ("first_arrival_s", "task_score", "corrections", "notices", "presses", "failed_grasps")
+RECORDED = ("polled_correction_time", "first_arrival_s", "task_score", "corrections", "notices", "presses", "failed_grasps")
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,7 @@ class EpisodeMeasures:
     success: float
     wrong_direction_time: float
     excursions: int
+    polled_correction_time: float
     first_arrival_s: float
     task_score: float
     corrections: int
@@ -183,6 +186,7 @@ def episode_measures(
         success=float(success),
         wrong_direction_time=float(meter.wrong_time),
         excursions=int(summary.excursions),
+        polled_correction_time=float(summary.polled_correction_time),
         first_arrival_s=float(min(arrival, time_limit)),
         task_score=float(task_score),
         corrections=int(summary.corrections),

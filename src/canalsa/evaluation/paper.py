@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PaperValue", "PAPER_TABLE_I", "PAPER_MEASURES", "simulated_value", "paper_table"]
+__all__ = ["PaperValue", "PAPER_TABLE_I", "PAPER_MEASURES", "SIMULATED_MEASURE", "simulated_value", "paper_table"]
 
 
 @dataclass(frozen=True)
@@ -50,16 +50,23 @@ PAPER_TABLE_I: dict[tuple[str, str], dict[str, PaperValue]] = {
 #: The ``(task, measure)`` pairs of :data:`PAPER_TABLE_I`, in order.
 PAPER_MEASURES = tuple(PAPER_TABLE_I)
 
-_LABELS = {"completion_time": "completion time (s)", "correction_time": "correction time (s)"}
+_LABELS = {"completion_time": "completion time (s)", "correction_time": "correction time (s, polled as GeoSACS)"}
 _SUCCESS = {"relocation": "objects placed (of 3)", "laundry": "laundry score (of 10)"}
+
+
+#: The simulated measure each of the paper's is compared with: the paper's correction time was
+#: counted by the authors' polled correction loop (:mod:`canalsa.study.correction_polling`).
+SIMULATED_MEASURE = {"correction_time": "polled_correction_time"}
 
 
 def simulated_value(results: Sequence, task: str, measure: str, condition: str) -> PaperValue | None:
     """Mean and SD (ddof 1) over the results of ``condition`` on ``task``; None when there are none.
 
-    ``results`` are :class:`~canalsa.evaluation.EpisodeResult` objects.
+    ``results`` are :class:`~canalsa.evaluation.EpisodeResult` objects; ``measure`` is one of
+    the paper's (:data:`PAPER_TABLE_I`), read as :data:`SIMULATED_MEASURE` says.
     """
-    values = np.array([getattr(r.measures, measure) for r in results
+    field = SIMULATED_MEASURE.get(measure, measure)
+    values = np.array([getattr(r.measures, field) for r in results
                        if r.spec.task == task and r.spec.condition == condition], dtype=float)  # fmt: skip
     if len(values) == 0:
         return None

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 from ..control.session_log import SessionLog
+from .correction_polling import polled_correction_time
 
 __all__ = ["SessionSummary", "summarize_session"]
 
@@ -38,6 +39,10 @@ class SessionSummary:
         Total duration of the corrections (stick held), s.
     correction_share : float
         ``correction_time / total_time``, in [0, 1] (0 when ``total_time`` is 0).
+    polled_correction_time : float
+        The correction time as the GeoSACS authors' node counts it, with its 0.2 s correction
+        loop (:func:`~canalsa.study.correction_polling.polled_correction_time`), s: the
+        measure of the paper's Table I.
     correction_distance : float
         Total distance the target moved during corrections, m.
     corrections : int
@@ -76,6 +81,7 @@ class SessionSummary:
     incomplete_reason: str | None = None
     reaches: int = 0
     largest_reach: float = 0.0
+    polled_correction_time: float = 0.0
 
 
 def summarize_session(log: SessionLog, time_limit: float | None = None) -> SessionSummary:
@@ -119,6 +125,7 @@ def summarize_session(log: SessionLog, time_limit: float | None = None) -> Sessi
         total_time=total,
         correction_time=correction_time,
         correction_share=min(correction_time / total, 1.0) if total > 0.0 else 0.0,
+        polled_correction_time=polled_correction_time([(e["start"], e["end"]) for e in corrections]),
         correction_distance=math.fsum(e["distance"] for e in corrections),
         corrections=len(corrections),
         excursions=len(log.of_kind("excursion_start")),

@@ -124,7 +124,7 @@ _LAUNDRY = Scene(
         "basket_grasp",
         position=(0.35, -0.45, 0.15),
         approach=(0.0, 0.0, -1.0),
-        tool_x=(1.0, 0.0, 0.0),
+        tool_x=(0.0, 1.0, 0.0),  # the hand (20 cm along the fingers' opening) lies along the basket's 40 cm
         clearance=0.20,
     ),
     goal=Target(

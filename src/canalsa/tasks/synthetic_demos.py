@@ -9,7 +9,8 @@ written by ``tools/make_task_demos.py``). Each demonstration is built in five st
    target. The two demonstrations use mid-path waypoints several centimetres apart across the
    route (the canal's width) and end points about a centimetre apart (its narrow ends), except
    where the task's objects spread (painting's sheet, relocation's rows of cubes and zones,
-   laundry's basket): there they end as far apart as the objects, as two real demonstrations do.
+   laundry's pile of garments): there they end as far apart as the objects, as two real
+   demonstrations do.
 2. **Timing.** Speed along the route is the sum of three overlapping minimum-jerk submovements
    (a slow lift-off creep, the bell-shaped transport, a slow approach creep), modulated by slow
    random irregularity, with a short still dwell at each end. Sampled at :data:`SAMPLE_RATE`.
@@ -27,6 +28,7 @@ bit-identical demonstrations.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,11 +64,14 @@ class _Route:
     goal_spread : how far apart the two demonstrations end, metres (smallest, largest). Painting
         ends spread over the sheet, so that the canal's end disk covers the area to paint on.
     start_spread : how far apart they start, metres (smallest, largest).
-    spread_axis : the horizontal direction along which the ends spread (unit, world); None: a
-        random direction across the approach. Relocation's demonstrator picks a different cube
-        of the row and places it on a different zone of the row each time (the row runs along
-        x), so both ends of its canal cover the three cubes and the three zones, as a canal of
-        two real demonstrations of the task does.
+    start_axis, goal_axis : the horizontal directions along which the starts and the ends
+        spread (unit, world); None: a random direction across the approach. Relocation's
+        demonstrator picks a different cube of the row and places it on a different zone of the
+        row each time (the row runs along x), so both ends of its canal cover the three cubes and
+        the three zones, as a canal of two real demonstrations of the task does. Laundry's
+        demonstrator (a caregiver) takes a garment from one part of the pile the first time and
+        from the opposite part the second (along a diagonal of the square of rolls), so that the
+        start disk covers the pile; both put the garment into the same drum.
     """
 
     via: tuple[float, float, float]
@@ -74,14 +79,16 @@ class _Route:
     releases: bool
     goal_spread: tuple[float, float] = (0.008, 0.016)
     start_spread: tuple[float, float] = (0.008, 0.014)
-    spread_axis: tuple[float, float, float] | None = None
+    start_axis: tuple[float, float, float] | None = None
+    goal_axis: tuple[float, float, float] | None = None
 
 
 _ROUTES = {
     "relocation": _Route(via=(0.40, 0.0, 0.68), duration=8.5, releases=True, start_spread=(0.09, 0.11),
-                         goal_spread=(0.08, 0.10), spread_axis=(1.0, 0.0, 0.0)),
+                         goal_spread=(0.08, 0.10), start_axis=(1.0, 0.0, 0.0), goal_axis=(1.0, 0.0, 0.0)),
     "painting": _Route(via=(0.50, -0.17, 0.66), duration=7.0, releases=False, goal_spread=(0.08, 0.10)),
-    "laundry": _Route(via=(0.50, -0.03, 0.52), duration=9.5, releases=True),
+    "laundry": _Route(via=(0.50, -0.03, 0.52), duration=9.5, releases=True, start_spread=(0.12, 0.14),
+                      start_axis=(math.sqrt(0.5), math.sqrt(0.5), 0.0)),
 }
 
 
@@ -136,8 +143,8 @@ def generate_demonstrations(task: str, seed: int = 0) -> list[Demonstration]:
 def _draw_plans(task_scene: Scene, route: _Route, rng: np.random.Generator) -> list[_Plan]:
     """Draw the two demonstrations' plans together, so that their differences (end points,
     mid-path waypoint, tilt) are of controlled size."""
-    start_offsets = _paired_offsets(rng, _spread(rng, route, task_scene.start.approach), *route.start_spread)
-    goal_offsets = _paired_offsets(rng, _spread(rng, route, task_scene.goal.approach), *route.goal_spread)
+    start_offsets = _paired_offsets(rng, _spread(rng, route.start_axis, task_scene.start.approach), *route.start_spread)
+    goal_offsets = _paired_offsets(rng, _spread(rng, route.goal_axis, task_scene.goal.approach), *route.goal_spread)
     via_offsets = _paired_offsets(rng, _spread_direction(rng, task_scene), 0.055, 0.075)
     tilts = _paired_offsets(rng, normalize(rng.normal(size=3)), np.radians(2.0), np.radians(5.0))
     plans = []
@@ -167,12 +174,12 @@ def _spread_direction(rng: np.random.Generator, task_scene: Scene) -> np.ndarray
     return normalize(across + rng.uniform(-0.5, 0.5) * WORLD_Z)
 
 
-def _spread(rng: np.random.Generator, route: _Route, approach) -> np.ndarray:
-    """Direction in which the two demonstrations' ends separate: the route's ``spread_axis``,
-    else a random direction across ``approach`` (drawn in both cases, so that the random stream,
-    and with it every other draw, is the same either way). Shape (3,)."""
+def _spread(rng: np.random.Generator, axis: tuple[float, float, float] | None, approach) -> np.ndarray:
+    """Direction in which the two demonstrations' ends separate: ``axis``, else a random
+    direction across ``approach`` (drawn in both cases, so that the random stream, and with it
+    every other draw, is the same either way). Shape (3,)."""
     across = _direction_across(rng, approach)
-    return across if route.spread_axis is None else np.asarray(route.spread_axis, dtype=float)
+    return across if axis is None else np.asarray(axis, dtype=float)
 
 
 def _direction_across(rng: np.random.Generator, normal) -> np.ndarray:

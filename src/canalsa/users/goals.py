@@ -114,7 +114,8 @@ class Press:
 class Travel:
     """Let the robot run to the ``"far"`` end or the ``"start"`` of the canal.
 
-    With ``prepare``, the participant lines up with the goal of the next step of the cycle when
+    With ``prepare``, the participant lines up with the goal of the next reach of the plan (on the way back, the
+    next cycle's first: the next object to grasp) when
     the tool is within their ``prepare_distance`` of the end. If the robot heads the wrong way,
     the participant presses ``reverse``.
     """

@@ -70,6 +70,7 @@ _HARD_LIMITS: dict[str, tuple[float, float]] = {
     "practice": (0.0, 0.6),
     "notice_angle": (math.radians(20.0), math.radians(120.0)),
     "stall_time": (1.0, math.inf),
+    "prepare_distance": (0.02, math.inf),
 }
 
 

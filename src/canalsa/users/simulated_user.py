@@ -206,9 +206,11 @@ class SimulatedUser:
 
     # --- the plan -----------------------------------------------------------------------------
     def _run(self) -> Behaviour:
-        for cycle in self.plan.cycles:
+        cycles = self.plan.cycles
+        for number, cycle in enumerate(cycles):
+            later = tuple(step for following in cycles[number + 1 :] for step in following)
             for index, step in enumerate(cycle):
-                done = yield from self._do(step, cycle[index + 1 :])
+                done = yield from self._do(step, cycle[index + 1 :] + later)
                 if not done:
                     break
         yield from self._press(("stop",))  # the task is over: start -> stop is the task time
@@ -216,7 +218,8 @@ class SimulatedUser:
         self.finish_time = self.now
 
     def _do(self, step: Step, rest: tuple[Step, ...]) -> Behaviour:
-        """Carry out one step; returns False when the rest of the cycle is given up."""
+        """Carry out one step (``rest``: the steps after it, in this cycle and the next ones);
+        returns False when the rest of the cycle is given up."""
         if isinstance(step, Press):
             yield from self._press(step.actions)
         elif isinstance(step, Travel):
@@ -253,10 +256,12 @@ class SimulatedUser:
         yield Intent.from_actions(pressed=actions)
 
     def _travel(self, step: Travel, rest: tuple[Step, ...]) -> Behaviour:
-        """Let the robot run to an end; line up on the way; reverse if it heads the wrong way."""
+        """Let the robot run to an end; line up on the way with the next goal (on the way back,
+        the next cycle's: the next object to grasp, before the tool comes down among the
+        objects); reverse if it heads the wrong way."""
         heading = 1 if step.end == "far" else -1
         since = self.now
-        upcoming = next((_reach_of(s) for s in rest if _reach_of(s) is not None), None)
+        upcoming = _next_reach(rest)
         prepared = not step.prepare or upcoming is None
         while True:
             percept = yield from self._look()
@@ -449,6 +454,16 @@ class SimulatedUser:
                 self._good_time = 0.0
                 self._reaiming = False
         return noticed
+
+
+def _next_reach(rest: tuple[Step, ...]) -> Reach | None:
+    """The first reach in ``rest`` before the next travel (a reach after it is at another end)."""
+    for step in rest:
+        if isinstance(step, Travel):
+            return None
+        if (reach := _reach_of(step)) is not None:
+            return reach
+    return None
 
 
 def _reach_of(step: Step) -> Reach | None:
