@@ -172,7 +172,8 @@ def test_tlgc_reference_sets(tlgc_dir):
 
 
 #: Canals of the bundled demonstrations as built before the coarse-to-fine DTW (commit 6066afd;
-#: relocation and laundry rebuilt when their demonstrations came to spread over the objects),
+#: relocation and laundry rebuilt when their demonstrations came to spread over the objects,
+#: laundry again when they came to spread over a diagonal of the pile),
 #: float32: per task s, centers, radii, orientations, gripper.
 BUNDLED_REFERENCE = Path(__file__).parent / "data" / "bundled_canals_reference.npz"
 

@@ -255,9 +255,10 @@ def test_regenerated_files_are_compared_value_by_value(tmp_path):
 @pytest.mark.parametrize("task", TASKS)
 def test_demonstrations_start_and_end_at_the_targets(task, generated):
     task_scene = scene(task)
-    # Painting ends spread over the sheet; relocation's over the row of cubes and the row of zones.
+    # Painting ends spread over the sheet; relocation's over the row of cubes and the row of zones;
+    # laundry starts over a diagonal of the pile (its corners are 7 cm from the middle garment).
     goal_tolerance = {"painting": 0.065, "relocation": 0.075}.get(task, 0.02)
-    start_tolerance = 0.075 if task == "relocation" else 0.02
+    start_tolerance = {"relocation": 0.075, "laundry": 0.095}.get(task, 0.02)
     for demo in generated[task]:
         assert np.linalg.norm(demo.positions[0] - task_scene.start.position) < start_tolerance
         assert np.linalg.norm(demo.positions[-1] - task_scene.goal.position) < goal_tolerance
@@ -312,8 +313,9 @@ def test_two_demonstrations_spread_mid_path_and_agree_at_the_ends(task, generate
     assert 0.02 < spread < 0.15
     start_gap = np.linalg.norm(first[0] - second[0])
     # Painting ends spread over the sheet (the end disk is the area to paint on); relocation's
-    # demonstrator picked and placed a different cube of the row each time.
-    low, high = {"relocation": (0.08, 0.12)}.get(task, (0.0, 0.03))
+    # demonstrator picked and placed a different cube of the row each time; laundry's took
+    # garments from opposite parts of the pile, along a diagonal.
+    low, high = {"relocation": (0.08, 0.12), "laundry": (0.11, 0.15)}.get(task, (0.0, 0.03))
     assert low < start_gap < high
     goal_gap = np.linalg.norm(first[-1] - second[-1])
     assert 0.07 < goal_gap < 0.11 if task in ("painting", "relocation") else goal_gap < 0.03
@@ -332,6 +334,28 @@ def test_relocation_canal_covers_every_cube_and_every_target_zone():
         # a cube within the zone's half width of its centre counts
         gap = np.linalg.norm((np.asarray(zone.center) - canal.centers[-1])[:2]) - relocation.ZONE_SIZE / 2
         assert gap < canal.radii[-1]
+
+
+def test_laundry_canal_covers_the_pile_and_the_hand_fits_in_the_basket():
+    # A caregiver's two demonstrations take garments from opposite parts of the pile: every
+    # garment is within the grasp reach of the start disk, even for the clamped GeoSACS canal.
+    # The hand (20 cm along the fingers' opening, the grasp's y axis) lies along the basket's
+    # long side, so that coming down anywhere on the start disk it clears the walls.
+    from scipy.spatial.transform import Rotation
+
+    from canalsa.tasks import laundry
+    from canalsa.tasks.movables import GRASP_REACH
+
+    canal = build_canal(bundled_demonstrations("laundry"))
+    for roll in laundry.GARMENT_SLOTS:
+        assert np.linalg.norm((roll - canal.centers[0])[:2]) < canal.radii[0] + GRASP_REACH
+    assert canal.radii[0] > 0.05  # the pile's spread, not the 1 cm floor
+    basket = scene("laundry").box("basket")
+    opening = Rotation.from_quat(scene("laundry").start.orientation).as_matrix()[:, 1]
+    assert abs(opening[0]) == pytest.approx(1.0)  # along x, the basket's 40 cm
+    inner = np.asarray(basket.size[:2]) / 2 - basket.wall_thickness
+    offset = np.abs(canal.centers[0, :2] - np.asarray(basket.center[:2])) + canal.radii[0]
+    assert offset[0] + 0.10 < inner[0] and offset[1] + 0.03 < inner[1]
 
 
 @pytest.mark.parametrize("task", TASKS)
