@@ -88,3 +88,13 @@ def test_statistics_loss_matches_the_loss_of_the_results_and_skips_tasks_not_sim
 def test_the_fitted_preset_is_named():
     assert "paper-geosacs-fit" in POPULATIONS
     assert StudyConfig(population="paper-geosacs-fit").population == "paper-geosacs-fit"
+
+
+def test_the_search_can_start_at_a_preset_or_at_given_knobs():
+    from canalsa.evaluation.cli import _start_of
+
+    assert _start_of("paper-geosacs-fit") is POPULATIONS["paper-geosacs-fit"]
+    knobs = _start_of("1/2/1/1/1/1/3").knobs()
+    assert knobs["noise"] == 2.0 and knobs["care"] == 3.0
+    with pytest.raises(ConfigError, match="--start"):
+        _start_of("1/1/1/1/1/1")  # six knobs: care is missing
