@@ -295,9 +295,9 @@ POPULATIONS: dict[str, Population] = {
     for p in (
         Population("default", description="healthy adults with a gamepad thumbstick (the ranges above)"),
         Population(
-            "paper-geosacs-fit", reaction=3.0, noise=3.0, trial_and_error=2.79, learning=0.25, pause=1.98,
-            spread=2.5,
-            description="fitted by canalsa calibrate on the paper's GeoSACS column (surrogate search, 15 evaluations, "
+            "paper-geosacs-fit", reaction=1.47, noise=3.0, trial_and_error=3.97, learning=0.25, pause=6.97,
+            spread=2.5, care=6.0,
+            description="fitted by canalsa calibrate on the paper's GeoSACS column (surrogate search, 14 evaluations, "
             "4 participants, relocation and laundry; docs/evaluation.md)",
         ),  # fmt: skip
     )
