@@ -11,6 +11,8 @@
   its outliers (Tukey's fences) :mod:`~canalsa.study.condition_summary`;
 * :mod:`~canalsa.study.questionnaires`: NASA-TLX (raw) and USE scoring;
 * :mod:`~canalsa.study.session_measures`: the measures of one session, from its log;
+* :mod:`~canalsa.study.correction_polling`: the correction time as the GeoSACS authors' node
+  counted it (a 0.2 s correction loop);
 * :mod:`~canalsa.study.logs`: session logs to a results table;
 * :mod:`~canalsa.study.tables`, :mod:`~canalsa.study.plots`: Markdown/CSV tables and figures;
 * :mod:`~canalsa.study.cli`: the ``canalsa study`` commands.
@@ -58,6 +60,7 @@ _EXPORTS = {
     "write_comparison_csv": "tables",
     "SessionSummary": "session_measures",
     "summarize_session": "session_measures",
+    "polled_correction_time": "correction_polling",
 }
 
 __all__ = list(_EXPORTS)
