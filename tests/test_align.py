@@ -267,6 +267,17 @@ def test_coarse_to_fine_dtw_finds_the_exact_path_of_the_bundled_demonstrations(c
         assert fast.cost == exact.cost, task
 
 
+def test_coarse_to_fine_window_is_at_least_its_least_half_width_with_small_blocks():
+    from canalsa.core.align.coarse import COARSE_MIN_HALF_WIDTH, coarse_to_fine_limits
+
+    line = np.linspace(0.0, 1.0, 300)[:, None] * np.array([1.0, 0.5, 0.2])
+    lo, hi = coarse_to_fine_limits(line, line, squared=False, coarse_samples=150)  # blocks of 2
+    rows = np.arange(COARSE_MIN_HALF_WIDTH, 300 - COARSE_MIN_HALF_WIDTH)
+    assert np.all(lo[rows] <= rows - COARSE_MIN_HALF_WIDTH)
+    assert np.all(hi[rows] >= rows + COARSE_MIN_HALF_WIDTH)
+    assert np.all(hi - lo < 300)  # still a window, not the whole matrix
+
+
 @FAST
 @given(st.integers(2, 400), st.integers(2, 400), st.integers(2, 30), st.integers(0, 2**32 - 1))
 def test_coarse_to_fine_path_is_valid_and_never_cheaper_than_the_exact_one(n, m, coarse_samples, seed):

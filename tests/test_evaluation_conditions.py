@@ -110,3 +110,15 @@ def test_paper_table_prints_the_paper_beside_the_simulation_with_errors():
     assert paper_table(results, ("view-aligned", "ours")).count("paper geosacs") == 0
     assert paper_table([_result("painting", "ours", completion_time=1.0)], ("geosacs", "ours")) == ""
     assert math.isclose(PAPER_TABLE_I["laundry", "success"]["ours"].mean, 9.26)
+
+
+def test_the_eval_command_defaults_to_the_participants_calibrated_on_the_paper():
+    import inspect
+
+    from canalsa.evaluation.cli import eval_command
+    from canalsa.users import POPULATIONS
+    from canalsa.vocabulary import PAPER_POPULATION
+
+    assert PAPER_POPULATION in POPULATIONS and POPULATIONS[PAPER_POPULATION].name == "paper-geosacs-fit"
+    assert inspect.signature(eval_command).parameters["population"].default.default == PAPER_POPULATION
+

@@ -18,6 +18,7 @@ __all__ = [
     "USER_MODELS",
     "PAPER_SEATS",
     "PAPER_TIME_LIMIT",
+    "PAPER_POPULATION",
 ]
 
 #: Names of the bundled study tasks.
@@ -44,6 +45,10 @@ USER_MODELS = (*MODEL_NAMES, "mixed")
 
 #: The paper's limit per task, s.
 PAPER_TIME_LIMIT = 480.0
+
+#: The simulated participants of ``canalsa eval`` by default: the population calibrated on the
+#: paper's GeoSACS column (:data:`canalsa.users.POPULATIONS`; docs/results/calibration.md).
+PAPER_POPULATION = "paper-geosacs-fit"
 
 #: Where the paper's participants sat, per task (one of :data:`VIEW_NAMES` each).
 PAPER_SEATS: dict[str, str] = {"relocation": "front", "painting": "rear", "laundry": "left"}

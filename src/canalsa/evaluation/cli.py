@@ -16,7 +16,9 @@ from rich.console import Console
 
 from ..cli_vocabulary import checked_choice, folder_option, force_option, names_of, seed_option, task_option, user_option
 from ..errors import ConfigError
-from ..vocabulary import CONDITION_NAMES, PAPER_CONDITIONS, PAPER_SEATS, PAPER_TIME_LIMIT, TASKS, USER_MODELS, VIEW_NAMES
+from ..vocabulary import (
+    CONDITION_NAMES, PAPER_CONDITIONS, PAPER_POPULATION, PAPER_SEATS, PAPER_TIME_LIMIT, TASKS, USER_MODELS, VIEW_NAMES,
+)
 
 __all__ = ["eval_command", "calibrate_command"]
 
@@ -71,7 +73,10 @@ def eval_command(
         None, "Where the participants sit: one seat (front, left, right, rear) for every task, or TASK=SEAT "
         f"pairs (repeat, or comma-separated). Default: the paper's, {_PAPER_SEATS_TEXT}."
     ),
-    population: str = typer.Option("default", help="Participants' parameter preset (e.g. paper-geosacs-fit)."),
+    population: str = typer.Option(
+        PAPER_POPULATION, help="Participants' parameter preset: the one calibrated on the paper, or 'default' (quicker, "
+        "firmer participants)."
+    ),
     cluster: str = typer.Option("", help="Run the episodes on Ray: a cluster address, or 'local' to start one here."),
 ) -> None:
     """Run the simulated within-subjects study (by default the paper's: geosacs vs ours) and write its report."""

@@ -2,8 +2,9 @@
 
 Sequences longer than :data:`COARSE_SAMPLES` samples are replaced by the means of consecutive
 blocks, those are aligned exactly, and the fine DTW visits only the cells within
-:data:`COARSE_RADIUS` blocks of that coarse path (FastDTW with one level), so memory and time grow
-linearly with the recording rate instead of with its square.
+:data:`COARSE_RADIUS` blocks (and at least :data:`COARSE_MIN_HALF_WIDTH` samples) of that coarse
+path (FastDTW with one level), so memory and time grow linearly with the recording rate instead
+of with its square.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from ..canal_config import CanalConfig
 from .band import band_limits, overflow_error
 from .wavefront import dtw_cells
 
-__all__ = ["COARSE_SAMPLES", "COARSE_RADIUS", "coarse_to_fine_limits"]
+__all__ = ["COARSE_SAMPLES", "COARSE_RADIUS", "COARSE_MIN_HALF_WIDTH", "coarse_to_fine_limits"]
 
 #: Sequences longer than this many samples are aligned coarse to fine: first their block means,
 #: at most this many, then the samples themselves inside a window around the coarse path
@@ -23,6 +24,12 @@ COARSE_SAMPLES = CanalConfig.dtw_coarse_samples
 
 #: Half-width of that window, in blocks of the coarse alignment.
 COARSE_RADIUS = 2
+
+#: Least half-width of the window, in samples. Just above the coarse threshold the blocks are 2
+#: or 3 samples long and 2 blocks are only 4 to 6 samples: too narrow where a demonstration slows
+#: down (the bundled laundry pair, forced to blocks of 2 to 5 samples, lost the exact path with
+#: 2 blocks and keeps it from 12 samples on).
+COARSE_MIN_HALF_WIDTH = 16
 
 
 def block_means(values: np.ndarray, size: int) -> np.ndarray:
@@ -62,7 +69,8 @@ def coarse_to_fine_limits(
 
     Each sequence is replaced by the means of blocks of ``ceil(T / coarse_samples)`` samples
     (its own block size, so recordings at different rates both keep their shape), those are
-    aligned exactly, and the fine DTW searches :data:`COARSE_RADIUS` blocks around that path.
+    aligned exactly, and the fine DTW searches :data:`COARSE_RADIUS` blocks, and at least
+    :data:`COARSE_MIN_HALF_WIDTH` samples, around that path.
     Its cells, hence memory and time, grow linearly with the number of samples.
 
     Parameters
@@ -91,4 +99,5 @@ def coarse_to_fine_limits(
     cost, path = dtw_cells(coarse_a, coarse_b, full[0], full[1], squared)
     if not np.isfinite(cost):
         raise overflow_error(cost)
-    return window_limits(len(a), len(b), blocks, path, COARSE_RADIUS)
+    radius = max(COARSE_RADIUS, -(-COARSE_MIN_HALF_WIDTH // min(blocks)))  # in blocks, ceil
+    return window_limits(len(a), len(b), blocks, path, radius)
