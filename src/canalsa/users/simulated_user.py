@@ -17,7 +17,8 @@ presses stop (the end of the task time), with human limits:
   direction do not count, but neither do they restart the clock;
 * it compares the motion it sees with the motion it wanted: when the robot keeps moving more
   than its ``notice_angle`` away (for :data:`NOTICE_TIME`), it **notices**, stops for its
-  ``hesitation`` (half a decision time by default), and tells its internal model
+  ``hesitation`` (half a decision time by default), **re-aims** with pushes no harder than its
+  ``reaim_push`` until it has seen the robot go the right way for :data:`CONFIRM_TIME`, and tells its internal model
   (:class:`~canalsa.users.ExpectationModel` tries another stick hypothesis, :class:`~canalsa.users.AdaptiveModel` stops trusting its fit). Every
   push it sees the result of is also a learning sample for the model.
 
@@ -181,6 +182,7 @@ class SimulatedUser:
         self._epoch = 0
         self._wrong_time = 0.0
         self._good_time = 0.0
+        self._reaiming = False
         self._behaviour = self._run()
 
     # --- the input-source interface -----------------------------------------------------------
@@ -204,9 +206,11 @@ class SimulatedUser:
 
     # --- the plan -----------------------------------------------------------------------------
     def _run(self) -> Behaviour:
-        for cycle in self.plan.cycles:
+        cycles = self.plan.cycles
+        for number, cycle in enumerate(cycles):
+            later = tuple(step for following in cycles[number + 1 :] for step in following)
             for index, step in enumerate(cycle):
-                done = yield from self._do(step, cycle[index + 1 :])
+                done = yield from self._do(step, cycle[index + 1 :] + later)
                 if not done:
                     break
         yield from self._press(("stop",))  # the task is over: start -> stop is the task time
@@ -214,7 +218,8 @@ class SimulatedUser:
         self.finish_time = self.now
 
     def _do(self, step: Step, rest: tuple[Step, ...]) -> Behaviour:
-        """Carry out one step; returns False when the rest of the cycle is given up."""
+        """Carry out one step (``rest``: the steps after it, in this cycle and the next ones);
+        returns False when the rest of the cycle is given up."""
         if isinstance(step, Press):
             yield from self._press(step.actions)
         elif isinstance(step, Travel):
@@ -251,10 +256,12 @@ class SimulatedUser:
         yield Intent.from_actions(pressed=actions)
 
     def _travel(self, step: Travel, rest: tuple[Step, ...]) -> Behaviour:
-        """Let the robot run to an end; line up on the way; reverse if it heads the wrong way."""
+        """Let the robot run to an end; line up on the way with the next goal (on the way back,
+        the next cycle's: the next object to grasp, before the tool comes down among the
+        objects); reverse if it heads the wrong way."""
         heading = 1 if step.end == "far" else -1
         since = self.now
-        upcoming = next((_reach_of(s) for s in rest if _reach_of(s) is not None), None)
+        upcoming = _next_reach(rest)
         prepared = not step.prepare or upcoming is None
         while True:
             percept = yield from self._look()
@@ -372,6 +379,7 @@ class SimulatedUser:
                     self.model.noticed_wrong(percept.context, now)
                     self._close_segment(now)
                     self._epoch += 1
+                    self._reaiming = True
                     stick = (0.0, 0.0)
                     paused = self.now
                     yield from self._idle(p.hesitation * self.decision_time)
@@ -379,13 +387,19 @@ class SimulatedUser:
                     next_update = last_update = self.now
                     continue
                 direction = self.model.stick_direction(percept.context, error / distance, percept.normal, now)
-                stick = self.hand.push(direction, distance / p.approach_radius, now - last_update)
+                stick = self.hand.push(direction, self._push_size(distance), now - last_update)
                 self._start_segment(now, stick, error / distance, percept.context)
                 last_update, next_update = now, now + MOTOR_PERIOD
                 yield Intent(stick=stick)
         finally:
             self._close_segment(self.now)
             self.wanted = None
+
+    def _push_size(self, distance: float) -> float:
+        """How hard to push (:meth:`Hand.push`'s size) with ``distance`` metres left: in
+        proportion within ``approach_radius``, and no harder than ``reaim_push`` while re-aiming."""
+        size = distance / self.participant.approach_radius
+        return min(size, self.participant.reaim_push) if self._reaiming else size
 
     def _outcome(self, goal: Goal, started: float, distance: float, how: str) -> None:
         self.reaches.append(ReachOutcome(goal.name, started, self.now, distance, how))
@@ -438,7 +452,18 @@ class SimulatedUser:
             elif self._good_time >= CONFIRM_TIME - 1e-9:
                 self.model.confirmed(segment.context, now)
                 self._good_time = 0.0
+                self._reaiming = False
         return noticed
+
+
+def _next_reach(rest: tuple[Step, ...]) -> Reach | None:
+    """The first reach in ``rest`` before the next travel (a reach after it is at another end)."""
+    for step in rest:
+        if isinstance(step, Travel):
+            return None
+        if (reach := _reach_of(step)) is not None:
+            return reach
+    return None
 
 
 def _reach_of(step: Step) -> Reach | None:
