@@ -96,24 +96,28 @@ def add_drum_machine(spec: mujoco.MjSpec, box: Box, opening: Opening, rgba) -> N
 
 def _add_drum_slats(spec, origin, frame, radius, depth, name) -> None:
     width = 2 * (radius + _SLAT_THICKNESS) * np.tan(np.pi / _SLATS) * 1.05
-    for k in range(_SLATS):
-        angle = 2 * np.pi * k / _SLATS
-        radial = frame @ np.array([np.cos(angle), np.sin(angle), 0.0])
-        tangential = frame @ np.array([-np.sin(angle), np.cos(angle), 0.0])
-        center = origin + (radius + _SLAT_THICKNESS / 2) * radial - depth / 2 * frame[:, 2]
-        rotation = Rotation.from_matrix(np.column_stack([radial, tangential, frame[:, 2]]))
-        add_box(spec.worldbody, center, (_SLAT_THICKNESS, width, depth), _STEEL, name=f"{name}_slat{k}",
-                quat_wxyz=_quat_wxyz(rotation))
+    angles = [2 * np.pi * k / _SLATS for k in range(_SLATS)]
+    _add_box_ring(spec, origin, frame, angles, radius + _SLAT_THICKNESS / 2, (_SLAT_THICKNESS, width, depth), _STEEL,
+                  f"{name}_slat")  # fmt: skip
 
 
 def _add_corner_plates(spec, origin, frame, radius, half, rgba, name) -> None:
     reach = half * np.sqrt(2) - radius + 0.01
     length = 2 * np.sqrt(2) * half - 2 * radius + 0.02
-    for k in range(4):
-        angle = np.pi / 4 + k * np.pi / 2
+    angles = [np.pi / 4 + k * np.pi / 2 for k in range(4)]
+    _add_box_ring(spec, origin, frame, angles, radius + reach / 2, (reach, length, _CORNER_PLATE_DEPTH), rgba,
+                  f"{name}_corner")  # fmt: skip
+
+
+def _add_box_ring(spec, origin, frame, angles, distance, size, rgba, prefix) -> None:
+    """Boxes ``size`` (radial, tangential, depth; metres) around the axis ``frame[:, 2]``.
+
+    Box k sits at ``angles[k]`` (radians, in the frame's x-y plane), its centre ``distance``
+    metres from the axis and half its depth behind ``origin``; it is named ``prefix`` + k.
+    """
+    for k, angle in enumerate(angles):
         radial = frame @ np.array([np.cos(angle), np.sin(angle), 0.0])
         tangential = frame @ np.array([-np.sin(angle), np.cos(angle), 0.0])
-        center = origin + (radius + reach / 2) * radial - _CORNER_PLATE_DEPTH / 2 * frame[:, 2]
+        center = origin + distance * radial - size[2] / 2 * frame[:, 2]
         rotation = Rotation.from_matrix(np.column_stack([radial, tangential, frame[:, 2]]))
-        add_box(spec.worldbody, center, (reach, length, _CORNER_PLATE_DEPTH), rgba, name=f"{name}_corner{k}",
-                quat_wxyz=_quat_wxyz(rotation))
+        add_box(spec.worldbody, center, size, rgba, name=f"{prefix}{k}", quat_wxyz=_quat_wxyz(rotation))
